@@ -1,0 +1,91 @@
+# The harness's own baseline check. Every "X beats SAC" verdict in this project is only as good as its SAC:
+# here the harness's SAC meets Stable-Baselines3's SAC with identical hyperparameters, through the same runner,
+# evaluation and statistics.
+schema_version: 1
+id: sac-reference
+title: The harness's SAC is not weaker than Stable-Baselines3's SAC
+source:
+  document: null
+  reference: >-
+    Haarnoja et al. 2018b, Soft Actor-Critic Algorithms and Applications (arXiv:1812.05905), Table 1;
+    Raffin et al. 2021, Stable-Baselines3 (JMLR 22), stable_baselines3.SAC
+  statement: >-
+    A faithful SAC with Haarnoja et al.'s hyperparameters learns as well as a well-maintained library
+    implementation given the same hyperparameters.
+paper_result:
+  summary: >-
+    No single number: the reference is SB3's SAC run here under identical settings. Haarnoja et al. report
+    Hopper-v2 ≈ 3370 at 1M steps (read off their Fig. 1); InvertedPendulum is solved (1000) by both libraries
+    in their public benchmarks.
+  seeds: null
+experiment:
+  kind: rl
+  tasks: [InvertedPendulum-v5, Hopper-v5]
+  conditions:
+    harness-sac:
+      algorithm: sac
+      label: harness SAC
+      hyperparameters:
+        start_steps: 1000
+        update_after: 1000
+      notes: >-
+        Haarnoja et al. 2018b defaults; random start shortened to 1000 steps (softlearning's base
+        n_initial_exploration_steps) because SB3 has a single learning_starts for the random phase and the
+        first update.
+    sb3-sac:
+      algorithm: sb3_sac
+      label: SB3 SAC
+      hyperparameters:
+        start_steps: 1000
+        update_after: 1000
+      notes: stable_baselines3.SAC('MlpPolicy') with the same values (see harness/algorithms/sb3_sac.py).
+metric:
+  name: final_return
+  last_evals: 3
+  normalize:
+    InvertedPendulum-v5:
+      min: 5.1
+      max: 1000.0
+      source: >-
+        min: uniform-random policy, `harness random-score InvertedPendulum-v5 --episodes 100 --seed 0`;
+        max: the task's maximum return (1 per step for 1000 steps)
+    Hopper-v5:
+      min: 18.5
+      max: 3370.0
+      source: >-
+        min: uniform-random policy, `harness random-score Hopper-v5 --episodes 100 --seed 0`;
+        max: SAC on Hopper-v2 at 1M steps, Haarnoja et al. 2018b Fig. 1 (read off the plot)
+budgets:
+  smoke:
+    tasks: [InvertedPendulum-v5]
+    seeds: 2
+    steps: 1500
+    eval_every: 500
+    eval_episodes: 2
+    notes: Plumbing only; 500 updates.
+  reduced:
+    seeds: 5
+    steps: {InvertedPendulum-v5: 20000, Hopper-v5: 50000}
+    eval_every: 2500
+    eval_episodes: 5
+    notes: >-
+      5 seeds. InvertedPendulum is solved well inside 20k steps; Hopper at 50k steps (5% of Haarnoja et al.'s
+      1M) compares early learning speed, not the asymptote.
+  paper:
+    seeds: 10
+    steps: {InvertedPendulum-v5: 100000, Hopper-v5: 1000000}
+    eval_every: 5000
+    eval_episodes: 10
+    notes: Haarnoja et al.'s Hopper budget (1M steps); 10 seeds for a tight probability-of-improvement CI.
+verdict:
+  compare: {x: harness-sac, y: sb3-sac}
+  supported_if: "probability_of_improvement.ci_low > 0.3"
+  contradicted_if: "probability_of_improvement.ci_high < 0.5"
+  rationale: >-
+    Non-inferiority. P(harness > SB3) = 0.5 when the two are equal. Supported when the whole 95% CI lies above
+    0.3 (SB3 does not win clearly more than 70% of run pairings, roughly an effect size below d ≈ 0.7);
+    contradicted when the whole CI lies below 0.5 (SB3's SAC is better); otherwise inconclusive, and more
+    seeds are needed.
+deviations:
+  - Gymnasium v5 tasks on mujoco>=3 (Haarnoja et al. used gym v2 on mujoco-py); see the task notes.
+  - Random start of 1000 steps instead of softlearning's 10000 (SB3 cannot separate it from the update delay).

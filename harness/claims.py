@@ -1,0 +1,468 @@
+"""Claim files: their pydantic schema, a safe YAML loader, and errors that name the file and the field."""
+
+from __future__ import annotations
+
+import difflib
+import re
+from pathlib import Path
+from typing import Annotated, Any, Literal, Optional, Union
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
+
+from harness.algorithms import ALGORITHMS
+from harness.hyperparameters import Hyperparameters
+from harness.tasks import PATH_COMPONENT, TASKS, task_slug
+from harness.validation import FieldError
+from harness.verdict import RuleError, check_rule, statistic_vocabulary
+
+SCHEMA_VERSION = 1
+BUDGET_NAMES = ("smoke", "reduced", "paper")
+MAX_CLAIM_BYTES = 1_000_000
+
+
+class ClaimError(Exception):
+    """A claim file that cannot be used; `str()` is one line per problem: `file: field.path: message`."""
+
+    def __init__(self, path: Path | str, problems: list[tuple[str, str]]):
+        self.path = str(path)
+        self.problems = problems
+        super().__init__("\n".join(f"{self.path}: {field}: {message}" if field else f"{self.path}: {message}"
+                                   for field, message in problems))
+
+
+class StrictModel(BaseModel):
+    # strict: YAML `true` is not the integer 1 and "5" is not 5; NaN and inf are never valid claim numbers.
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+
+PathName = Annotated[str, Field(pattern=PATH_COMPONENT.pattern, max_length=64)]
+
+
+class Source(StrictModel):
+    document: Optional[str] = Field(
+        description="The source document's file name in shared/seeds/, or null for the harness's own checks."
+    )
+    reference: str = Field(min_length=1, description="Citation, with the figure/table/section the claim is from.")
+    statement: str = Field(min_length=1, description="The claim in the source's own words (or a faithful summary).")
+
+
+class PaperResult(StrictModel):
+    summary: str = Field(min_length=1, description="What the source reports, for the side-by-side table.")
+    seeds: Optional[int] = Field(None, ge=1, description="Seeds the source used, if stated.")
+
+
+def _condition_model(name: str, hyperparameters: type[Hyperparameters]) -> type[BaseModel]:
+    return create_model(
+        f"Condition_{name}",
+        __base__=StrictModel,
+        algorithm=(Literal[name], Field(description=ALGORITHMS[name].description)),
+        label=(Optional[str], Field(None, description="Display name in the report (default: the condition key).")),
+        hyperparameters=(hyperparameters, Field(default_factory=hyperparameters)),
+        notes=(Optional[str], Field(None, description="Why this condition is in the claim.")),
+    )
+
+
+_CONDITION_MODELS = tuple(_condition_model(a.name, a.hyperparameters) for a in ALGORITHMS.values())
+Condition = Annotated[Union[_CONDITION_MODELS], Field(discriminator="algorithm")]  # type: ignore[valid-type]
+
+
+class Experiment(StrictModel):
+    kind: Literal["rl"] = Field(description="What the runs are: `rl` = training runs scored by evaluation return.")
+    tasks: list[str] = Field(min_length=1, max_length=64, description="Task ids (gymnasium ids), see harness/tasks.py.")
+    env_kwargs: dict[str, dict[str, Union[bool, int, float, str]]] = Field(
+        default_factory=dict, description="Per-task keyword arguments for gymnasium.make."
+    )
+    conditions: dict[str, Condition] = Field(  # type: ignore[valid-type]
+        min_length=1, max_length=64, description="Named arms of the experiment, each an algorithm + hyperparameters."
+    )
+
+
+class Normalization(StrictModel):
+    min: float = Field(description="Score mapped to 0 (e.g. a uniform-random policy).")
+    max: float = Field(description="Score mapped to 1 (e.g. a published reference).")
+    source: str = Field(min_length=1, description="Where both numbers come from.")
+
+
+class Metric(StrictModel):
+    name: Literal["final_return"] = Field(
+        description="`final_return`: mean evaluation return over the last `last_evals` evaluations of a run."
+    )
+    last_evals: int = Field(1, ge=1, le=1000, description="How many final evaluations are averaged.")
+    normalize: Optional[dict[str, Normalization]] = Field(
+        None, description="Per-task (score - min) / (max - min), applied before aggregating across tasks."
+    )
+
+
+class Budget(StrictModel):
+    seeds: int = Field(ge=1, le=1000, description="Seeds per (condition, task); seeds are 0..seeds-1.")
+    steps: Union[int, dict[str, int]] = Field(description="Env steps per run, or a mapping task -> steps.")
+    eval_every: int = Field(ge=1, description="Env steps between evaluations.")
+    eval_episodes: int = Field(ge=1, le=1000, description="Episodes per evaluation.")
+    tasks: Optional[list[str]] = Field(None, min_length=1, description="Subset of experiment.tasks (default: all).")
+    conditions: Optional[list[str]] = Field(
+        None, min_length=1, description="Subset of experiment.conditions (default: all)."
+    )
+    checkpoint_every: Optional[int] = Field(
+        None, ge=1, description="Env steps between checkpoints (taken at the next episode end); default steps/10."
+    )
+    overrides: dict[str, dict[str, Any]] = Field(
+        default_factory=dict, description="condition -> hyperparameters replaced at this budget (say why in notes)."
+    )
+    bootstrap_reps: Optional[int] = Field(
+        None, ge=10, le=1_000_000, description="Bootstrap replications (default: smoke 200, reduced 2000, paper 50000)."
+    )
+    notes: Optional[str] = Field(None, description="Why this budget is what it is.")
+
+    def steps_for(self, task: str) -> int:
+        return self.steps if isinstance(self.steps, int) else self.steps[task]
+
+
+class Budgets(StrictModel):
+    smoke: Budget = Field(description="Plumbing only: seconds per run; its verdict is never evidence.")
+    reduced: Budget = Field(description="What a 2-core machine runs in about two hours (the default).")
+    paper: Budget = Field(description="The source's budget, for a cluster or a GPU machine.")
+
+
+class Compare(StrictModel):
+    x: str = Field(description="The condition the claim says is better (or not worse).")
+    y: str = Field(description="The condition it is compared with.")
+
+
+class VerdictRules(StrictModel):
+    compare: Optional[Compare] = Field(None, description="The pair whose probability of improvement P(x > y) is computed.")
+    supported_if: str = Field(min_length=1, description="Rule (harness/verdict.py grammar) under which the claim holds.")
+    contradicted_if: str = Field(min_length=1, description="Rule under which the claim is contradicted.")
+    rationale: str = Field(min_length=1, description="Why these thresholds, written before anything ran.")
+
+
+class Claim(StrictModel):
+    schema_version: Literal[1] = Field(description="Claim file format version.")
+    id: PathName = Field(description="Equals the file name without .yaml; lower-case, [a-z0-9._-].")
+    title: str = Field(min_length=1, max_length=300)
+    source: Source
+    paper_result: PaperResult
+    experiment: Experiment
+    metric: Metric
+    budgets: Budgets
+    verdict: VerdictRules
+    deviations: list[str] = Field(default_factory=list, description="Every known departure from the source.")
+
+    @model_validator(mode="after")
+    def _check_consistency(self) -> "Claim":
+        _check_tasks(self)
+        _check_conditions(self)
+        for budget_name in BUDGET_NAMES:
+            _check_budget(self, budget_name)
+        _check_verdict(self)
+        return self
+
+    # -- resolved views -------------------------------------------------------------------------------------
+    def budget(self, name: str) -> Budget:
+        if name not in BUDGET_NAMES:
+            raise KeyError(f"unknown budget {name!r}; known: {', '.join(BUDGET_NAMES)}")
+        return getattr(self.budgets, name)
+
+    def tasks_for(self, budget_name: str) -> list[str]:
+        return list(self.budget(budget_name).tasks or self.experiment.tasks)
+
+    def conditions_for(self, budget_name: str) -> list[str]:
+        return list(self.budget(budget_name).conditions or self.experiment.conditions)
+
+    def task_for_slug(self, slug: str) -> str:
+        for task in self.experiment.tasks:
+            if task_slug(task) == slug or task == slug:
+                return task
+        raise KeyError(f"claim {self.id!r} has no task {slug!r}")
+
+    def label(self, condition: str) -> str:
+        return self.experiment.conditions[condition].label or condition
+
+    def hyperparameters_for(self, condition: str, budget_name: str) -> Hyperparameters:
+        base = self.experiment.conditions[condition].hyperparameters
+        override = self.budget(budget_name).overrides.get(condition)
+        if not override:
+            return base
+        return type(base).model_validate({**base.model_dump(), **override})
+
+
+def _check_tasks(claim: Claim) -> None:
+    slugs: dict[str, str] = {}
+    for i, task in enumerate(claim.experiment.tasks):
+        if task not in TASKS:
+            raise FieldError(f"experiment.tasks[{i}]", f"unknown task {task!r} (known: {', '.join(sorted(TASKS))})")
+        slug = task_slug(task)
+        if slug in slugs:
+            raise FieldError(f"experiment.tasks[{i}]", f"{task!r} repeats {slugs[slug]!r} (same path component)")
+        slugs[slug] = task
+    for task in claim.experiment.env_kwargs:
+        if task not in claim.experiment.tasks:
+            raise FieldError(f"experiment.env_kwargs.{task}", "not one of experiment.tasks")
+    if claim.metric.normalize is not None:
+        missing = [t for t in claim.experiment.tasks if t not in claim.metric.normalize]
+        extra = [t for t in claim.metric.normalize if t not in claim.experiment.tasks]
+        if extra:
+            raise FieldError(f"metric.normalize.{extra[0]}", "not one of experiment.tasks")
+        if missing:
+            raise FieldError("metric.normalize", f"missing task {missing[0]!r} (normalize every task or none)")
+        for task, norm in claim.metric.normalize.items():
+            if not norm.max > norm.min:
+                raise FieldError(f"metric.normalize.{task}", "max must be greater than min")
+
+
+def _check_conditions(claim: Claim) -> None:
+    for name, condition in claim.experiment.conditions.items():
+        if not PATH_COMPONENT.match(name) or len(name) > 64:
+            raise FieldError(f"experiment.conditions.{name}", "condition names must match [a-z0-9][a-z0-9._-]*")
+        if ALGORITHMS[condition.algorithm].kind != claim.experiment.kind:
+            raise FieldError(
+                f"experiment.conditions.{name}.algorithm",
+                f"{condition.algorithm!r} runs {ALGORITHMS[condition.algorithm].kind!r} experiments, "
+                f"not {claim.experiment.kind!r}",
+            )
+
+
+def _check_subset(field: str, values: list[str] | None, allowed: list[str], what: str) -> None:
+    for i, value in enumerate(values or []):
+        if value not in allowed:
+            raise FieldError(f"{field}[{i}]", f"{value!r} is not one of {what}")
+    if values and len(set(values)) != len(values):
+        raise FieldError(field, "repeats an entry")
+
+
+def _check_budget(claim: Claim, name: str) -> None:
+    budget: Budget = getattr(claim.budgets, name)
+    prefix = f"budgets.{name}"
+    _check_subset(f"{prefix}.tasks", budget.tasks, claim.experiment.tasks, "experiment.tasks")
+    _check_subset(f"{prefix}.conditions", budget.conditions, list(claim.experiment.conditions),
+                  "experiment.conditions")
+    tasks = claim.tasks_for(name)
+    if isinstance(budget.steps, dict):
+        for task, steps in budget.steps.items():
+            if task not in tasks:
+                raise FieldError(f"{prefix}.steps.{task}", "not one of this budget's tasks")
+            if steps < 1:
+                raise FieldError(f"{prefix}.steps.{task}", "must be ≥ 1")
+        missing = [t for t in tasks if t not in budget.steps]
+        if missing:
+            raise FieldError(f"{prefix}.steps", f"missing task {missing[0]!r}")
+    elif budget.steps < 1:
+        raise FieldError(f"{prefix}.steps", "must be ≥ 1")
+    for task in tasks:
+        if budget.eval_every > budget.steps_for(task):
+            raise FieldError(f"{prefix}.eval_every", f"is larger than the steps of {task!r}: no evaluation would run")
+        evaluations = budget.steps_for(task) // budget.eval_every
+        if claim.metric.last_evals > evaluations:
+            raise FieldError(
+                "metric.last_evals", f"{claim.metric.last_evals} > the {evaluations} evaluations of budget {name!r}"
+            )
+    for condition, override in budget.overrides.items():
+        if condition not in claim.experiment.conditions:
+            raise FieldError(f"{prefix}.overrides.{condition}", "not one of experiment.conditions")
+        try:
+            claim.hyperparameters_for(condition, name)
+        except ValidationError as error:
+            field, message = _describe(error.errors()[0], override)
+            raise FieldError(f"{prefix}.overrides.{condition}.{field}".rstrip("."), message) from None
+
+
+def _check_verdict(claim: Claim) -> None:
+    compare = claim.verdict.compare
+    conditions = list(claim.experiment.conditions)
+    if compare is not None:
+        for side in ("x", "y"):
+            if getattr(compare, side) not in conditions:
+                raise FieldError(f"verdict.compare.{side}", f"{getattr(compare, side)!r} is not a condition")
+        if compare.x == compare.y:
+            raise FieldError("verdict.compare", "x and y must differ")
+    vocabulary = statistic_vocabulary(conditions, compare is not None)
+    for field in ("supported_if", "contradicted_if"):
+        try:
+            check_rule(getattr(claim.verdict, field), vocabulary)
+        except RuleError as error:
+            raise FieldError(f"verdict.{field}", str(error)) from None
+
+
+# -- loading ------------------------------------------------------------------------------------------------
+
+
+class _ClaimLoader(yaml.SafeLoader):
+    """SafeLoader that also rejects aliases (no 'billion laughs') and duplicate keys, and reads 1e-3 as a float."""
+
+    def compose_node(self, parent, index):  # type: ignore[no-untyped-def]
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.MarkedYAMLError(None, None, "YAML aliases are not allowed in claim files", event.start_mark)
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node, deep=False):  # type: ignore[no-untyped-def]
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if isinstance(key, (list, dict)):
+                raise yaml.MarkedYAMLError(None, None, "mapping keys must be plain values", key_node.start_mark)
+            if key in seen:
+                raise yaml.MarkedYAMLError(None, None, f"duplicate key {key!r}", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+# YAML 1.1 (PyYAML's default) reads `1e-3` as a string; claims use YAML 1.2 numbers.
+_ClaimLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:\d[\d_]*)?(?:\.\d*)?[eE][-+]?\d+$"),
+    list("-+0123456789."),
+)
+
+
+def parse_yaml(text: str) -> Any:
+    return yaml.load(text, Loader=_ClaimLoader)  # noqa: S506 - a SafeLoader subclass
+
+
+_MESSAGES = {
+    "missing": "required field missing",
+    "int_type": "must be an integer",
+    "int_parsing": "must be an integer",
+    "int_from_float": "must be an integer",
+    "float_type": "must be a number",
+    "float_parsing": "must be a number",
+    "finite_number": "must be a finite number",
+    "string_type": "must be a string",
+    "bool_type": "must be true or false",
+    "list_type": "must be a list",
+    "tuple_type": "must be a list",
+    "dict_type": "must be a mapping",
+    "model_type": "must be a mapping",
+    "model_attributes_type": "must be a mapping",
+    "none_required": "must be null",
+}
+
+
+def _known_keys() -> set[str]:
+    keys: set[str] = set()
+    models: list[type[BaseModel]] = [Claim, *_CONDITION_MODELS]
+    models += [a.hyperparameters for a in ALGORITHMS.values()]
+    for model in models:
+        keys |= set(model.model_fields)
+    for model in (Source, PaperResult, Experiment, Normalization, Metric, Budget, Budgets, Compare, VerdictRules):
+        keys |= set(model.model_fields)
+    return keys
+
+
+def _message(error: dict[str, Any]) -> str:
+    kind, ctx = error["type"], error.get("ctx", {})
+    if kind in _MESSAGES:
+        return _MESSAGES[kind]
+    if kind == "extra_forbidden":
+        key = str(error["loc"][-1]) if error["loc"] else ""
+        close = difflib.get_close_matches(key, sorted(_known_keys()), n=1)
+        return "unknown key" + (f" (did you mean {close[0]!r}?)" if close else "")
+    if kind in ("greater_than_equal", "greater_than", "less_than_equal", "less_than"):
+        symbol = {"greater_than_equal": "≥", "greater_than": ">", "less_than_equal": "≤", "less_than": "<"}[kind]
+        bound = next(iter(ctx.values()))
+        return f"must be {symbol} {bound}"
+    if kind in ("too_short", "too_long"):
+        return error["msg"].replace("List", "list").replace("Dictionary", "mapping")
+    if kind == "literal_error":
+        return f"must be {ctx.get('expected')}"
+    if kind == "union_tag_invalid":
+        return f"unknown algorithm {ctx.get('tag')!r} (known: {', '.join(sorted(ALGORITHMS))})"
+    if kind == "union_tag_not_found":
+        return "required field missing: algorithm"
+    if kind == "string_pattern_mismatch":
+        return "must match [a-z0-9][a-z0-9._-]* (it becomes a path component)"
+    if kind == "string_too_long":
+        return f"must be at most {ctx.get('max_length')} characters"
+    if kind == "string_too_short":
+        return "must not be empty"
+    if kind == "value_error":
+        original = ctx.get("error")
+        return original.message if isinstance(original, FieldError) else str(original)
+    return error["msg"]
+
+
+def _describe(error: dict[str, Any], data: Any) -> tuple[str, str]:
+    """(field path, message) for one pydantic error, with the path walked through the user's own data.
+
+    pydantic's locations include union-member labels (`int`, `dict[str,int]`, an algorithm tag) that are not in
+    the file; a location element is kept only if it indexes into the data (or names the missing key).
+    """
+    parts: list[str] = []
+    node = data
+    loc = list(error["loc"])
+    for position, element in enumerate(loc):
+        last = position == len(loc) - 1
+        if isinstance(node, dict) and element in node:
+            node = node[element]
+        elif isinstance(node, list) and isinstance(element, int) and 0 <= element < len(node):
+            node = node[element]
+        elif last and error["type"] == "missing":
+            pass
+        else:
+            continue
+        parts.append(f"[{element}]" if isinstance(element, int) else ("." if parts else "") + str(element))
+    original = error.get("ctx", {}).get("error")
+    if isinstance(original, FieldError):  # a cross-field check: its field is relative to where it was raised
+        parts.append(("." if parts else "") + original.field)
+    return "".join(parts), _message(error)
+
+
+def _problems(error: ValidationError, data: Any) -> list[tuple[str, str]]:
+    merged: dict[str, list[str]] = {}
+    for item in error.errors():
+        field, message = _describe(item, data)
+        if message not in merged.setdefault(field, []):
+            merged[field].append(message)
+    return [(field, " or ".join(messages)) for field, messages in merged.items()]
+
+
+def validate_claim_data(data: Any, path: Path | str = "<claim>") -> Claim:
+    if data is None:
+        raise ClaimError(path, [("", "the file is empty")])
+    if not isinstance(data, dict):
+        raise ClaimError(path, [("", f"the file must be a YAML mapping of fields, found a {type(data).__name__}")])
+    try:
+        return Claim.model_validate(data)
+    except ValidationError as error:
+        raise ClaimError(path, _problems(error, data)) from None
+
+
+def load_claim(path: Path | str) -> Claim:
+    """Read, parse and validate one claim file; every failure is a ClaimError naming the file and field."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as error:
+        raise ClaimError(path, [("", f"cannot read the file ({error.strerror})")]) from None
+    if len(raw) > MAX_CLAIM_BYTES:
+        raise ClaimError(path, [("", f"the file is larger than {MAX_CLAIM_BYTES} bytes")])
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ClaimError(path, [("", "not UTF-8 text")]) from None
+    try:
+        data = parse_yaml(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+        raise ClaimError(path, [("", f"not valid YAML: {problem}{where}")]) from None
+    claim = validate_claim_data(data, path)
+    if claim.id != path.stem:
+        raise ClaimError(path, [("id", f"{claim.id!r} must equal the file name {path.stem!r}")])
+    return claim
+
+
+def claim_paths(claims_dir: Path | str) -> list[Path]:
+    return sorted(Path(claims_dir).glob("*.yaml"))
+
+
+def load_claims(claims_dir: Path | str, ids: list[str] | None = None) -> dict[str, Claim]:
+    """Every claim in a folder (or the selected ids), validated; unknown ids are an error."""
+    paths = {p.stem: p for p in claim_paths(claims_dir)}
+    if ids:
+        unknown = [i for i in ids if i not in paths]
+        if unknown:
+            raise ClaimError(claims_dir, [("", f"no claim file for id {unknown[0]!r} (known: {', '.join(paths)})")])
+        paths = {i: paths[i] for i in ids}
+    return {claim_id: load_claim(path) for claim_id, path in paths.items()}

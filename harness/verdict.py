@@ -1,0 +1,221 @@
+"""Pre-registered verdict rules: a small grammar (never `eval`), the statistics a rule may name, the verdict.
+
+Grammar::
+
+    rule       := or_expr
+    or_expr    := and_expr ("or" and_expr)*
+    and_expr   := atom ("and" atom)*
+    atom       := "(" or_expr ")" | operand COMPARATOR operand
+    operand    := STATISTIC | NUMBER
+    COMPARATOR := "<" | "<=" | ">" | ">="
+
+e.g. ``probability_of_improvement.ci_low > 0.3 and iqm.sac.point >= 0.5``.
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+import re
+from dataclasses import dataclass
+from typing import Callable, Iterable, Mapping, Union
+
+SMOKE_TEXT = "smoke budget — not evidence"
+OUTCOMES = ("supported", "contradicted", "inconclusive", "smoke")
+INTERVAL_FIELDS = ("point", "ci_low", "ci_high")
+PER_CONDITION_AGGREGATES = ("iqm", "mean", "median")
+PAIRWISE = ("probability_of_improvement", "iqm_difference")
+
+_TOKEN = re.compile(
+    r"\s*(?:(?P<number>-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
+    r"|(?P<comparator><=|>=|<|>)"
+    r"|(?P<paren>[()])"
+    r"|(?P<name>[A-Za-z_][A-Za-z0-9_.\-]*))"
+)
+_COMPARATORS: dict[str, Callable[[float, float], bool]] = {
+    "<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge,
+}
+
+
+class RuleError(ValueError):
+    """A rule that does not parse or names a statistic the claim does not produce."""
+
+
+@dataclass(frozen=True)
+class Comparison:
+    left: Union[str, float]
+    comparator: str
+    right: Union[str, float]
+
+
+@dataclass(frozen=True)
+class BoolOp:
+    op: str  # "and" | "or"
+    terms: tuple["Rule", ...]
+
+
+Rule = Union[Comparison, BoolOp]
+
+
+def _tokenize(text: str) -> list[tuple[str, str]]:
+    tokens, position = [], 0
+    text = text.rstrip()
+    while position < len(text):
+        match = _TOKEN.match(text, position)
+        if match is None or match.end() == position:
+            raise RuleError(f"unexpected character {text[position:].lstrip()[:1]!r} at position {position}")
+        kind = match.lastgroup
+        value = match.group(kind)
+        if kind == "name" and value in ("and", "or"):
+            kind = value
+        tokens.append((kind, value))
+        position = match.end()
+    return tokens
+
+
+class _Parser:
+    def __init__(self, text: str):
+        self.tokens = _tokenize(text)
+        self.index = 0
+
+    def peek(self) -> tuple[str, str] | None:
+        return self.tokens[self.index] if self.index < len(self.tokens) else None
+
+    def take(self, kind: str | None = None) -> tuple[str, str]:
+        token = self.peek()
+        if token is None:
+            raise RuleError("rule ends too early" + (f": expected {kind}" if kind else ""))
+        if kind is not None and token[0] != kind:
+            raise RuleError(f"expected {kind}, found {token[1]!r}")
+        self.index += 1
+        return token
+
+    def parse(self) -> Rule:
+        if not self.tokens:
+            raise RuleError("empty rule")
+        rule = self.or_expr()
+        if self.peek() is not None:
+            raise RuleError(f"unexpected {self.peek()[1]!r} after a complete rule")
+        return rule
+
+    def or_expr(self) -> Rule:
+        terms = [self.and_expr()]
+        while self.peek() and self.peek()[0] == "or":
+            self.take("or")
+            terms.append(self.and_expr())
+        return terms[0] if len(terms) == 1 else BoolOp("or", tuple(terms))
+
+    def and_expr(self) -> Rule:
+        terms = [self.atom()]
+        while self.peek() and self.peek()[0] == "and":
+            self.take("and")
+            terms.append(self.atom())
+        return terms[0] if len(terms) == 1 else BoolOp("and", tuple(terms))
+
+    def atom(self) -> Rule:
+        token = self.peek()
+        if token and token[0] == "paren" and token[1] == "(":
+            self.take()
+            inner = self.or_expr()
+            closing = self.take("paren")
+            if closing[1] != ")":
+                raise RuleError("expected ')'")
+            return inner
+        left = self.operand()
+        comparator = self.take("comparator")[1]
+        right = self.operand()
+        if isinstance(left, float) and isinstance(right, float):
+            raise RuleError("a comparison must name at least one statistic")
+        return Comparison(left, comparator, right)
+
+    def operand(self) -> Union[str, float]:
+        kind, value = self.take()
+        if kind == "number":
+            return float(value)
+        if kind == "name":
+            return value
+        raise RuleError(f"expected a statistic or a number, found {value!r}")
+
+
+def parse_rule(text: str) -> Rule:
+    """Parse a rule; raises RuleError with a readable reason."""
+    return _Parser(text).parse()
+
+
+def rule_statistics(rule: Rule) -> set[str]:
+    """Every statistic name a rule mentions."""
+    if isinstance(rule, Comparison):
+        return {side for side in (rule.left, rule.right) if isinstance(side, str)}
+    return set().union(*(rule_statistics(term) for term in rule.terms))
+
+
+def statistic_vocabulary(conditions: Iterable[str], has_comparison: bool) -> set[str]:
+    """The statistics stats.json provides for a claim, hence the names its rules may use."""
+    names = {
+        f"{aggregate}.{condition}.{field}"
+        for aggregate in PER_CONDITION_AGGREGATES
+        for condition in conditions
+        for field in INTERVAL_FIELDS
+    }
+    if has_comparison:
+        names |= {f"{pairwise}.{field}" for pairwise in PAIRWISE for field in INTERVAL_FIELDS}
+    return names
+
+
+def check_rule(text: str, vocabulary: set[str]) -> Rule:
+    rule = parse_rule(text)
+    unknown = sorted(rule_statistics(rule) - vocabulary)
+    if unknown:
+        raise RuleError(f"unknown statistic {unknown[0]!r} (known: {', '.join(sorted(vocabulary))})")
+    return rule
+
+
+def evaluate_rule(rule: Rule, statistics: Mapping[str, float]) -> bool:
+    """True where the rule holds; a comparison with a missing or NaN statistic is False (it cannot be shown)."""
+    if isinstance(rule, BoolOp):
+        results = (evaluate_rule(term, statistics) for term in rule.terms)
+        return all(results) if rule.op == "and" else any(results)
+
+    def value(side: Union[str, float]) -> float:
+        if isinstance(side, float):
+            return side
+        found = statistics.get(side)
+        return math.nan if found is None else float(found)
+
+    left, right = value(rule.left), value(rule.right)
+    if math.isnan(left) or math.isnan(right):
+        return False
+    return _COMPARATORS[rule.comparator](left, right)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    outcome: str
+    text: str
+    supported_rule_held: bool
+    contradicted_rule_held: bool
+
+    def as_dict(self) -> dict[str, object]:
+        return {
+            "outcome": self.outcome,
+            "text": self.text,
+            "supported_rule_held": self.supported_rule_held,
+            "contradicted_rule_held": self.contradicted_rule_held,
+        }
+
+
+def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, float], budget: str) -> Verdict:
+    """Apply a claim's two pre-registered rules. At the smoke budget the answer is never evidence."""
+    supported = evaluate_rule(parse_rule(supported_if), statistics)
+    contradicted = evaluate_rule(parse_rule(contradicted_if), statistics)
+    if supported and contradicted:
+        outcome, text = "inconclusive", "both pre-registered rules held: the rules overlap, so no verdict"
+    elif supported:
+        outcome, text = "supported", f"supported: {supported_if}"
+    elif contradicted:
+        outcome, text = "contradicted", f"contradicted: {contradicted_if}"
+    else:
+        outcome, text = "inconclusive", "neither pre-registered rule held"
+    if budget == "smoke":
+        return Verdict("smoke", f"{SMOKE_TEXT} (rules would say: {outcome})", supported, contradicted)
+    return Verdict(outcome, text, supported, contradicted)

@@ -1,0 +1,61 @@
+"""Shared fixtures: a small valid claim (as data and as a file) and a temporary project layout."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parent.parent
+
+TINY_CLAIM: dict[str, Any] = {
+    "schema_version": 1,
+    "id": "tiny",
+    "title": "A tiny claim for tests",
+    "source": {"document": None, "reference": "tests", "statement": "SAC learns InvertedPendulum."},
+    "paper_result": {"summary": "n/a"},
+    "experiment": {
+        "kind": "rl",
+        "tasks": ["InvertedPendulum-v5"],
+        "conditions": {
+            "sac": {"algorithm": "sac", "hyperparameters": {"start_steps": 200, "update_after": 200,
+                                                           "batch_size": 64, "hidden_sizes": [32, 32]}},
+            "sb3": {"algorithm": "sb3_sac", "hyperparameters": {"start_steps": 200, "update_after": 200,
+                                                               "batch_size": 64, "hidden_sizes": [32, 32]}},
+        },
+    },
+    "metric": {"name": "final_return", "last_evals": 1},
+    "budgets": {
+        "smoke": {"seeds": 2, "steps": 600, "eval_every": 300, "eval_episodes": 2},
+        "reduced": {"seeds": 2, "steps": 3000, "eval_every": 500, "eval_episodes": 2, "checkpoint_every": 400},
+        "paper": {"seeds": 5, "steps": 100000, "eval_every": 5000, "eval_episodes": 10},
+    },
+    "verdict": {
+        "compare": {"x": "sac", "y": "sb3"},
+        "supported_if": "probability_of_improvement.ci_low > 0.3",
+        "contradicted_if": "probability_of_improvement.ci_high < 0.5",
+        "rationale": "test",
+    },
+}
+
+
+@pytest.fixture
+def claim_data() -> dict[str, Any]:
+    return copy.deepcopy(TINY_CLAIM)
+
+
+def write_claim(folder: Path, data: dict[str, Any], name: str | None = None) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name or data.get('id', 'claim')}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True), encoding="utf-8")
+    return path
+
+
+@pytest.fixture
+def claims_dir(tmp_path: Path, claim_data: dict[str, Any]) -> Path:
+    folder = tmp_path / "claims"
+    write_claim(folder, claim_data)
+    return folder

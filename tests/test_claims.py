@@ -1,0 +1,181 @@
+"""Claim files: the repository's own validate; every kind of bad file gets one line naming file and field, exit 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from harness.claims import ClaimError, claim_paths, load_claim
+from harness.cli import main
+from harness.schema_docs import REFERENCE_BEGIN, REFERENCE_END, claim_markdown_reference
+from tests.conftest import REPO, write_claim
+
+
+def test_every_claim_in_the_repository_validates() -> None:
+    paths = claim_paths(REPO / "claims")
+    assert paths, "the repository has no claims"
+    for path in paths:
+        claim = load_claim(path)
+        assert claim.id == path.stem
+
+
+def test_a_valid_claim_loads_with_resolved_defaults(claims_dir: Path) -> None:
+    claim = load_claim(claims_dir / "tiny.yaml")
+    hp = claim.hyperparameters_for("sac", "smoke")
+    assert hp.batch_size == 64 and hp.hidden_sizes == (32, 32)
+    assert hp.learning_rate == 3e-4 and hp.tau == 0.005 and hp.alpha == "auto"  # Haarnoja et al. defaults
+    assert claim.tasks_for("smoke") == ["InvertedPendulum-v5"]
+
+
+def test_yaml_1_2_exponent_numbers_are_floats(tmp_path: Path, claim_data: dict) -> None:
+    path = write_claim(tmp_path, claim_data)
+    path.write_text(path.read_text().replace("batch_size: 64", "batch_size: 64\n        learning_rate: 1e-3", 1))
+    assert load_claim(path).hyperparameters_for("sac", "smoke").learning_rate == pytest.approx(1e-3)
+
+
+def test_budget_overrides_are_validated_and_applied(tmp_path: Path, claim_data: dict) -> None:
+    claim_data["budgets"]["smoke"]["overrides"] = {"sac": {"batch_size": 16}}
+    claim = load_claim(write_claim(tmp_path, claim_data))
+    assert claim.hyperparameters_for("sac", "smoke").batch_size == 16
+    assert claim.hyperparameters_for("sac", "reduced").batch_size == 64
+
+
+def _mutations():
+    """(name, mutate(data) or raw text, expected 'field: message' fragment)."""
+
+    def set_path(path, value):
+        def mutate(data):
+            node = data
+            for key in path[:-1]:
+                node = node[key]
+            node[path[-1]] = value
+            return data
+        return mutate
+
+    def delete(path):
+        def mutate(data):
+            node = data
+            for key in path[:-1]:
+                node = node[key]
+            del node[path[-1]]
+            return data
+        return mutate
+
+    return [
+        ("seeds below one", set_path(["budgets", "smoke", "seeds"], 0), "budgets.smoke.seeds: must be ≥ 1"),
+        ("wrong type", set_path(["budgets", "smoke", "seeds"], "five"), "budgets.smoke.seeds: must be an integer"),
+        ("bool is not int", set_path(["budgets", "smoke", "eval_episodes"], True),
+         "budgets.smoke.eval_episodes: must be an integer"),
+        ("missing field", delete(["title"]), "title: required field missing"),
+        ("missing nested field", delete(["budgets", "paper", "eval_every"]),
+         "budgets.paper.eval_every: required field missing"),
+        ("unknown key", set_path(["budgets", "smoke", "sedes"], 3), "budgets.smoke.sedes: unknown key (did you mean 'seeds'?)"),
+        ("unknown hyperparameter", set_path(["experiment", "conditions", "sac", "hyperparameters", "batch_sise"], 3),
+         "experiment.conditions.sac.hyperparameters.batch_sise: unknown key (did you mean 'batch_size'?)"),
+        ("bad hyperparameter value", set_path(["experiment", "conditions", "sac", "hyperparameters", "gamma"], 1.5),
+         "experiment.conditions.sac.hyperparameters.gamma: must be ≤ 1"),
+        ("NaN", set_path(["experiment", "conditions", "sac", "hyperparameters", "tau"], float("nan")),
+         "experiment.conditions.sac.hyperparameters.tau: must be a finite number"),
+        ("unknown algorithm", set_path(["experiment", "conditions", "sac", "algorithm"], "ppo"),
+         "experiment.conditions.sac: unknown algorithm 'ppo'"),
+        ("unknown task", set_path(["experiment", "tasks"], ["InvertedPendulum-v5", "Pong-v9"]),
+         "experiment.tasks[1]: unknown task 'Pong-v9'"),
+        ("budget task not in experiment", set_path(["budgets", "smoke", "tasks"], ["Hopper-v5"]),
+         "budgets.smoke.tasks[0]: 'Hopper-v5' is not one of experiment.tasks"),
+        ("condition name with capitals", lambda d: {**d, "experiment": {**d["experiment"], "conditions": {
+            "SAC": d["experiment"]["conditions"]["sac"], "sb3": d["experiment"]["conditions"]["sb3"]}},
+            "verdict": {**d["verdict"], "compare": {"x": "SAC", "y": "sb3"}}},
+         "experiment.conditions.SAC: condition names must match"),
+        ("rule with unknown statistic", set_path(["verdict", "supported_if"], "iqm.ppo.point > 0.5"),
+         "verdict.supported_if: unknown statistic 'iqm.ppo.point'"),
+        ("rule that does not parse", set_path(["verdict", "contradicted_if"], "iqm.sac.point >"),
+         "verdict.contradicted_if: rule ends too early"),
+        ("compare names an unknown condition", set_path(["verdict", "compare", "y"], "td3"),
+         "verdict.compare.y: 'td3' is not a condition"),
+        ("sb3 cannot split start and update", set_path(
+            ["experiment", "conditions", "sb3", "hyperparameters", "update_after"], 500),
+         "experiment.conditions.sb3.hyperparameters.update_after: must equal start_steps (200)"),
+        ("bad override", set_path(["budgets", "smoke", "overrides"], {"sac": {"batch_size": -1}}),
+         "budgets.smoke.overrides.sac.batch_size: must be ≥ 1"),
+        ("id differs from file name", set_path(["id"], "other"), "id: 'other' must equal the file name 'tiny'"),
+        ("path traversal id", set_path(["id"], "../escape"), "id: must match [a-z0-9][a-z0-9._-]*"),
+        ("eval after the end", set_path(["budgets", "smoke", "eval_every"], 10_000),
+         "budgets.smoke.eval_every: is larger than the steps"),
+    ]
+
+
+@pytest.mark.parametrize("name,mutate,expected", _mutations(), ids=[m[0] for m in _mutations()])
+def test_bad_claim_gives_one_line_naming_file_and_field(tmp_path: Path, claim_data: dict, capsys, name, mutate,
+                                                        expected) -> None:
+    path = write_claim(tmp_path, mutate(claim_data), name="tiny")
+    assert main(["validate", str(path)]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1, lines
+    assert lines[0].startswith(f"{path}: {expected}"), lines[0]
+
+
+@pytest.mark.parametrize("text,expected", [
+    ("", "the file is empty"),
+    ("id: [unclosed", "not valid YAML"),
+    ("- a\n- list\n", "the file must be a YAML mapping of fields, found a list"),
+    ("a: &x [1]\nb: *x\n", "YAML aliases are not allowed"),
+    ("id: tiny\nid: tiny\n", "duplicate key 'id'"),
+    ("a: 1\n---\nb: 2\n", "not valid YAML"),
+])
+def test_unusable_files_give_one_line(tmp_path: Path, capsys, text: str, expected: str) -> None:
+    path = tmp_path / "tiny.yaml"
+    path.write_text(text)
+    assert main(["validate", str(path)]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"{path}: ") and expected in lines[0], lines
+
+
+def test_binary_file_is_refused(tmp_path: Path, capsys) -> None:
+    path = tmp_path / "tiny.yaml"
+    path.write_bytes(b"\xff\xfe\x00junk")
+    assert main(["validate", str(path)]) == 2
+    assert capsys.readouterr().err.strip() == f"{path}: not UTF-8 text"
+
+
+def test_validate_is_a_real_exit_code_and_runs_nothing(tmp_path: Path, claim_data: dict) -> None:
+    claim_data["budgets"]["smoke"]["seeds"] = 0
+    path = write_claim(tmp_path / "claims", claim_data)
+    done = subprocess.run([sys.executable, "-m", "harness", "validate", str(path)], capture_output=True, text=True,
+                          cwd=tmp_path)
+    assert done.returncode == 2
+    assert done.stderr.strip() == f"{path}: budgets.smoke.seeds: must be ≥ 1"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["claims"]  # nothing written
+
+
+def test_run_refuses_a_bad_claim_before_training(tmp_path: Path, claim_data: dict, capsys) -> None:
+    claim_data["experiment"]["conditions"]["sac"]["algorithm"] = "ppo"
+    folder = tmp_path / "claims"
+    write_claim(folder, claim_data)
+    code = main(["run", "--claims", str(folder), "--results", str(tmp_path / "results"), "--claim", "tiny",
+                 "--condition", "sac", "--task", "invertedpendulum-v5", "--seed", "0", "--budget", "smoke"])
+    assert code == 2
+    assert "unknown algorithm 'ppo'" in capsys.readouterr().err
+    assert not (tmp_path / "results").exists()
+
+
+def test_schema_is_json_and_the_readme_reference_is_current(capsys) -> None:
+    assert main(["schema"]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    assert schema["title"] == "Claim" and "budgets" in schema["properties"]
+    readme = (REPO / "claims" / "README.md").read_text(encoding="utf-8")
+    start, end = readme.index(REFERENCE_BEGIN), readme.index(REFERENCE_END) + len(REFERENCE_END)
+    assert readme[start:end] + "\n" == claim_markdown_reference(), (
+        "claims/README.md is stale: regenerate its field reference with `harness schema --markdown`"
+    )
+
+
+def test_claim_error_lists_every_problem(tmp_path: Path, claim_data: dict) -> None:
+    claim_data["budgets"]["smoke"]["seeds"] = 0
+    claim_data["budgets"]["reduced"]["eval_episodes"] = 0
+    with pytest.raises(ClaimError) as caught:
+        load_claim(write_claim(tmp_path, claim_data))
+    assert [field for field, _ in caught.value.problems] == ["budgets.smoke.seeds", "budgets.reduced.eval_episodes"]
