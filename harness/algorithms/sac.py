@@ -1,0 +1,167 @@
+"""Soft Actor-Critic (Haarnoja et al. 2018b, arXiv:1812.05905): twin clipped critics, automatic temperature.
+
+Read top to bottom: the agent (networks, one update), then `train`, the whole loop. Hyperparameters and their
+sources: harness/hyperparameters.py::SACHyperparameters. Speed without changing the math: twin critics as one
+batched ensemble, fused Adam, foreach Polyak, a preallocated replay buffer, inference-mode acting, and no
+critic-weight gradients in the actor loss.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import numpy as np
+import torch
+
+from harness.algorithms.critic_ensemble import EnsembleQ, polyak_update, soft_bellman_target
+from harness.algorithms.replay_buffer import ReplayBuffer, Transitions
+from harness.algorithms.tanh_gaussian import TanhGaussianActor
+from harness.hyperparameters import SACHyperparameters
+from harness.run_context import RunContext, env_rng_state, restore_env_rng
+from harness.seeding import derive_seed
+
+
+def make_adam(params, lr: float, device: torch.device) -> torch.optim.Adam:  # type: ignore[no-untyped-def]
+    # fused=True is the same Adam arithmetic in one kernel per step (measured faster on CPU and GPU).
+    return torch.optim.Adam(params, lr=lr, fused=device.type in ("cpu", "cuda"))
+
+
+class SACAgent:
+    def __init__(self, obs_dim: int, act_dim: int, hp: SACHyperparameters, device: torch.device):
+        self.hp = hp
+        self.device = device
+        self.actor = TanhGaussianActor(obs_dim, act_dim, hp.hidden_sizes, hp.activation, hp.log_std_bounds).to(device)
+        self.critic = EnsembleQ(obs_dim, act_dim, hp.hidden_sizes, hp.activation, n_members=2).to(device)
+        self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
+        self.actor_optimizer = make_adam(self.actor.parameters(), hp.learning_rate, device)
+        self.critic_optimizer = make_adam(self.critic.parameters(), hp.learning_rate, device)
+        self.learn_alpha = hp.alpha == "auto"
+        if self.learn_alpha:
+            # Haarnoja et al. 2018b, Eq. 18, optimized in log space as in softlearning.
+            self.log_alpha = torch.tensor(math.log(hp.initial_alpha), device=device, requires_grad=True)
+            self.alpha_optimizer = make_adam([self.log_alpha], hp.learning_rate, device)
+            self.target_entropy = float(-act_dim if hp.target_entropy == "auto" else hp.target_entropy)
+        else:
+            self.fixed_alpha = torch.tensor(float(hp.alpha), device=device)
+
+    def alpha(self) -> torch.Tensor:
+        return self.log_alpha.detach().exp() if self.learn_alpha else self.fixed_alpha
+
+    @torch.inference_mode()
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        action, _ = self.actor.sample(torch.as_tensor(obs, dtype=torch.float32, device=self.device).unsqueeze(0))
+        return action[0].cpu().numpy()
+
+    @torch.inference_mode()
+    def act_deterministic(self, obs: np.ndarray) -> np.ndarray:
+        return self.actor.deterministic(
+            torch.as_tensor(obs, dtype=torch.float32, device=self.device).unsqueeze(0)
+        )[0].cpu().numpy()
+
+    def update(self, batch: Transitions) -> None:
+        hp = self.hp
+        alpha = self.alpha()
+
+        # Critics: clipped double-Q soft Bellman target from the Polyak-averaged critics.
+        with torch.no_grad():
+            next_action, next_log_prob = self.actor.sample(batch.next_obs)
+            next_q = torch.amin(self.critic_target(batch.next_obs, next_action), dim=0)
+            target = soft_bellman_target(batch.reward, batch.terminated, next_q, next_log_prob, alpha, hp.gamma)
+        q = self.critic(batch.obs, batch.act)  # (2, batch)
+        critic_loss = 0.5 * (q - target).pow(2).mean(dim=1).sum()
+        self.critic_optimizer.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_optimizer.step()
+
+        # Actor: E[alpha log pi(a|s) - min_i Q_i(s, a)], a reparameterized; critic weights get no gradient.
+        action, log_prob = self.actor.sample(batch.obs)
+        q_pi = torch.amin(self.critic(batch.obs, action, detach_params=True), dim=0)
+        actor_loss = (alpha * log_prob - q_pi).mean()
+        self.actor_optimizer.zero_grad(set_to_none=True)
+        actor_loss.backward()
+        self.actor_optimizer.step()
+
+        if self.learn_alpha:
+            alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
+            self.alpha_optimizer.zero_grad(set_to_none=True)
+            alpha_loss.backward()
+            self.alpha_optimizer.step()
+
+        polyak_update(self.critic_target, self.critic, hp.tau)
+
+    def state_dict(self) -> dict[str, Any]:
+        state = {
+            "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
+            "critic_target": self.critic_target.state_dict(),
+            "actor_optimizer": self.actor_optimizer.state_dict(),
+            "critic_optimizer": self.critic_optimizer.state_dict(),
+        }
+        if self.learn_alpha:
+            state["log_alpha"] = self.log_alpha.detach().clone()
+            state["alpha_optimizer"] = self.alpha_optimizer.state_dict()
+        return state
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.actor.load_state_dict(state["actor"])
+        self.critic.load_state_dict(state["critic"])
+        self.critic_target.load_state_dict(state["critic_target"])
+        self.actor_optimizer.load_state_dict(state["actor_optimizer"])
+        self.critic_optimizer.load_state_dict(state["critic_optimizer"])
+        if self.learn_alpha:
+            with torch.no_grad():
+                self.log_alpha.copy_(state["log_alpha"])
+            self.alpha_optimizer.load_state_dict(state["alpha_optimizer"])
+
+
+def train(ctx: RunContext, hp: SACHyperparameters) -> SACAgent:
+    env = ctx.make_env()
+    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    agent = SACAgent(obs_dim, act_dim, hp, ctx.device)
+    # Capacity beyond the run's length is never used; allocating only what is reachable saves memory.
+    buffer = ReplayBuffer(obs_dim, act_dim, min(hp.buffer_size, ctx.total_steps), ctx.device)
+    rng = np.random.default_rng(derive_seed(ctx.seed, "sac"))  # random-phase actions and minibatch indices
+
+    restored = ctx.restore()
+    if restored is None:
+        step = 0
+        obs, _ = env.reset(seed=ctx.train_env_seed)
+    else:
+        step, state = restored
+        agent.load_state_dict(state["agent"])
+        buffer.load_state_dict(state["buffer"])
+        rng.bit_generator.state = state["rng"]
+        restore_env_rng(env, state["env_rng"])
+        obs, _ = env.reset()  # checkpoints are taken at episode ends, so a resumed run starts a fresh episode
+    obs = np.asarray(obs, dtype=np.float32)
+
+    while step < ctx.total_steps:
+        if step < hp.start_steps:
+            action = rng.uniform(-1.0, 1.0, act_dim).astype(np.float32)
+        else:
+            action = agent.act(obs)
+        next_obs, reward, terminated, truncated, _ = env.step(action)
+        next_obs = np.asarray(next_obs, dtype=np.float32)
+        # Truncation by the time limit is not termination: the target still bootstraps there.
+        buffer.add(obs, action, float(reward), next_obs, terminated)
+        obs = next_obs
+        step += 1
+
+        if step >= hp.update_after and step % hp.update_every == 0:
+            for _ in range(hp.gradient_steps):
+                agent.update(buffer.sample(hp.batch_size, rng))
+        if ctx.is_eval_step(step):
+            ctx.evaluate(step, agent.act_deterministic)
+        ctx.tick(step)
+
+        if terminated or truncated:
+            if ctx.checkpoint_due(step):
+                ctx.save_checkpoint(step, {
+                    "agent": agent.state_dict(), "buffer": buffer.state_dict(),
+                    "rng": rng.bit_generator.state, "env_rng": env_rng_state(env),
+                })
+            obs, _ = env.reset()
+            obs = np.asarray(obs, dtype=np.float32)
+    env.close()
+    return agent

@@ -1,0 +1,62 @@
+"""Stable-Baselines3's SAC, driven by the harness's runner with the harness's hyperparameters and evaluation.
+
+It is the reference a well-kept library gives; the `sac-reference` claim checks the harness's SAC against it.
+DEVIATION from the run contract: SB3's `learn()` loop cannot be resumed exactly, so a killed SB3 run restarts
+from scratch (its checkpoints are not written).
+"""
+
+from __future__ import annotations
+
+from torch import nn
+
+from harness.hyperparameters import SB3SACHyperparameters
+from harness.run_context import RunContext
+from harness.seeding import derive_seed
+
+_ACTIVATIONS = {"relu": nn.ReLU, "elu": nn.ELU, "tanh": nn.Tanh}
+
+
+def sb3_keyword_arguments(hp: SB3SACHyperparameters, total_steps: int) -> dict[str, object]:
+    """The `stable_baselines3.SAC(...)` arguments equivalent to the harness's hyperparameters.
+
+    SB3 hard-codes the log-std clamp to (-20, 2) (stable_baselines3/sac/policies.py); SB3SACHyperparameters
+    refuses any other value, so it needs no argument here.
+    """
+    return {
+        "learning_rate": hp.learning_rate,
+        "buffer_size": min(hp.buffer_size, total_steps),
+        "learning_starts": hp.start_steps,
+        "batch_size": hp.batch_size,
+        "tau": hp.tau,
+        "gamma": hp.gamma,
+        "train_freq": (hp.update_every, "step"),
+        "gradient_steps": hp.gradient_steps,
+        "ent_coef": f"auto_{hp.initial_alpha}" if hp.alpha == "auto" else float(hp.alpha),
+        "target_entropy": hp.target_entropy,
+        "policy_kwargs": {"net_arch": list(hp.hidden_sizes), "activation_fn": _ACTIVATIONS[hp.activation]},
+    }
+
+
+def train(ctx: RunContext, hp: SB3SACHyperparameters) -> object:
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    ctx.restore()  # not resumable: this only clears a stale checkpoint
+    env = ctx.make_env()
+    model = SAC("MlpPolicy", env, seed=derive_seed(ctx.seed, "sb3"), device=ctx.device, verbose=0,
+                **sb3_keyword_arguments(hp, ctx.total_steps))
+
+    def act(obs):  # type: ignore[no-untyped-def]
+        return model.predict(obs, deterministic=True)[0]
+
+    class HarnessEvaluation(BaseCallback):
+        def _on_step(self) -> bool:
+            step = self.num_timesteps
+            if ctx.is_eval_step(step):
+                ctx.evaluate(step, act)
+            ctx.tick(step)
+            return True
+
+    model.learn(total_timesteps=ctx.total_steps, callback=HarnessEvaluation(), progress_bar=False)
+    env.close()
+    return model

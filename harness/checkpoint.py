@@ -1,0 +1,64 @@
+"""Checkpoint files with a SHA-256 sidecar: written atomically, verified before anything is resumed from them."""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import logging
+import os
+from pathlib import Path
+from typing import Any
+
+import torch
+
+log = logging.getLogger(__name__)
+
+
+def _sidecar(path: Path) -> Path:
+    return path.with_name(path.name + ".sha256")
+
+
+def save_checkpoint(path: Path, state: dict[str, Any]) -> None:
+    """torch.save to a temp file, fsync, rename; then the sidecar. A crash leaves the old pair or no valid pair."""
+    buffer = io.BytesIO()
+    torch.save(state, buffer)
+    payload = buffer.getvalue()
+    digest = hashlib.sha256(payload).hexdigest()
+    sidecar = _sidecar(path)
+    # Remove the old sidecar first: a checkpoint without a matching sidecar is never trusted.
+    sidecar.unlink(missing_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "wb") as handle:
+        handle.write(payload)
+        handle.flush()
+        os.fsync(handle.fileno())
+    os.replace(tmp, path)
+    tmp_sidecar = sidecar.with_name(f".{sidecar.name}.tmp")
+    tmp_sidecar.write_text(f"{digest}  {path.name}\n")
+    os.replace(tmp_sidecar, sidecar)
+
+
+def load_checkpoint(path: Path) -> dict[str, Any] | None:
+    """The saved state, or None when there is none or it fails its checksum (logged; the files are removed)."""
+    sidecar = _sidecar(path)
+    if not path.exists():
+        return None
+    try:
+        expected = sidecar.read_text().split()[0]
+        payload = path.read_bytes()
+    except (OSError, IndexError):
+        log.warning("checkpoint %s has no readable checksum sidecar: ignoring it and starting from scratch", path)
+        remove_checkpoint(path)
+        return None
+    actual = hashlib.sha256(payload).hexdigest()
+    if actual != expected:
+        log.warning("checkpoint %s is corrupt (sha256 %s, sidecar says %s): starting from scratch",
+                    path, actual[:12], expected[:12])
+        remove_checkpoint(path)
+        return None
+    return torch.load(io.BytesIO(payload), weights_only=False)
+
+
+def remove_checkpoint(path: Path) -> None:
+    path.unlink(missing_ok=True)
+    _sidecar(path).unlink(missing_ok=True)

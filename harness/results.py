@@ -1,0 +1,204 @@
+"""The on-disk contract of a run directory (curve.csv, timing.csv, summary.json, manifest.json). No torch.
+
+A run directory exists only when complete (it is renamed into place), so readers can trust presence; they still
+validate every file and name the file in any error.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Optional
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+RUN_SCHEMA_VERSION = 1
+CURVE_FILE, TIMING_FILE, SUMMARY_FILE, MANIFEST_FILE = "curve.csv", "timing.csv", "summary.json", "manifest.json"
+CURVE_COLUMNS = ("step", "return_mean", "return_std", "episode_length_mean")
+TIMING_COLUMNS = ("step", "wall_time_s")
+
+
+class RunOutputError(Exception):
+    """A run directory that is missing, incomplete or fails its schema; the message starts with the path."""
+
+
+@dataclass(frozen=True)
+class CurvePoint:
+    """One evaluation: deterministic given (claim, budget, seed, machine, threads)."""
+
+    step: int
+    return_mean: float
+    return_std: float
+    episode_length_mean: float
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class MetricValue(_Strict):
+    name: str
+    last_evals: int = Field(ge=1)
+    value: float
+
+
+class Summary(_Strict):
+    """Final metrics of one run. Deterministic: no wall-clock values (those live in the manifest)."""
+
+    schema_version: int = RUN_SCHEMA_VERSION
+    claim: str
+    condition: str
+    task: str
+    seed: int = Field(ge=0)
+    budget: str
+    config_hash: str
+    steps: int = Field(ge=1)
+    evaluations: int = Field(ge=1)
+    metric: MetricValue
+    final_return_mean: float
+    best_return_mean: float
+
+
+class Manifest(_Strict):
+    """How the run was produced: provenance, resolved configuration, machine, wall time."""
+
+    schema_version: int = RUN_SCHEMA_VERSION
+    claim: str
+    condition: str
+    algorithm: str
+    task: str
+    env_kwargs: dict[str, Any]
+    seed: int
+    budget: str
+    config_hash: str
+    config: dict[str, Any]
+    hyperparameters: dict[str, Any]
+    git_sha: str
+    git_dirty: Optional[bool]
+    versions: dict[str, str]
+    host: dict[str, Any]
+    threads: int
+    device: str
+    started_at: str
+    finished_at: str
+    wall_time_s: float = Field(ge=0)
+    steps_per_second: float = Field(ge=0)
+    resumed_from_step: Optional[int]
+    command: list[str]
+
+
+def dumps_json(data: Any) -> str:
+    """Canonical JSON: sorted keys, fixed indentation, trailing newline — same data, same bytes."""
+    return json.dumps(data, sort_keys=True, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write via a temporary file and rename, so a reader never sees half a file."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "w", encoding="utf-8", newline="") as handle:
+        handle.write(text)
+        handle.flush()
+        os.fsync(handle.fileno())
+    os.replace(tmp, path)
+
+
+def _format(value: float | int) -> str:
+    return str(value) if isinstance(value, int) else repr(float(value))
+
+
+def curve_csv(points: list[CurvePoint]) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(CURVE_COLUMNS)
+    for p in points:
+        writer.writerow([_format(p.step), _format(p.return_mean), _format(p.return_std),
+                         _format(p.episode_length_mean)])
+    return buffer.getvalue()
+
+
+def timing_csv(rows: list[tuple[int, float]]) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(TIMING_COLUMNS)
+    for step, wall in rows:
+        writer.writerow([step, f"{wall:.3f}"])
+    return buffer.getvalue()
+
+
+def read_curve(path: Path) -> list[CurvePoint]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise RunOutputError(f"{path}: cannot read ({error})") from None
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows or tuple(rows[0]) != CURVE_COLUMNS:
+        raise RunOutputError(f"{path}: header must be {','.join(CURVE_COLUMNS)}")
+    points = []
+    for line_number, row in enumerate(rows[1:], start=2):
+        try:
+            step, mean, std, length = row
+            point = CurvePoint(int(step), float(mean), float(std), float(length))
+        except ValueError:
+            raise RunOutputError(f"{path}: line {line_number}: expected 4 numbers, found {row!r}") from None
+        if not all(math.isfinite(v) for v in (point.return_mean, point.return_std, point.episode_length_mean)):
+            raise RunOutputError(f"{path}: line {line_number}: non-finite value")
+        if points and point.step <= points[-1].step:
+            raise RunOutputError(f"{path}: line {line_number}: steps must increase")
+        points.append(point)
+    if not points:
+        raise RunOutputError(f"{path}: no evaluations")
+    return points
+
+
+def _read_model(path: Path, model: type[BaseModel]) -> Any:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise RunOutputError(f"{path}: missing") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise RunOutputError(f"{path}: not valid JSON ({error})") from None
+    try:
+        return model.model_validate(data)
+    except ValidationError as error:
+        first = error.errors()[0]
+        field = ".".join(str(p) for p in first["loc"])
+        raise RunOutputError(f"{path}: {field}: {first['msg']}") from None
+
+
+def read_summary(path: Path) -> Summary:
+    return _read_model(path, Summary)
+
+
+def read_manifest(path: Path) -> Manifest:
+    return _read_model(path, Manifest)
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    path: Path
+    summary: Summary
+    manifest: Manifest
+    curve: list[CurvePoint]
+
+
+def read_run(run_dir: Path) -> RunRecord:
+    """Load and cross-check one finished run directory."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise RunOutputError(f"{run_dir}: run directory missing")
+    for name in (CURVE_FILE, SUMMARY_FILE, MANIFEST_FILE):
+        if not (run_dir / name).is_file():
+            raise RunOutputError(f"{run_dir / name}: missing")
+    summary = read_summary(run_dir / SUMMARY_FILE)
+    manifest = read_manifest(run_dir / MANIFEST_FILE)
+    curve = read_curve(run_dir / CURVE_FILE)
+    if summary.config_hash != manifest.config_hash:
+        raise RunOutputError(f"{run_dir}: summary.json and manifest.json disagree on config_hash")
+    if len(curve) != summary.evaluations:
+        raise RunOutputError(f"{run_dir}: curve.csv has {len(curve)} evaluations, summary.json says {summary.evaluations}")
+    return RunRecord(run_dir, summary, manifest, curve)

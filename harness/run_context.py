@@ -1,0 +1,156 @@
+"""What a training loop gets from the runner: its envs, evaluation, checkpoints and progress, behind one object.
+
+Loops stay whole in their own files (harness/algorithms/*.py); everything a reproduction needs to be exact and
+comparable across algorithms (seeding of the evaluation env, the evaluation schedule, checkpoint contents) is here.
+"""
+
+from __future__ import annotations
+
+import logging
+import random
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from harness.checkpoint import load_checkpoint, remove_checkpoint, save_checkpoint
+from harness.evaluation import ActFunction, run_episodes
+from harness.progress import Progress
+from harness.results import CurvePoint
+from harness.seeding import derive_seed
+from harness.tasks import make_env
+
+
+def env_rng_state(env) -> dict[str, Any]:  # type: ignore[no-untyped-def]
+    """The env's own generator (reset noise), saved at an episode boundary so the next reset is reproduced."""
+    return env.unwrapped.np_random.bit_generator.state
+
+
+def restore_env_rng(env, state: dict[str, Any]) -> None:  # type: ignore[no-untyped-def]
+    generator = np.random.Generator(getattr(np.random, state["bit_generator"])())
+    generator.bit_generator.state = state
+    env.unwrapped.np_random = generator
+
+
+class RunContext:
+    def __init__(
+        self, *, seed: int, env_id: str, env_kwargs: dict[str, Any], total_steps: int, eval_every: int,
+        eval_episodes: int, checkpoint_every: int, checkpoint_path: Path, config_hash: str, device: str,
+        log: logging.Logger, show_progress: bool | None = None, resumable: bool = True,
+    ):
+        self.seed = seed
+        self.env_id = env_id
+        self.env_kwargs = env_kwargs
+        self.total_steps = total_steps
+        self.eval_every = eval_every
+        self.eval_episodes = eval_episodes
+        self.checkpoint_every = checkpoint_every
+        self.checkpoint_path = checkpoint_path
+        self.config_hash = config_hash
+        self.device = torch.device(device)
+        self.log = log
+        self.resumable = resumable
+        self.curve: list[CurvePoint] = []
+        self.timing: list[tuple[int, float]] = []
+        self.resumed_from_step: int | None = None
+        self._elapsed_before = 0.0
+        self._clock_start = time.perf_counter()
+        self._last_checkpoint_step = 0
+        self._eval_env = None
+        self.progress = Progress(total_steps, log, show_progress)
+
+    # -- environments -------------------------------------------------------------------------------------
+    def make_env(self):  # type: ignore[no-untyped-def]
+        return make_env(self.env_id, self.env_kwargs)
+
+    @property
+    def train_env_seed(self) -> int:
+        return derive_seed(self.seed, "train-env")
+
+    def elapsed(self) -> float:
+        return self._elapsed_before + time.perf_counter() - self._clock_start
+
+    # -- evaluation ---------------------------------------------------------------------------------------
+    def is_eval_step(self, step: int) -> bool:
+        return step % self.eval_every == 0 or step == self.total_steps
+
+    def evaluate(self, step: int, act: ActFunction) -> CurvePoint:
+        """Run `eval_episodes` episodes with `act` on a separate env re-seeded from (seed, evaluation index)."""
+        if self._eval_env is None:
+            self._eval_env = self.make_env()
+        env = self._eval_env
+        index = len(self.curve)
+        returns, lengths = run_episodes(
+            env, act, (derive_seed(self.seed, "eval", index, episode) for episode in range(self.eval_episodes))
+        )
+        point = CurvePoint(step, float(np.mean(returns)), float(np.std(returns)), float(np.mean(lengths)))
+        self.curve.append(point)
+        self.timing.append((step, self.elapsed()))
+        self.progress.evaluation(step, point.return_mean)
+        return point
+
+    def tick(self, step: int) -> None:
+        self.progress.tick(step)
+
+    # -- checkpoints --------------------------------------------------------------------------------------
+    def checkpoint_due(self, step: int) -> bool:
+        return (self.resumable and step < self.total_steps
+                and step - self._last_checkpoint_step >= self.checkpoint_every)
+
+    def save_checkpoint(self, step: int, algorithm_state: dict[str, Any]) -> None:
+        """Call at an episode boundary, before the env is reset; `algorithm_state` has everything else."""
+        state = {
+            "config_hash": self.config_hash,
+            "step": step,
+            "algorithm": algorithm_state,
+            "curve": [asdict(p) for p in self.curve],
+            "timing": self.timing,
+            "elapsed": self.elapsed(),
+            "rng": {
+                "torch": torch.get_rng_state(),
+                "numpy_global": np.random.get_state(),
+                "python": random.getstate(),
+            },
+        }
+        started = time.perf_counter()
+        save_checkpoint(self.checkpoint_path, state)
+        self._last_checkpoint_step = step
+        self.log.info("checkpoint at step %d (%.2f s)", step, time.perf_counter() - started)
+
+    def restore(self) -> tuple[int, dict[str, Any]] | None:
+        """(step, algorithm state) from the last valid checkpoint of this configuration, or None to start fresh."""
+        if not self.resumable:
+            if self.checkpoint_path.exists():
+                self.log.info("this algorithm cannot resume: removing %s and starting from scratch",
+                              self.checkpoint_path)
+                remove_checkpoint(self.checkpoint_path)
+            return None
+        state = load_checkpoint(self.checkpoint_path)
+        if state is None:
+            return None
+        if state.get("config_hash") != self.config_hash:
+            self.log.warning("checkpoint %s is for config %s, not %s: starting from scratch",
+                             self.checkpoint_path, state.get("config_hash"), self.config_hash)
+            remove_checkpoint(self.checkpoint_path)
+            return None
+        step = int(state["step"])
+        self.curve = [CurvePoint(**p) for p in state["curve"]]
+        self.timing = [tuple(t) for t in state["timing"]]  # type: ignore[misc]
+        self._elapsed_before = float(state["elapsed"])
+        self._clock_start = time.perf_counter()
+        self._last_checkpoint_step = step
+        torch.set_rng_state(state["rng"]["torch"])
+        np.random.set_state(state["rng"]["numpy_global"])
+        random.setstate(state["rng"]["python"])
+        self.resumed_from_step = step
+        self.progress.restart_from(step)
+        self.log.info("resuming from checkpoint at step %d", step)
+        return step, state["algorithm"]
+
+    def close(self) -> None:
+        self.progress.close()
+        if self._eval_env is not None:
+            self._eval_env.close()

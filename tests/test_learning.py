@@ -1,0 +1,51 @@
+"""SAC learns: a seeded run on InvertedPendulum-v5 reaches a mean evaluation return of 950 within 20k steps."""
+
+from __future__ import annotations
+
+import logging
+
+import pytest
+
+from harness.hyperparameters import SACHyperparameters
+from harness.run_context import RunContext
+from harness.seeding import configure_torch, seed_everything
+
+pytestmark = pytest.mark.slow
+
+
+class TargetReached(Exception):
+    def __init__(self, step: int, mean_return: float):
+        self.step, self.mean_return = step, mean_return
+
+
+class StopAtTarget(RunContext):
+    """The runner's context, except that it ends training at the first evaluation at or above `target`."""
+
+    target = 950.0
+
+    def evaluate(self, step, act):  # type: ignore[no-untyped-def]
+        point = super().evaluate(step, act)
+        if point.return_mean >= self.target:
+            raise TargetReached(step, point.return_mean)
+        return point
+
+
+def test_sac_balances_the_inverted_pendulum_within_20k_steps(tmp_path) -> None:
+    # Why passing is not luck: a uniform-random policy scores 5.1 here (`harness random-score`), and the
+    # evaluation is the mean of 5 deterministic episodes from 5 different random initial states, each of which
+    # must balance for at least 950 of its 1000 steps. Only a policy that has learned to balance does that;
+    # seed 0 first gets there at 14k steps, so the 20k limit leaves room for platform-level float differences.
+    from harness.algorithms.sac import train
+
+    configure_torch(1)
+    seed_everything(0)
+    ctx = StopAtTarget(
+        seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=20_000, eval_every=1000, eval_episodes=5,
+        checkpoint_every=10**9, checkpoint_path=tmp_path / "checkpoint.pt", config_hash="learning-test",
+        device="cpu", log=logging.getLogger("test"), show_progress=False,
+    )
+    # Haarnoja et al. 2018b defaults, with the short random start the sac-reference claim uses.
+    with pytest.raises(TargetReached) as reached:
+        train(ctx, SACHyperparameters(start_steps=1000, update_after=1000))
+    assert reached.value.mean_return >= 950.0
+    assert reached.value.step <= 20_000

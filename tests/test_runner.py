@@ -1,0 +1,113 @@
+"""The runner's contract: byte-identical reruns, exact resume after SIGKILL, atomic run directories."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from harness.checkpoint import load_checkpoint
+from harness.claims import load_claim
+from harness.results import read_run
+from harness.runner import CHECKPOINT_FILE, RunError, run_one
+from harness.runspec import RunSpec, partial_dir, run_dir
+from tests.conftest import write_claim
+
+RUN_FILES = ("curve.csv", "summary.json")
+
+
+def _spec(condition: str = "sac", budget: str = "smoke", seed: int = 0) -> RunSpec:
+    return RunSpec("tiny", condition, "InvertedPendulum-v5", seed, budget)
+
+
+@pytest.mark.parametrize("condition", ["sac", "sb3"])
+def test_same_claim_and_seed_give_identical_bytes(claims_dir: Path, tmp_path: Path, condition: str) -> None:
+    claim = load_claim(claims_dir / "tiny.yaml")
+    first = run_one(claim, _spec(condition), tmp_path / "a", show_progress=False)
+    second = run_one(claim, _spec(condition), tmp_path / "b", show_progress=False)
+    for name in RUN_FILES:
+        assert (first / name).read_bytes() == (second / name).read_bytes(), name
+    record = read_run(first)
+    assert record.summary.evaluations == 2 and record.curve[-1].step == 600
+    assert record.manifest.threads == 1 and record.manifest.git_sha  # provenance is recorded
+    assert record.manifest.hyperparameters["batch_size"] == 64
+
+
+def test_another_seed_gives_another_run(claims_dir: Path, tmp_path: Path) -> None:
+    claim = load_claim(claims_dir / "tiny.yaml")
+    a = run_one(claim, _spec(seed=0), tmp_path, show_progress=False)
+    b = run_one(claim, _spec(seed=1), tmp_path, show_progress=False)
+    assert (a / "curve.csv").read_bytes() != (b / "curve.csv").read_bytes()
+
+
+def _harness_run(claims_dir: Path, results: Path, budget: str = "reduced") -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "harness", "run", "--claims", str(claims_dir), "--results", str(results),
+         "--claim", "tiny", "--condition", "sac", "--task", "invertedpendulum-v5", "--seed", "0", "--budget", budget],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+
+
+def test_sigkill_after_a_checkpoint_then_restart_gives_the_uninterrupted_curve(claims_dir: Path,
+                                                                                tmp_path: Path) -> None:
+    claim = load_claim(claims_dir / "tiny.yaml")
+    spec = _spec(budget="reduced")
+    reference = run_one(claim, spec, tmp_path / "uninterrupted", show_progress=False)
+
+    results = tmp_path / "killed"
+    work = partial_dir(run_dir(results, spec))
+    process = _harness_run(claims_dir, results)
+    sidecar = work / (CHECKPOINT_FILE + ".sha256")
+    deadline = time.monotonic() + 120
+    while not sidecar.exists():
+        assert process.poll() is None, process.stdout.read()
+        assert time.monotonic() < deadline, "no checkpoint within 120 s"
+        time.sleep(0.02)
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    assert not run_dir(results, spec).exists(), "a killed run must not leave a finished-looking directory"
+    checkpoint_step = load_checkpoint(work / CHECKPOINT_FILE)["step"]
+    assert 0 < checkpoint_step < 3000
+
+    restarted = _harness_run(claims_dir, results)
+    output, _ = restarted.communicate(timeout=300)
+    assert restarted.returncode == 0, output
+    assert "resuming from checkpoint" in output
+    final = run_dir(results, spec)
+    manifest = json.loads((final / "manifest.json").read_text())
+    assert manifest["resumed_from_step"] is not None and manifest["resumed_from_step"] >= checkpoint_step
+    for name in RUN_FILES:
+        assert (final / name).read_bytes() == (reference / name).read_bytes(), name
+    assert not work.exists() and not (final / CHECKPOINT_FILE).exists()
+
+
+def test_a_corrupt_checkpoint_is_never_resumed_from(claims_dir: Path, tmp_path: Path, caplog) -> None:
+    claim = load_claim(claims_dir / "tiny.yaml")
+    spec = _spec(budget="reduced")
+    reference = run_one(claim, spec, tmp_path / "clean", show_progress=False)
+    work = partial_dir(run_dir(tmp_path / "corrupt", spec))
+    work.mkdir(parents=True)
+    (work / CHECKPOINT_FILE).write_bytes(b"not a checkpoint")
+    (work / (CHECKPOINT_FILE + ".sha256")).write_text("0" * 64 + "  checkpoint.pt\n")
+    final = run_one(claim, spec, tmp_path / "corrupt", show_progress=False)
+    assert "is corrupt" in caplog.text
+    assert json.loads((final / "manifest.json").read_text())["resumed_from_step"] is None
+    assert (final / "curve.csv").read_bytes() == (reference / "curve.csv").read_bytes()
+
+
+def test_a_finished_run_is_not_rerun_but_a_changed_claim_is_refused(tmp_path: Path, claim_data: dict) -> None:
+    claim = load_claim(write_claim(tmp_path / "claims", claim_data))
+    final = run_one(claim, _spec(), tmp_path / "results", show_progress=False)
+    stamp = (final / "manifest.json").stat().st_mtime_ns
+    assert run_one(claim, _spec(), tmp_path / "results", show_progress=False) == final
+    assert (final / "manifest.json").stat().st_mtime_ns == stamp
+    claim_data["experiment"]["conditions"]["sac"]["hyperparameters"]["batch_size"] = 32
+    changed = load_claim(write_claim(tmp_path / "claims", claim_data))
+    with pytest.raises(RunError, match="exists with config"):
+        run_one(changed, _spec(), tmp_path / "results", show_progress=False)

@@ -1,0 +1,151 @@
+"""The pieces of SAC checked against independent computations (torch.distributions, plain nn.Linear, autograd)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from torch import nn
+from torch.distributions import Normal, TanhTransform, TransformedDistribution
+
+from harness.algorithms.critic_ensemble import EnsembleQ, polyak_update, soft_bellman_target
+from harness.algorithms.replay_buffer import ReplayBuffer
+from harness.algorithms.sac import SACAgent
+from harness.algorithms.tanh_gaussian import TanhGaussianActor, tanh_log_det_jacobian
+from harness.hyperparameters import SACHyperparameters
+
+
+def test_tanh_gaussian_log_prob_matches_torch_distributions() -> None:
+    torch.manual_seed(0)
+    actor = TanhGaussianActor(5, 3, (16, 16), "relu", (-20.0, 2.0)).double()
+    obs = torch.randn(64, 5, dtype=torch.float64)
+    torch.manual_seed(1)
+    action, log_prob = actor.sample(obs)
+    mean, log_std = actor.distribution(obs)
+    reference = TransformedDistribution(Normal(mean, log_std.exp()), [TanhTransform()])
+    # Recover the pre-tanh sample the same way the actor drew it, to avoid atanh's instability near +-1.
+    torch.manual_seed(1)
+    pre_tanh = mean + log_std.exp() * torch.randn_like(mean)
+    expected = Normal(mean, log_std.exp()).log_prob(pre_tanh).sum(-1) - torch.log1p(-torch.tanh(pre_tanh) ** 2).sum(-1)
+    torch.testing.assert_close(action, torch.tanh(pre_tanh))
+    torch.testing.assert_close(log_prob, expected, atol=1e-9, rtol=1e-9)
+    inside = action.abs().max(-1).values < 0.999  # where atanh is well conditioned, torch's own density agrees
+    torch.testing.assert_close(log_prob[inside], reference.log_prob(action[inside]).sum(-1), atol=1e-6, rtol=1e-6)
+
+
+def test_tanh_log_det_is_finite_and_exact_for_large_inputs() -> None:
+    u = torch.tensor([[-30.0, 0.0, 0.5, 30.0]], dtype=torch.float64)
+    value = tanh_log_det_jacobian(u)
+    assert torch.isfinite(value).all()
+    exact_middle = torch.log1p(-torch.tanh(torch.tensor([0.0, 0.5], dtype=torch.float64)) ** 2).sum()
+    # log(1 - tanh(30)^2) = log(4) - 60 + O(e^-60), exactly representable in the stable form.
+    expected = exact_middle + 2 * (np.log(4.0) - 60.0)
+    assert value.item() == pytest.approx(expected.item(), abs=1e-9)
+
+
+def test_ensemble_q_equals_independent_linear_critics() -> None:
+    torch.manual_seed(0)
+    ensemble = EnsembleQ(4, 2, (8, 8), "relu", n_members=2).double()
+    obs, act = torch.randn(10, 4, dtype=torch.float64), torch.randn(10, 2, dtype=torch.float64)
+    q = ensemble(obs, act)
+    assert q.shape == (2, 10)
+    for member in range(2):
+        layers = []
+        for i, (w, b) in enumerate(zip(ensemble.weights, ensemble.biases)):
+            linear = nn.Linear(w.shape[1], w.shape[2]).double()
+            with torch.no_grad():
+                linear.weight.copy_(w[member].T)
+                linear.bias.copy_(b[member, 0])
+            layers.append(linear)
+            if i < len(ensemble.weights) - 1:
+                layers.append(nn.ReLU())
+        reference = nn.Sequential(*layers)(torch.cat([obs, act], -1)).squeeze(-1)
+        torch.testing.assert_close(q[member], reference)
+
+
+def test_ensemble_members_are_initialized_independently_like_nn_linear() -> None:
+    torch.manual_seed(0)
+    ensemble = EnsembleQ(11, 3, (256, 256), "relu")
+    w = ensemble.weights[0]
+    assert not torch.equal(w[0], w[1])
+    bound = 1 / np.sqrt(14)
+    assert w.abs().max() <= bound and w.std().item() == pytest.approx(bound / np.sqrt(3), rel=0.02)
+
+
+def test_detached_critic_passes_gradients_to_actions_only() -> None:
+    ensemble = EnsembleQ(3, 2, (8,), "relu")
+    obs = torch.randn(5, 3)
+    act = torch.randn(5, 2, requires_grad=True)
+    ensemble(obs, act, detach_params=True).sum().backward()
+    assert act.grad is not None and act.grad.abs().sum() > 0
+    assert all(p.grad is None for p in ensemble.parameters())
+
+
+def test_polyak_update_contract() -> None:
+    source, target = nn.Linear(3, 2), nn.Linear(3, 2)
+    before = [p.clone() for p in target.parameters()]
+    polyak_update(target, source, 0.0)
+    assert all(torch.equal(a, b) for a, b in zip(target.parameters(), before))
+    polyak_update(target, source, 0.5)
+    for t, s, b in zip(target.parameters(), source.parameters(), before):
+        torch.testing.assert_close(t, 0.5 * s + 0.5 * b)
+    polyak_update(target, source, 1.0)
+    assert all(torch.equal(t, s) for t, s in zip(target.parameters(), source.parameters()))
+
+
+def test_soft_bellman_target_stops_at_termination_but_bootstraps_through_truncation() -> None:
+    reward = torch.tensor([1.0, 1.0])
+    terminated = torch.tensor([1.0, 0.0])  # the second transition was cut by the time limit: not terminal
+    next_q, next_log_prob = torch.tensor([10.0, 10.0]), torch.tensor([-2.0, -2.0])
+    target = soft_bellman_target(reward, terminated, next_q, next_log_prob, alpha=0.5, gamma=0.9)
+    torch.testing.assert_close(target, torch.tensor([1.0, 1.0 + 0.9 * (10.0 + 1.0)]))
+
+
+def test_replay_buffer_samples_what_was_added_and_round_trips() -> None:
+    buffer = ReplayBuffer(2, 1, capacity=3)
+    for i in range(5):  # wraps around: keeps the last three
+        buffer.add(np.full(2, i, np.float32), np.full(1, i, np.float32), float(i), np.full(2, i + 1, np.float32),
+                   terminated=i == 4)
+    assert buffer.size == 3
+    batch = buffer.sample(100, np.random.default_rng(0))
+    assert set(batch.reward.tolist()) == {2.0, 3.0, 4.0}
+    torch.testing.assert_close(batch.next_obs[:, 0], batch.obs[:, 0] + 1)
+    torch.testing.assert_close(batch.terminated, (batch.reward == 4.0).float())
+    copy = ReplayBuffer(2, 1, capacity=3)
+    copy.load_state_dict(buffer.state_dict())
+    a, b = buffer.sample(7, np.random.default_rng(5)), copy.sample(7, np.random.default_rng(5))
+    assert all(torch.equal(x, y) for x, y in zip(a, b))
+
+
+@pytest.mark.parametrize("log_std,direction", [(np.log(0.8), -1), (-5.0, +1)])
+def test_temperature_moves_towards_the_entropy_target(log_std: float, direction: int) -> None:
+    # Pre-tanh std 0.8 makes the squashed policy nearly uniform on (-1, 1)^2: entropy about 2 log 2 = 1.39 nats,
+    # above the target -dim(A) = -2, so alpha must fall. Std e^-5 gives entropy far below -2: alpha must rise.
+    torch.manual_seed(0)
+    hp = SACHyperparameters(batch_size=32, hidden_sizes=(16, 16), learning_rate=1e-2)
+    agent = SACAgent(3, 2, hp, torch.device("cpu"))
+    buffer = ReplayBuffer(3, 2, 100)
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        buffer.add(rng.normal(size=3).astype(np.float32), rng.uniform(-1, 1, 2).astype(np.float32), 0.0,
+                   rng.normal(size=3).astype(np.float32), False)
+    with torch.no_grad():  # a state-independent policy with mean 0 and the chosen std
+        agent.actor.head.weight.zero_()
+        agent.actor.head.bias[:2] = 0.0
+        agent.actor.head.bias[2:] = log_std
+    alpha_before = agent.alpha().item()
+    agent.update(buffer.sample(32, rng))
+    assert np.sign(agent.alpha().item() - alpha_before) == direction
+
+
+def test_fixed_temperature_stays_fixed() -> None:
+    hp = SACHyperparameters(alpha=0.2, hidden_sizes=(8,), batch_size=8)
+    agent = SACAgent(3, 2, hp, torch.device("cpu"))
+    buffer = ReplayBuffer(3, 2, 20)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        buffer.add(rng.normal(size=3).astype(np.float32), rng.uniform(-1, 1, 2).astype(np.float32), 1.0,
+                   rng.normal(size=3).astype(np.float32), False)
+    agent.update(buffer.sample(8, rng))
+    assert agent.alpha().item() == pytest.approx(0.2)
+    assert "log_alpha" not in agent.state_dict()
