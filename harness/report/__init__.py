@@ -1,0 +1,1 @@
+"""The report: figures from stats.json and the HTML/PDF rendering."""

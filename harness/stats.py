@@ -1,0 +1,102 @@
+"""rliable's estimators over `(num_runs, num_tasks)` score matrices, seeded so the same runs give the same bytes.
+
+rliable's bootstrap draws from NumPy's global generator whatever `random_state` says, so every call here seeds
+the global generator right before it, from a label naming the statistic. No torch import.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+from typing import Callable, Mapping
+
+import numpy as np
+from rliable import library as rly
+from rliable import metrics
+from scipy import stats as scipy_stats
+
+CONFIDENCE = 0.95
+DEFAULT_BOOTSTRAP_REPS = {"smoke": 200, "reduced": 2000, "paper": 50000}
+
+
+@dataclass(frozen=True)
+class Interval:
+    point: float
+    ci_low: float
+    ci_high: float
+
+    def as_dict(self) -> dict[str, float]:
+        return {"point": self.point, "ci_low": self.ci_low, "ci_high": self.ci_high}
+
+
+def _seed_global_rng(label: str) -> None:
+    np.random.seed(zlib.crc32(label.encode()))
+
+
+def _interval(scores: np.ndarray | list[np.ndarray], func: Callable[..., np.ndarray], reps: int,
+              label: str) -> tuple[np.ndarray, np.ndarray]:
+    """(point estimates, (2, k) CI bounds) of `func` by rliable's stratified bootstrap, percentile method."""
+    _seed_global_rng(label)
+    points, intervals = rly.get_interval_estimates(
+        {label: scores}, func, reps=reps, confidence_interval_size=CONFIDENCE
+    )
+    return np.asarray(points[label], dtype=float), np.asarray(intervals[label], dtype=float)
+
+
+def aggregate_intervals(scores: np.ndarray, reps: int, label: str) -> dict[str, Interval]:
+    """IQM, mean and median of a `(num_runs, num_tasks)` matrix, each with a stratified-bootstrap 95% CI."""
+    _check_matrix(scores)
+    names = ("iqm", "mean", "median")
+
+    def func(x: np.ndarray) -> np.ndarray:
+        return np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x), metrics.aggregate_median(x)])
+
+    points, bounds = _interval(scores, func, reps, label)
+    return {name: Interval(float(points[i]), float(bounds[0, i]), float(bounds[1, i])) for i, name in enumerate(names)}
+
+
+def probability_of_improvement(x: np.ndarray, y: np.ndarray, reps: int, label: str) -> Interval:
+    """P(X > Y) averaged over tasks (Agarwal et al. 2021), with a stratified independent bootstrap 95% CI."""
+    _check_matrix(x)
+    _check_matrix(y)
+    points, bounds = _interval(
+        [x, y], lambda a, b: np.array([metrics.probability_of_improvement(a, b)]), reps, label
+    )
+    return Interval(float(points[0]), float(bounds[0, 0]), float(bounds[1, 0]))
+
+
+def iqm_difference(x: np.ndarray, y: np.ndarray, reps: int, label: str) -> Interval:
+    """IQM(X) - IQM(Y), runs of X and Y resampled independently within each task."""
+    points, bounds = _interval(
+        [x, y], lambda a, b: np.array([metrics.aggregate_iqm(a) - metrics.aggregate_iqm(b)]), reps, label
+    )
+    return Interval(float(points[0]), float(bounds[0, 0]), float(bounds[1, 0]))
+
+
+def iqm_curve(curves: np.ndarray, reps: int, label: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """IQM over runs x tasks at each evaluation point of a `(num_runs, num_tasks, num_points)` array, with CIs."""
+    if curves.ndim != 3:
+        raise ValueError(f"expected (num_runs, num_tasks, num_points), got shape {curves.shape}")
+    n_points = curves.shape[2]
+
+    def func(x: np.ndarray) -> np.ndarray:
+        return scipy_stats.trim_mean(x.reshape(-1, n_points), proportiontocut=0.25, axis=0)
+
+    points, bounds = _interval(curves, func, reps, label)
+    return points, bounds[0], bounds[1]
+
+
+def normalize(scores: np.ndarray, tasks: list[str], normalization: Mapping[str, tuple[float, float]] | None) -> np.ndarray:
+    """(score - min) / (max - min) per task column; unchanged when there is no normalization."""
+    if normalization is None:
+        return scores.astype(float)
+    low = np.array([normalization[t][0] for t in tasks], dtype=float)
+    high = np.array([normalization[t][1] for t in tasks], dtype=float)
+    return (scores - low) / (high - low)
+
+
+def _check_matrix(scores: np.ndarray) -> None:
+    if scores.ndim != 2 or scores.shape[0] < 1 or scores.shape[1] < 1:
+        raise ValueError(f"expected a (num_runs, num_tasks) matrix, got shape {scores.shape}")
+    if not np.all(np.isfinite(scores)):
+        raise ValueError("score matrix has non-finite entries")

@@ -1,0 +1,76 @@
+"""rliable wrappers on matrices small enough to check by hand, and their reproducibility."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from harness.stats import aggregate_intervals, iqm_curve, iqm_difference, normalize, probability_of_improvement
+
+
+def test_iqm_of_rliables_own_example_is_one_and_a_half() -> None:
+    scores = np.array([[1, 2], [2, 2], [1, 1], [2, 1]], dtype=float)
+    intervals = aggregate_intervals(scores, reps=200, label="t")
+    assert intervals["iqm"].point == pytest.approx(1.5)
+    assert intervals["mean"].point == pytest.approx(1.5)
+    assert intervals["median"].point == pytest.approx(1.5)
+    assert intervals["iqm"].ci_low <= 1.5 <= intervals["iqm"].ci_high
+
+
+def test_iqm_drops_the_outer_quartiles() -> None:
+    # One task, 8 runs: the IQM is the mean of the middle four (3, 4, 5, 6) whatever the extremes are.
+    scores = np.array([[-1000.0], [1], [3], [4], [5], [6], [8], [1000.0]])
+    assert aggregate_intervals(scores, reps=50, label="t")["iqm"].point == pytest.approx(4.5)
+
+
+def test_probability_of_improvement_examples() -> None:
+    low = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
+    high = low + 10.0
+    assert probability_of_improvement(high, low, 100, "a").point == pytest.approx(1.0)
+    assert probability_of_improvement(low, high, 100, "a").point == pytest.approx(0.0)
+    assert probability_of_improvement(low, low.copy(), 100, "a").point == pytest.approx(0.5)
+    # Task 1: x wins 2 of 4 pairings ({1,3} vs {2,2}); task 2: x always wins -> mean of 0.5 and 1.0.
+    x = np.array([[1.0, 5.0], [3.0, 6.0]])
+    y = np.array([[2.0, 0.0], [2.0, 1.0]])
+    assert probability_of_improvement(x, y, 100, "b").point == pytest.approx(0.75)
+
+
+def test_iqm_difference_point_is_the_difference_of_iqms() -> None:
+    x = np.array([[3.0], [4.0], [5.0], [6.0]])
+    y = np.array([[1.0], [1.0], [2.0], [2.0]])
+    interval = iqm_difference(x, y, 200, "d")
+    assert interval.point == pytest.approx(4.5 - 1.5)
+    assert interval.ci_low <= interval.point <= interval.ci_high
+
+
+def test_bootstrap_is_reproducible_whatever_the_global_rng_did_before() -> None:
+    rng = np.random.default_rng(0)
+    scores = rng.normal(size=(10, 3))
+    first = aggregate_intervals(scores, reps=300, label="same")
+    np.random.seed(12345)
+    np.random.random(1000)
+    second = aggregate_intervals(scores, reps=300, label="same")
+    assert first == second
+    assert aggregate_intervals(scores, reps=300, label="other") != first  # labels give independent streams
+
+
+def test_iqm_curve_matches_per_point_iqm() -> None:
+    rng = np.random.default_rng(1)
+    curves = rng.normal(size=(8, 2, 5))
+    point, low, high = iqm_curve(curves, reps=100, label="c")
+    for j in range(5):
+        expected = aggregate_intervals(curves[:, :, j], reps=10, label="x")["iqm"].point
+        assert point[j] == pytest.approx(expected)
+    assert np.all(low <= point + 1e-12) and np.all(point <= high + 1e-12)
+
+
+def test_normalize_maps_min_to_zero_and_max_to_one() -> None:
+    scores = np.array([[5.0, 100.0], [10.0, 300.0]])
+    result = normalize(scores, ["a", "b"], {"a": (5.0, 10.0), "b": (100.0, 500.0)})
+    np.testing.assert_allclose(result, [[0.0, 0.0], [1.0, 0.5]])
+    np.testing.assert_array_equal(normalize(scores, ["a", "b"], None), scores)
+
+
+def test_non_finite_scores_are_refused() -> None:
+    with pytest.raises(ValueError, match="non-finite"):
+        aggregate_intervals(np.array([[1.0], [np.nan]]), reps=10, label="n")
