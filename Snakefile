@@ -1,0 +1,87 @@
+# The claims harness as a DAG: every claim file -> seeded runs -> one aggregate per claim -> one report.
+#
+#   snakemake --cores 2                                  # the reduced budget, every claim
+#   snakemake --cores 2 --config budget=smoke            # plumbing check (minutes)
+#   snakemake --cores 2 --config claims=sac-reference    # one claim (comma-separated list for several)
+#   snakemake --profile profiles/slurm --config budget=paper   # on a SLURM cluster
+#
+# The logic lives in harness/workflow.py (unit-tested); this file only names rules, files and resources.
+
+from harness.workflow import NAME_PATTERN, Pipeline
+
+pipeline = Pipeline(config)
+SOFTWARE = "profiles/conda/environment.yaml"
+
+
+wildcard_constraints:
+    budget="smoke|reduced|paper",
+    claim=NAME_PATTERN,
+    condition=NAME_PATTERN,
+    task=NAME_PATTERN,
+    seed=r"\d+",
+
+
+localrules:
+    all,
+    aggregate,
+    report,
+
+
+rule all:
+    input:
+        pipeline.report_files,
+
+
+rule run:
+    output:
+        directory("results/{budget}/runs/{claim}/{condition}/{task}/seed{seed}"),
+    log:
+        "results/{budget}/logs/{claim}/{condition}/{task}/seed{seed}.log",
+    params:
+        config_hash=pipeline.config_hash,
+        device=pipeline.device,
+    threads: 1
+    conda:
+        SOFTWARE
+    resources:
+        mem_mb=pipeline.mem_mb,
+        runtime=pipeline.runtime,
+    shell:
+        "python -m harness run --claim {wildcards.claim} --condition {wildcards.condition} --task {wildcards.task}"
+        " --seed {wildcards.seed} --budget {wildcards.budget} --threads {threads} --device {params.device}"
+        " > {log} 2>&1"
+
+
+rule aggregate:
+    input:
+        runs=pipeline.run_dirs_of_claim,
+        claim="claims/{claim}.yaml",
+    output:
+        stats="results/{budget}/claims/{claim}/stats.json",
+        provenance="results/{budget}/claims/{claim}/provenance.json",
+        figures=directory("results/{budget}/claims/{claim}/figures"),
+    log:
+        "results/{budget}/logs/{claim}/aggregate.log",
+    conda:
+        SOFTWARE
+    shell:
+        "python -m harness aggregate --claim {wildcards.claim} --budget {wildcards.budget} > {log} 2>&1"
+
+
+rule report:
+    input:
+        stats=pipeline.stats_files,
+        claims=pipeline.claim_files,
+    output:
+        html="report/index.html",
+        pdf="report/report.pdf",
+        figures=directory("report/figures"),
+    log:
+        f"results/{pipeline.budget}/logs/report.log",
+    conda:
+        SOFTWARE
+    params:
+        budget=pipeline.budget,
+        claims=pipeline.claim_arguments,
+    shell:
+        "python -m harness report --budget {params.budget} {params.claims} > {log} 2>&1"

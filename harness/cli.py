@@ -1,0 +1,181 @@
+"""`harness validate | schema | run | aggregate | report | random-score` (also `python -m harness`).
+
+Exit codes: 0 success, 2 bad input (a claim file, a run directory, an argument), 1 anything else.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from harness.claims import BUDGET_NAMES, Claim, ClaimError, claim_paths, load_claim
+
+BAD_INPUT = 2
+
+
+def _configure_logging(verbose: bool = False) -> None:
+    logging.basicConfig(
+        level=logging.DEBUG if verbose else logging.INFO,
+        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
+        datefmt="%H:%M:%S",
+        stream=sys.stderr,
+    )
+    logging.getLogger("fontTools").setLevel(logging.WARNING)  # WeasyPrint's font subsetting is chatty
+
+
+def _load(claims_dir: str, claim_id: str) -> Claim:
+    return load_claim(Path(claims_dir) / f"{claim_id}.yaml")
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    paths = [Path(p) for p in args.paths] or claim_paths(args.claims)
+    if not paths:
+        print(f"{args.claims}: no claim files (*.yaml)", file=sys.stderr)
+        return BAD_INPUT
+    failed = False
+    for path in paths:
+        try:
+            claim = load_claim(path)
+        except ClaimError as error:
+            print(error, file=sys.stderr)
+            failed = True
+        else:
+            print(f"{path}: ok ({len(claim.experiment.conditions)} conditions, {len(claim.experiment.tasks)} tasks)")
+    return BAD_INPUT if failed else 0
+
+
+def cmd_schema(args: argparse.Namespace) -> int:
+    from harness.schema_docs import claim_json_schema, claim_markdown_reference
+
+    text = claim_markdown_reference() if args.markdown else json.dumps(claim_json_schema(), indent=2) + "\n"
+    if args.output:
+        Path(args.output).write_text(text, encoding="utf-8")
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from harness.runner import RunError, run_one
+    from harness.runspec import RunSpec
+
+    _configure_logging(args.verbose)
+    claim = _load(args.claims, args.claim)
+    if args.budget not in BUDGET_NAMES:
+        raise ClaimError(args.claims, [("", f"unknown budget {args.budget!r} (known: {', '.join(BUDGET_NAMES)})")])
+    problems = []
+    if args.condition not in claim.conditions_for(args.budget):
+        problems.append(("condition", f"{args.condition!r} is not a condition of budget {args.budget!r}"))
+    try:
+        task = claim.task_for_slug(args.task)
+    except KeyError as error:
+        problems.append(("task", str(error.args[0])))
+    else:
+        if task not in claim.tasks_for(args.budget):
+            problems.append(("task", f"{task!r} is not a task of budget {args.budget!r}"))
+    if not 0 <= args.seed < claim.budget(args.budget).seeds:
+        problems.append(("seed", f"must be in 0..{claim.budget(args.budget).seeds - 1} at budget {args.budget!r}"))
+    if problems:
+        raise ClaimError(f"{args.claims}/{args.claim}.yaml", problems)
+    spec = RunSpec(claim.id, args.condition, task, args.seed, args.budget)
+    try:
+        run_one(claim, spec, args.results, threads=args.threads, device=args.device)
+    except RunError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return BAD_INPUT
+    return 0
+
+
+def cmd_aggregate(args: argparse.Namespace) -> int:
+    from harness.aggregate import aggregate_claim
+
+    _configure_logging()
+    claim = _load(args.claims, args.claim)
+    aggregate_claim(claim, args.budget, args.results, strict=args.strict)
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from harness.report.render import render_report
+
+    _configure_logging()
+    ids = args.claim or [p.stem for p in claim_paths(args.claims)]
+    claims = [_load(args.claims, claim_id) for claim_id in ids]
+    render_report(claims, args.budget, args.results, args.output)
+    return 0
+
+
+def cmd_random_score(args: argparse.Namespace) -> int:
+    from harness.evaluation import random_policy_score
+
+    mean, std = random_policy_score(args.task, args.episodes, args.seed)
+    print(json.dumps({"task": args.task, "episodes": args.episodes, "seed": args.seed, "mean": mean, "std": std}))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="harness", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def common(p: argparse.ArgumentParser, results: bool = True) -> None:
+        p.add_argument("--claims", default="claims", help="folder of claim files (default: claims)")
+        if results:
+            p.add_argument("--results", default="results", help="results folder (default: results)")
+
+    p = sub.add_parser("validate", help="check claim files; exit 2 on the first bad one")
+    p.add_argument("paths", nargs="*", help="claim files (default: claims/*.yaml)")
+    common(p, results=False)
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("schema", help="print the claim JSON Schema (or its Markdown field reference)")
+    p.add_argument("--markdown", action="store_true", help="the field reference used in claims/README.md")
+    p.add_argument("--output", help="write to this file instead of stdout")
+    p.set_defaults(func=cmd_schema)
+
+    p = sub.add_parser("run", help="train one (claim, condition, task, seed) at a budget")
+    p.add_argument("--claim", required=True)
+    p.add_argument("--condition", required=True)
+    p.add_argument("--task", required=True, help="gymnasium id or its lower-case slug")
+    p.add_argument("--seed", type=int, required=True)
+    p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
+    p.add_argument("--threads", type=int, default=1, help="torch intra-op threads (default 1)")
+    p.add_argument("--device", default="cpu", help="torch device (default cpu)")
+    p.add_argument("--verbose", action="store_true")
+    common(p)
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("aggregate", help="statistics, verdict and figures of one claim from its runs")
+    p.add_argument("--claim", required=True)
+    p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
+    p.add_argument("--strict", action="store_true", help="refuse runs made by different code versions")
+    common(p)
+    p.set_defaults(func=cmd_aggregate)
+
+    p = sub.add_parser("report", help="render report/index.html and report/report.pdf from stats.json files")
+    p.add_argument("--claim", action="append", help="claim id (repeatable; default: every claim file)")
+    p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
+    p.add_argument("--output", default="report", help="report folder (default: report)")
+    common(p)
+    p.set_defaults(func=cmd_report)
+
+    p = sub.add_parser("random-score", help="a uniform-random policy's mean return (normalization minimum)")
+    p.add_argument("task")
+    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(func=cmd_random_score)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from harness.results import RunOutputError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ClaimError, RunOutputError) as error:
+        print(error, file=sys.stderr)
+        return BAD_INPUT

@@ -1,0 +1,106 @@
+"""Everything the Snakefile asks: which budget and claims, which runs exist, their resources. No torch.
+
+The Snakefile stays a table of contents; each function here takes Snakemake's `wildcards` and is unit-tested.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+from harness.algorithms import get_algorithm
+from harness.claims import BUDGET_NAMES, Claim, ClaimError, load_claims
+from harness.runspec import (
+    RunSpec, claim_dir, config_hash, expand_runs, resolved_config, run_dir,
+)
+from harness.tasks import PATH_COMPONENT, task_info
+
+DEFAULT_BUDGET = "reduced"
+NAME_PATTERN = PATH_COMPONENT.pattern.strip("^$")
+EVAL_SECONDS_PER_STEP = 3e-4  # a policy forward pass + one MuJoCo step, generously
+
+
+class WorkflowError(Exception):
+    """A bad `--config` value."""
+
+
+def _claim_ids(value: Any) -> list[str] | None:
+    if value in (None, "", "all"):
+        return None
+    items = value if isinstance(value, (list, tuple)) else str(value).split(",")
+    return [str(item).strip() for item in items if str(item).strip()]
+
+
+class Pipeline:
+    """The selected claims at the selected budget, as Snakemake sees them."""
+
+    def __init__(self, config: Mapping[str, Any], claims_dir: str | Path = "claims", results: str | Path = "results",
+                 report: str | Path = "report"):
+        unknown = sorted(set(config) - {"budget", "claims", "device"})
+        if unknown:
+            raise WorkflowError(f"--config: unknown key {unknown[0]!r} (known: budget, claims, device)")
+        self.budget = str(config.get("budget", DEFAULT_BUDGET))
+        if self.budget not in BUDGET_NAMES:
+            raise WorkflowError(f"--config budget={self.budget}: must be one of {', '.join(BUDGET_NAMES)}")
+        self.device = str(config.get("device", "cpu"))
+        self.claims_dir = Path(claims_dir)
+        self.results = Path(results)
+        self.report_dir = Path(report)
+        try:
+            self.claims: dict[str, Claim] = load_claims(claims_dir, _claim_ids(config.get("claims")))
+        except ClaimError as error:
+            raise WorkflowError(str(error)) from None
+        if not self.claims:
+            raise WorkflowError(f"{claims_dir}: no claim files")
+
+    # -- targets ------------------------------------------------------------------------------------------
+    @property
+    def report_files(self) -> list[str]:
+        return [str(self.report_dir / "index.html"), str(self.report_dir / "report.pdf")]
+
+    def runs(self, claim_id: str) -> list[RunSpec]:
+        return expand_runs(self.claims[claim_id], self.budget)
+
+    def run_dirs_of_claim(self, wildcards: Any) -> list[str]:
+        return [str(run_dir(self.results, spec)) for spec in self.runs(wildcards.claim)]
+
+    def stats_files(self, wildcards: Any = None) -> list[str]:
+        return [str(claim_dir(self.results, self.budget, claim_id) / "stats.json") for claim_id in self.claims]
+
+    def claim_files(self, wildcards: Any = None) -> list[str]:
+        return [str(Path(self.claims_dir) / f"{claim_id}.yaml") for claim_id in self.claims]
+
+    def claim_arguments(self, wildcards: Any = None) -> str:
+        return " ".join(f"--claim {claim_id}" for claim_id in self.claims)
+
+    # -- one run ------------------------------------------------------------------------------------------
+    def spec(self, wildcards: Any) -> RunSpec:
+        claim = self.claims[wildcards.claim]
+        return RunSpec(claim.id, wildcards.condition, claim.task_for_slug(wildcards.task), int(wildcards.seed),
+                       wildcards.budget)
+
+    def config_hash(self, wildcards: Any) -> str:
+        """A run's params: Snakemake reruns the run when the claim changes what the run would compute."""
+        return config_hash(resolved_config(self.claims[wildcards.claim], self.spec(wildcards)))
+
+    def mem_mb(self, wildcards: Any) -> int:
+        spec = self.spec(wildcards)
+        claim = self.claims[spec.claim]
+        info = task_info(spec.task)
+        steps = claim.budget(spec.budget).steps_for(spec.task)
+        capacity = min(getattr(claim.hyperparameters_for(spec.condition, spec.budget), "buffer_size", steps), steps)
+        buffer_bytes = capacity * (2 * info.obs_dim + info.act_dim + 2) * 4
+        # Buffer, its copy in a checkpoint and the serialized checkpoint, on top of torch + MuJoCo (~1 GB).
+        return int(1024 + 3 * buffer_bytes / 2**20)
+
+    def runtime(self, wildcards: Any) -> int:
+        """Minutes, from the algorithm's cautious one-core throughput plus evaluation, with a 1.5x margin."""
+        spec = self.spec(wildcards)
+        claim = self.claims[spec.claim]
+        budget = claim.budget(spec.budget)
+        steps = budget.steps_for(spec.task)
+        algorithm = get_algorithm(claim.experiment.conditions[spec.condition].algorithm)
+        evaluations = -(-steps // budget.eval_every)
+        eval_seconds = evaluations * budget.eval_episodes * task_info(spec.task).max_episode_steps * EVAL_SECONDS_PER_STEP
+        seconds = steps / algorithm.steps_per_second + eval_seconds
+        return max(5, int(1.5 * seconds / 60) + 5)

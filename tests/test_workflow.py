@@ -1,0 +1,105 @@
+"""What the Snakefile sees: run targets, rerun triggers, resources; the DAG builds fast and lints clean."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+import yaml
+
+from harness.workflow import Pipeline, WorkflowError
+from tests.conftest import REPO, write_claim
+
+
+def _wildcards(**values) -> SimpleNamespace:
+    base = {"claim": "tiny", "condition": "sac", "task": "invertedpendulum-v5", "seed": "0", "budget": "smoke"}
+    return SimpleNamespace(**{**base, **values})
+
+
+def test_runs_expand_over_conditions_tasks_and_seeds(claims_dir: Path) -> None:
+    pipeline = Pipeline({"budget": "smoke"}, claims_dir=claims_dir, results="results")
+    dirs = pipeline.run_dirs_of_claim(_wildcards())
+    assert len(dirs) == 2 * 1 * 2  # conditions x tasks x seeds
+    assert "results/smoke/runs/tiny/sac/invertedpendulum-v5/seed0" in dirs
+    assert pipeline.stats_files() == ["results/smoke/claims/tiny/stats.json"]
+    assert Pipeline({}, claims_dir=claims_dir).budget == "reduced"  # the default budget
+
+
+def test_config_hash_tracks_what_a_run_computes_not_the_prose(tmp_path: Path, claim_data: dict) -> None:
+    folder = tmp_path / "claims"
+    write_claim(folder, claim_data)
+    base = Pipeline({"budget": "smoke"}, claims_dir=folder).config_hash(_wildcards())
+    claim_data["title"] = "A new title"
+    claim_data["verdict"]["rationale"] = "changed"
+    write_claim(folder, claim_data)
+    assert Pipeline({"budget": "smoke"}, claims_dir=folder).config_hash(_wildcards()) == base
+    claim_data["experiment"]["conditions"]["sac"]["hyperparameters"]["gamma"] = 0.98
+    write_claim(folder, claim_data)
+    assert Pipeline({"budget": "smoke"}, claims_dir=folder).config_hash(_wildcards()) != base
+    other_seed = Pipeline({"budget": "smoke"}, claims_dir=folder).config_hash(_wildcards(seed="1"))
+    assert other_seed == Pipeline({"budget": "smoke"}, claims_dir=folder).config_hash(_wildcards())
+
+
+def test_resources_scale_with_the_budget(claims_dir: Path) -> None:
+    pipeline = Pipeline({"budget": "paper"}, claims_dir=claims_dir)
+    smoke = Pipeline({"budget": "smoke"}, claims_dir=claims_dir)
+    assert pipeline.runtime(_wildcards(budget="paper")) > smoke.runtime(_wildcards())
+    assert pipeline.mem_mb(_wildcards(budget="paper")) > smoke.mem_mb(_wildcards())
+
+
+@pytest.mark.parametrize("config,message", [
+    ({"budget": "huge"}, "budget=huge: must be one of smoke, reduced, paper"),
+    ({"claims": "nope"}, "no claim file for id 'nope'"),
+    ({"bugdet": "smoke"}, "unknown key 'bugdet'"),
+])
+def test_bad_config_is_refused(claims_dir: Path, config: dict, message: str) -> None:
+    with pytest.raises(WorkflowError, match=re.escape(message)):
+        Pipeline(config, claims_dir=claims_dir)
+
+
+def test_claim_selection(tmp_path: Path, claim_data: dict) -> None:
+    folder = tmp_path / "claims"
+    write_claim(folder, claim_data)
+    write_claim(folder, {**claim_data, "id": "other"})
+    assert list(Pipeline({"claims": "other"}, claims_dir=folder).claims) == ["other"]
+    assert sorted(Pipeline({"claims": "tiny,other"}, claims_dir=folder).claims) == ["other", "tiny"]
+    assert sorted(Pipeline({}, claims_dir=folder).claims) == ["other", "tiny"]
+
+
+def _snakemake(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=REPO, capture_output=True, text=True,
+                          timeout=120)
+
+
+def test_dag_at_the_paper_budget_builds_in_under_ten_seconds() -> None:
+    started = time.perf_counter()
+    done = _snakemake("-n", "--quiet", "--config", "budget=paper")
+    elapsed = time.perf_counter() - started
+    assert done.returncode == 0, done.stderr
+    assert elapsed < 10, f"dry run took {elapsed:.1f} s"
+
+
+def test_snakemake_lint_reports_nothing() -> None:
+    done = _snakemake("--lint")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "Lints for" not in done.stdout + done.stderr
+
+
+def test_conda_environment_lists_the_package_dependencies() -> None:
+    pyproject = tomllib.loads((REPO / "pyproject.toml").read_text())
+    environment = yaml.safe_load((REPO / "profiles" / "conda" / "environment.yaml").read_text())
+    pip = next(d["pip"] for d in environment["dependencies"] if isinstance(d, dict))
+    assert sorted(pip) == sorted(pyproject["project"]["dependencies"])
+
+
+def test_the_dag_and_the_report_never_import_torch() -> None:
+    code = ("import sys, harness.workflow, harness.aggregate, harness.report.render, harness.cli; "
+            "print('torch' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "False"
