@@ -99,18 +99,18 @@ class _Parser:
         return rule
 
     def or_expr(self) -> Rule:
-        terms = [self.and_expr()]
-        while self.peek() and self.peek()[0] == "or":
-            self.take("or")
-            terms.append(self.and_expr())
-        return terms[0] if len(terms) == 1 else BoolOp("or", tuple(terms))
+        return self.joined("or", self.and_expr)
 
     def and_expr(self) -> Rule:
-        terms = [self.atom()]
-        while self.peek() and self.peek()[0] == "and":
-            self.take("and")
-            terms.append(self.atom())
-        return terms[0] if len(terms) == 1 else BoolOp("and", tuple(terms))
+        return self.joined("and", self.atom)
+
+    def joined(self, keyword: str, term: Callable[[], Rule]) -> Rule:
+        """term (keyword term)*, flattened into one BoolOp."""
+        terms = [term()]
+        while self.peek() and self.peek()[0] == keyword:
+            self.take(keyword)
+            terms.append(term())
+        return terms[0] if len(terms) == 1 else BoolOp(keyword, tuple(terms))
 
     def atom(self) -> Rule:
         token = self.peek()

@@ -117,6 +117,15 @@ def test_replay_buffer_samples_what_was_added_and_round_trips() -> None:
     assert all(torch.equal(x, y) for x, y in zip(a, b))
 
 
+def _random_buffer(obs_dim: int, act_dim: int, size: int, reward: float) -> ReplayBuffer:
+    buffer = ReplayBuffer(obs_dim, act_dim, size)
+    rng = np.random.default_rng(0)
+    for _ in range(size):
+        buffer.add(rng.normal(size=obs_dim).astype(np.float32), rng.uniform(-1, 1, act_dim).astype(np.float32),
+                   reward, rng.normal(size=obs_dim).astype(np.float32), False)
+    return buffer
+
+
 @pytest.mark.parametrize("log_std,direction", [(np.log(0.8), -1), (-5.0, +1)])
 def test_temperature_moves_towards_the_entropy_target(log_std: float, direction: int) -> None:
     # Pre-tanh std 0.8 makes the squashed policy nearly uniform on (-1, 1)^2: entropy about 2 log 2 = 1.39 nats,
@@ -124,28 +133,19 @@ def test_temperature_moves_towards_the_entropy_target(log_std: float, direction:
     torch.manual_seed(0)
     hp = SACHyperparameters(batch_size=32, hidden_sizes=(16, 16), learning_rate=1e-2)
     agent = SACAgent(3, 2, hp, torch.device("cpu"))
-    buffer = ReplayBuffer(3, 2, 100)
-    rng = np.random.default_rng(0)
-    for _ in range(100):
-        buffer.add(rng.normal(size=3).astype(np.float32), rng.uniform(-1, 1, 2).astype(np.float32), 0.0,
-                   rng.normal(size=3).astype(np.float32), False)
+    buffer = _random_buffer(3, 2, 100, reward=0.0)
     with torch.no_grad():  # a state-independent policy with mean 0 and the chosen std
         agent.actor.head.weight.zero_()
         agent.actor.head.bias[:2] = 0.0
         agent.actor.head.bias[2:] = log_std
     alpha_before = agent.alpha().item()
-    agent.update(buffer.sample(32, rng))
+    agent.update(buffer.sample(32, np.random.default_rng(1)))
     assert np.sign(agent.alpha().item() - alpha_before) == direction
 
 
 def test_fixed_temperature_stays_fixed() -> None:
     hp = SACHyperparameters(alpha=0.2, hidden_sizes=(8,), batch_size=8)
     agent = SACAgent(3, 2, hp, torch.device("cpu"))
-    buffer = ReplayBuffer(3, 2, 20)
-    rng = np.random.default_rng(0)
-    for _ in range(20):
-        buffer.add(rng.normal(size=3).astype(np.float32), rng.uniform(-1, 1, 2).astype(np.float32), 1.0,
-                   rng.normal(size=3).astype(np.float32), False)
-    agent.update(buffer.sample(8, rng))
+    agent.update(_random_buffer(3, 2, 20, reward=1.0).sample(8, np.random.default_rng(1)))
     assert agent.alpha().item() == pytest.approx(0.2)
     assert "log_alpha" not in agent.state_dict()
