@@ -16,9 +16,10 @@ import numpy as np
 from harness.claims import Claim
 from harness.results import RunOutputError, RunRecord, dumps_json, read_run, write_text_atomic
 from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config, run_dir
+from harness.power import project_rule, welch_seeds_needed
 from harness.stats import (
-    CONFIDENCE, DEFAULT_BOOTSTRAP_REPS, aggregate_intervals, iqm_curve, iqm_difference, normalize,
-    probability_of_improvement,
+    CONFIDENCE, DEFAULT_BOOTSTRAP_REPS, Interval, aggregate_intervals, iqm_curve, iqm_difference, normalize,
+    performance_profile, probability_of_improvement,
 )
 from harness.verdict import decide
 
@@ -94,61 +95,148 @@ def budget_fraction(claim: Claim, budget: str) -> dict[str, Any]:
     }
 
 
+def budget_note(claim: Claim, budget: str) -> str:
+    """One line for a verdict below the paper's budget, e.g. 'reduced budget: 5% of the paper's env steps ...'."""
+    if budget == "paper":
+        return ""
+    fraction = budget_fraction(claim, budget)
+    steps = ", ".join(f"{task} {100 * share:.3g}%" for task, share in fraction["steps"].items())
+    used, paper = claim.budget(budget), claim.budgets.paper
+    return (f"{budget} budget: {steps} of the paper's env steps; {used.seeds} of its {paper.seeds} seeds "
+            f"({100 * fraction['seeds']:.3g}%); {len(claim.tasks_for(budget))} of {len(claim.tasks_for('paper'))} tasks")
+
+
+def _add(statistics: dict[str, float], prefix: str, interval: Interval) -> None:
+    for field, value in interval.as_dict().items():
+        statistics[f"{prefix}.{field}"] = value
+
+
+def _aligned_curves(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], condition: str, tasks: list[str],
+                    bounds: dict[str, tuple[float, float]] | None) -> tuple[list[int], np.ndarray] | None:
+    """`(num_seeds, num_tasks, num_points)` normalized returns when every task shares evaluation steps."""
+    per_task = [_curve_arrays(runs[(condition, t)]) for t in tasks]
+    steps = per_task[0][0]
+    if any(s != steps for s, _ in per_task):
+        return None
+    stacked = np.stack([returns for _, returns in per_task], axis=1)  # (seeds, tasks, points)
+    if bounds is not None:
+        low = np.array([bounds[t][0] for t in tasks])[None, :, None]
+        high = np.array([bounds[t][1] for t in tasks])[None, :, None]
+        stacked = (stacked - low) / (high - low)
+    return steps, stacked
+
+
+def _profile_taus(scores: dict[str, np.ndarray], normalized: bool) -> np.ndarray:
+    values = np.concatenate([s.ravel() for s in scores.values()])
+    low, high = float(values.min()), float(values.max())
+    if normalized:
+        low, high = min(low, 0.0), max(high, 1.0)
+    if high == low:
+        high = low + 1.0
+    return np.linspace(low, high, 81)
+
+
 def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[RunRecord]]) -> dict[str, Any]:
     reps = claim.budget(budget).bootstrap_reps or DEFAULT_BOOTSTRAP_REPS[budget]
     tasks, conditions = claim.tasks_for(budget), claim.conditions_for(budget)
     norm = claim.metric.normalize
+    normalized = norm is not None
     bounds = {t: (norm[t].min, norm[t].max) for t in tasks} if norm else None
+    label = f"{claim.id}/{budget}"
     raw = {c: _score_matrix(claim, budget, runs, c, tasks) for c in conditions}
     scores = {c: normalize(raw[c], tasks, bounds) for c in conditions}
-
-    aggregates = {c: aggregate_intervals(scores[c], reps, f"{claim.id}/{budget}/aggregates/{c}") for c in conditions}
     statistics: dict[str, float] = {}
+
+    aggregates = {c: aggregate_intervals(scores[c], reps, f"{label}/aggregates/{c}", optimality_gap=normalized)
+                  for c in conditions}
     for c, named in aggregates.items():
         for name, interval in named.items():
-            for field, value in interval.as_dict().items():
-                statistics[f"{name}.{c}.{field}"] = value
+            _add(statistics, f"{name}.{c}", interval)
 
-    comparison = None
-    compare = claim.verdict.compare
-    if compare is not None and compare.x in conditions and compare.y in conditions:
-        x, y = scores[compare.x], scores[compare.y]
-        poi = probability_of_improvement(x, y, reps, f"{claim.id}/{budget}/poi")
-        diff = iqm_difference(x, y, reps, f"{claim.id}/{budget}/iqm_difference")
-        comparison = {"x": compare.x, "y": compare.y, "probability_of_improvement": poi.as_dict(),
-                      "iqm_difference": diff.as_dict()}
+    pairs = [(x, y) for x, y in claim.pairs() if x in conditions and y in conditions]
+    comparisons = []
+    for x, y in pairs:
+        poi = probability_of_improvement(scores[x], scores[y], reps, f"{label}/poi/{x}/{y}")
+        diff = iqm_difference(scores[x], scores[y], reps, f"{label}/iqm_difference/{x}/{y}")
+        comparisons.append({"x": x, "y": y, "probability_of_improvement": poi.as_dict(),
+                            "iqm_difference": diff.as_dict()})
         for name, interval in (("probability_of_improvement", poi), ("iqm_difference", diff)):
-            for field, value in interval.as_dict().items():
-                statistics[f"{name}.{field}"] = value
+            _add(statistics, f"{name}.{x}.{y}", interval)
+            if claim.verdict.compare and (x, y) == (claim.verdict.compare.x, claim.verdict.compare.y):
+                _add(statistics, name, interval)
 
     curves: dict[str, dict[str, Any]] = {c: {} for c in conditions}
+    sample_efficiency: dict[str, Any] | None = {}
     for c in conditions:
         for t in tasks:
             steps, returns = _curve_arrays(runs[(c, t)])
-            point, low, high = iqm_curve(returns[:, None, :], reps, f"{claim.id}/{budget}/curve/{c}/{t}")
+            point, low, high = iqm_curve(returns[:, None, :], reps, f"{label}/curve/{c}/{t}")
             curves[c][t] = {"steps": steps, "iqm": point.tolist(), "ci_low": low.tolist(), "ci_high": high.tolist()}
+        aligned = _aligned_curves(claim, runs, c, tasks, bounds)
+        if aligned is None or sample_efficiency is None:
+            sample_efficiency = None
+        else:
+            steps, stacked = aligned
+            point, low, high = iqm_curve(stacked, reps, f"{label}/sample_efficiency/{c}")
+            sample_efficiency[c] = {"steps": steps, "iqm": point.tolist(), "ci_low": low.tolist(),
+                                    "ci_high": high.tolist()}
 
-    verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if, statistics, budget)
+    taus = _profile_taus(scores, normalized)
+    profiles = {}
+    for c in conditions:
+        point, low, high = performance_profile(scores[c], taus, reps, f"{label}/profile/{c}")
+        profiles[c] = {"fraction": point.tolist(), "ci_low": low.tolist(), "ci_high": high.tolist()}
+
+    verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if, statistics, budget,
+                     budget_note(claim, budget))
+    power = None
+    if verdict.rules_outcome == "inconclusive":
+        power = _power_analysis(claim, conditions, scores, statistics)
     return {
         "schema_version": STATS_SCHEMA_VERSION,
         "claim": claim.id,
+        "kind": claim.experiment.kind,
         "budget": budget,
         "bootstrap_reps": reps,
         "confidence": CONFIDENCE,
         "metric": claim.metric.name,
-        "normalized": norm is not None,
+        "normalized": normalized,
         "tasks": tasks,
         "conditions": {c: {"label": claim.label(c), "algorithm": claim.experiment.conditions[c].algorithm,
                            "runs_per_task": int(raw[c].shape[0])} for c in conditions},
         "scores": {c: {t: raw[c][:, i].tolist() for i, t in enumerate(tasks)} for c in conditions},
         "aggregates": {c: {n: iv.as_dict() for n, iv in named.items()} for c, named in aggregates.items()},
-        "comparison": comparison,
+        "comparisons": comparisons,
+        "primary_comparison": ([claim.verdict.compare.x, claim.verdict.compare.y]
+                               if claim.verdict.compare and (claim.verdict.compare.x, claim.verdict.compare.y) in pairs
+                               else None),
         "statistics": dict(sorted(statistics.items())),
         "verdict": verdict.as_dict(),
         "rules": {"supported_if": claim.verdict.supported_if, "contradicted_if": claim.verdict.contradicted_if},
+        "power": power,
         "budget_fraction": budget_fraction(claim, budget),
         "curves": curves,
+        "sample_efficiency": sample_efficiency,
+        "performance_profile": {"taus": taus.tolist(), "conditions": profiles},
     }
+
+
+def _power_analysis(claim: Claim, conditions: list[str], scores: dict[str, np.ndarray],
+                    statistics: dict[str, float]) -> dict[str, Any]:
+    """Seeds the observed effect and spread would need, for each interval bound the rules test."""
+    seeds = min(scores[c].shape[0] for c in conditions)
+    projections = [p.as_dict() for rule in ("supported_if", "contradicted_if")
+                   for p in project_rule(rule, getattr(claim.verdict, rule), statistics, seeds)]
+    welch = None
+    compare = claim.verdict.compare
+    if compare is not None and compare.x in scores and compare.y in scores:
+        # Per-seed score averaged over tasks: one number per seed index and condition (Colas et al. 2018).
+        x, y = scores[compare.x].mean(axis=1), scores[compare.y].mean(axis=1)
+        welch = {"x": compare.x, "y": compare.y, "effect": float(x.mean() - y.mean()),
+                 "sd_x": float(x.std(ddof=1)) if x.size > 1 else 0.0,
+                 "sd_y": float(y.std(ddof=1)) if y.size > 1 else 0.0,
+                 "seeds_needed": welch_seeds_needed(x, y), "alpha": 0.05, "power": 0.8}
+    return {"seeds_now": seeds, "projections": projections, "welch": welch}
 
 
 def compute_provenance(runs: dict[tuple[str, str], list[RunRecord]]) -> dict[str, Any]:

@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
 from harness.algorithms import ALGORITHMS
 from harness.hyperparameters import Hyperparameters
-from harness.tasks import PATH_COMPONENT, TASKS, task_slug
+from harness.tasks import CONDITION_NAME, PATH_COMPONENT, TASKS, task_slug
 from harness.validation import FieldError
 from harness.verdict import RuleError, check_rule, statistic_vocabulary
 
@@ -67,6 +67,11 @@ _CONDITION_MODELS = tuple(_condition_model(a.name, a.hyperparameters) for a in A
 Condition = Annotated[Union[_CONDITION_MODELS], Field(discriminator="algorithm")]  # type: ignore[valid-type]
 
 
+class Compare(StrictModel):
+    x: str = Field(description="The condition the claim says is better (or not worse).")
+    y: str = Field(description="The condition it is compared with.")
+
+
 class Experiment(StrictModel):
     kind: Literal["rl"] = Field(description="What the runs are: `rl` = training runs scored by evaluation return.")
     tasks: list[str] = Field(min_length=1, max_length=64, description="Task ids (gymnasium ids), see harness/tasks.py.")
@@ -75,6 +80,10 @@ class Experiment(StrictModel):
     )
     conditions: dict[str, Condition] = Field(  # type: ignore[valid-type]
         min_length=1, max_length=64, description="Named arms of the experiment, each an algorithm + hyperparameters."
+    )
+    comparisons: list[Compare] = Field(
+        default_factory=list, max_length=64,
+        description="Pairs reported with a probability of improvement besides verdict.compare.",
     )
 
 
@@ -124,11 +133,6 @@ class Budgets(StrictModel):
     paper: Budget = Field(description="The source's budget, for a cluster or a GPU machine.")
 
 
-class Compare(StrictModel):
-    x: str = Field(description="The condition the claim says is better (or not worse).")
-    y: str = Field(description="The condition it is compared with.")
-
-
 class VerdictRules(StrictModel):
     compare: Optional[Compare] = Field(None, description="The pair whose probability of improvement P(x > y) is computed.")
     supported_if: str = Field(min_length=1, description="Rule (harness/verdict.py grammar) under which the claim holds.")
@@ -175,6 +179,14 @@ class Claim(StrictModel):
                 return task
         raise KeyError(f"claim {self.id!r} has no task {slug!r}")
 
+    def pairs(self) -> list[tuple[str, str]]:
+        """Every compared pair: verdict.compare first, then experiment.comparisons, without repeats."""
+        pairs = [(self.verdict.compare.x, self.verdict.compare.y)] if self.verdict.compare else []
+        for pair in self.experiment.comparisons:
+            if (pair.x, pair.y) not in pairs:
+                pairs.append((pair.x, pair.y))
+        return pairs
+
     def label(self, condition: str) -> str:
         return self.experiment.conditions[condition].label or condition
 
@@ -212,8 +224,8 @@ def _check_tasks(claim: Claim) -> None:
 
 def _check_conditions(claim: Claim) -> None:
     for name, condition in claim.experiment.conditions.items():
-        if not PATH_COMPONENT.match(name) or len(name) > 64:
-            raise FieldError(f"experiment.conditions.{name}", "condition names must match [a-z0-9][a-z0-9._-]*")
+        if not CONDITION_NAME.match(name) or len(name) > 64:
+            raise FieldError(f"experiment.conditions.{name}", "condition names must match [a-z0-9][a-z0-9_-]*")
         if ALGORITHMS[condition.algorithm].kind != claim.experiment.kind:
             raise FieldError(
                 f"experiment.conditions.{name}.algorithm",
@@ -266,21 +278,34 @@ def _check_budget(claim: Claim, name: str) -> None:
             raise FieldError(f"{prefix}.overrides.{condition}.{field}".rstrip("."), message) from None
 
 
+def _check_pair(field: str, pair: Compare, conditions: list[str]) -> None:
+    for side in ("x", "y"):
+        if getattr(pair, side) not in conditions:
+            raise FieldError(f"{field}.{side}", f"{getattr(pair, side)!r} is not a condition")
+    if pair.x == pair.y:
+        raise FieldError(field, "x and y must differ")
+
+
 def _check_verdict(claim: Claim) -> None:
-    compare = claim.verdict.compare
     conditions = list(claim.experiment.conditions)
-    if compare is not None:
-        for side in ("x", "y"):
-            if getattr(compare, side) not in conditions:
-                raise FieldError(f"verdict.compare.{side}", f"{getattr(compare, side)!r} is not a condition")
-        if compare.x == compare.y:
-            raise FieldError("verdict.compare", "x and y must differ")
-    vocabulary = statistic_vocabulary(conditions, compare is not None)
+    for i, pair in enumerate(claim.experiment.comparisons):
+        _check_pair(f"experiment.comparisons[{i}]", pair, conditions)
+    if claim.verdict.compare is not None:
+        _check_pair("verdict.compare", claim.verdict.compare, conditions)
+    vocabulary = rule_vocabulary(claim)
     for field in ("supported_if", "contradicted_if"):
         try:
             check_rule(getattr(claim.verdict, field), vocabulary)
         except RuleError as error:
             raise FieldError(f"verdict.{field}", str(error)) from None
+
+
+def rule_vocabulary(claim: Claim) -> set[str]:
+    compare = claim.verdict.compare
+    return statistic_vocabulary(
+        list(claim.experiment.conditions), (compare.x, compare.y) if compare else None,
+        [(p.x, p.y) for p in claim.experiment.comparisons], normalized=claim.metric.normalize is not None,
+    )
 
 
 # -- loading ------------------------------------------------------------------------------------------------

@@ -13,7 +13,6 @@ from typing import Callable, Mapping
 import numpy as np
 from rliable import library as rly
 from rliable import metrics
-from scipy import stats as scipy_stats
 
 CONFIDENCE = 0.95
 DEFAULT_BOOTSTRAP_REPS = {"smoke": 200, "reduced": 2000, "paper": 50000}
@@ -43,25 +42,44 @@ def _interval(scores: np.ndarray | list[np.ndarray], func: Callable[..., np.ndar
     return np.asarray(points[label], dtype=float), np.asarray(intervals[label], dtype=float)
 
 
-def aggregate_intervals(scores: np.ndarray, reps: int, label: str) -> dict[str, Interval]:
-    """IQM, mean and median of a `(num_runs, num_tasks)` matrix, each with a stratified-bootstrap 95% CI."""
+def aggregate_intervals(scores: np.ndarray, reps: int, label: str, optimality_gap: bool = False) -> dict[str, Interval]:
+    """IQM, mean, median (and, for normalized scores, the optimality gap at 1) of a `(num_runs, num_tasks)`
+    matrix, each with a stratified-bootstrap 95% CI."""
     _check_matrix(scores)
-    names = ("iqm", "mean", "median")
+    names = ("iqm", "mean", "median") + (("optimality_gap",) if optimality_gap else ())
 
     def func(x: np.ndarray) -> np.ndarray:
-        return np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x), metrics.aggregate_median(x)])
+        values = [metrics.aggregate_iqm(x), metrics.aggregate_mean(x), metrics.aggregate_median(x)]
+        if optimality_gap:
+            values.append(metrics.aggregate_optimality_gap(x, gamma=1.0))
+        return np.array(values)
 
     points, bounds = _interval(scores, func, reps, label)
     return {name: Interval(float(points[i]), float(bounds[0, i]), float(bounds[1, i])) for i, name in enumerate(names)}
+
+
+def improvement_probability(x: np.ndarray, y: np.ndarray) -> float:
+    """rliable's `metrics.probability_of_improvement`, vectorized: per task P(X > Y) + P(X = Y) / 2 over all run
+    pairs (the Mann-Whitney U statistic over n_x n_y), averaged over tasks. Equal to rliable's (tested), and
+    about 20x faster, which matters inside a 50,000-replication bootstrap."""
+    greater = (x[:, None, :] > y[None, :, :]).mean(axis=(0, 1))
+    ties = (x[:, None, :] == y[None, :, :]).mean(axis=(0, 1))
+    return float(np.mean(greater + 0.5 * ties))
+
+
+def interquartile_mean(x: np.ndarray, axis: int = 0) -> np.ndarray:
+    """scipy's trim_mean(x, 0.25, axis) (rliable's IQM) without its per-call overhead: the mean of the middle
+    half of the sorted values, cutting int(n / 4) from each end."""
+    n = x.shape[axis]
+    cut = int(0.25 * n)
+    return np.sort(x, axis=axis).take(range(cut, n - cut), axis=axis).mean(axis=axis)
 
 
 def probability_of_improvement(x: np.ndarray, y: np.ndarray, reps: int, label: str) -> Interval:
     """P(X > Y) averaged over tasks (Agarwal et al. 2021), with a stratified independent bootstrap 95% CI."""
     _check_matrix(x)
     _check_matrix(y)
-    points, bounds = _interval(
-        [x, y], lambda a, b: np.array([metrics.probability_of_improvement(a, b)]), reps, label
-    )
+    points, bounds = _interval([x, y], lambda a, b: np.array([improvement_probability(a, b)]), reps, label)
     return Interval(float(points[0]), float(bounds[0, 0]), float(bounds[1, 0]))
 
 
@@ -80,10 +98,27 @@ def iqm_curve(curves: np.ndarray, reps: int, label: str) -> tuple[np.ndarray, np
     n_points = curves.shape[2]
 
     def func(x: np.ndarray) -> np.ndarray:
-        return scipy_stats.trim_mean(x.reshape(-1, n_points), proportiontocut=0.25, axis=0)
+        return interquartile_mean(x.reshape(-1, n_points), axis=0)
 
     points, bounds = _interval(curves, func, reps, label)
     return points, bounds[0], bounds[1]
+
+
+def performance_profile(scores: np.ndarray, taus: np.ndarray, reps: int,
+                        label: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Score distribution: the fraction of runs (over all tasks) scoring above each tau, with 95% CIs."""
+    _check_matrix(scores)
+    _seed_global_rng(label)
+    points, intervals = rly.create_performance_profile(
+        {label: scores}, taus, reps=reps, confidence_interval_size=CONFIDENCE
+    )
+    bounds = np.asarray(intervals[label], dtype=float)
+    return np.asarray(points[label], dtype=float), bounds[0], bounds[1]
+
+
+def scalar_interval(values: np.ndarray, reps: int, label: str) -> dict[str, Interval]:
+    """Point estimate and bootstrap CI of any per-run scalar (an entropy error, a heading concentration)."""
+    return aggregate_intervals(np.asarray(values, dtype=float).reshape(-1, 1), reps, label)
 
 
 def normalize(scores: np.ndarray, tasks: list[str], normalization: Mapping[str, tuple[float, float]] | None) -> np.ndarray:

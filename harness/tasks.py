@@ -8,6 +8,8 @@ from typing import Any
 
 # Claim ids, condition names and task slugs become path components: nothing else is allowed.
 PATH_COMPONENT = re.compile(r"^[a-z0-9][a-z0-9._-]*$")
+# Condition names also appear inside dotted statistic names (`iqm.<condition>.point`), so no dots.
+CONDITION_NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 
 
 @dataclass(frozen=True)

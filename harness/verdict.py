@@ -23,7 +23,7 @@ from typing import Callable, Iterable, Mapping, Union
 SMOKE_TEXT = "smoke budget — not evidence"
 OUTCOMES = ("supported", "contradicted", "inconclusive", "smoke")
 INTERVAL_FIELDS = ("point", "ci_low", "ci_high")
-PER_CONDITION_AGGREGATES = ("iqm", "mean", "median")
+PER_CONDITION_AGGREGATES = ("iqm", "mean", "median", "optimality_gap")
 PAIRWISE = ("probability_of_improvement", "iqm_difference")
 
 _TOKEN = re.compile(
@@ -32,7 +32,7 @@ _TOKEN = re.compile(
     r"|(?P<paren>[()])"
     r"|(?P<name>[A-Za-z_][A-Za-z0-9_.\-]*))"
 )
-_COMPARATORS: dict[str, Callable[[float, float], bool]] = {
+COMPARATORS: dict[str, Callable[[float, float], bool]] = {
     "<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge,
 }
 
@@ -149,17 +149,35 @@ def rule_statistics(rule: Rule) -> set[str]:
     return set().union(*(rule_statistics(term) for term in rule.terms))
 
 
-def statistic_vocabulary(conditions: Iterable[str], has_comparison: bool) -> set[str]:
-    """The statistics stats.json provides for a claim, hence the names its rules may use."""
-    names = {
-        f"{aggregate}.{condition}.{field}"
-        for aggregate in PER_CONDITION_AGGREGATES
-        for condition in conditions
-        for field in INTERVAL_FIELDS
-    }
-    if has_comparison:
-        names |= {f"{pairwise}.{field}" for pairwise in PAIRWISE for field in INTERVAL_FIELDS}
+def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | None,
+                         pairs: Iterable[tuple[str, str]] = (), normalized: bool = False) -> set[str]:
+    """The statistics stats.json provides for a claim, hence the names its rules may use.
+
+    Per condition: `iqm|mean|median.<c>.<field>` (and `optimality_gap.<c>.<field>` on normalized scores).
+    The primary pair (`verdict.compare`): `probability_of_improvement.<field>`, `iqm_difference.<field>`.
+    Every pair, primary included: `probability_of_improvement.<x>.<y>.<field>`, `iqm_difference.<x>.<y>.<field>`.
+    """
+    aggregates = PER_CONDITION_AGGREGATES if normalized else PER_CONDITION_AGGREGATES[:3]
+    names = {f"{a}.{c}.{f}" for a in aggregates for c in conditions for f in INTERVAL_FIELDS}
+    all_pairs = list(pairs) + ([primary] if primary else [])
+    names |= {f"{p}.{x}.{y}.{f}" for p in PAIRWISE for x, y in all_pairs for f in INTERVAL_FIELDS}
+    if primary:
+        names |= {f"{p}.{f}" for p in PAIRWISE for f in INTERVAL_FIELDS}
     return names
+
+
+def interval_thresholds(rule: Rule) -> list[tuple[str, str, float]]:
+    """(statistic, comparator, threshold) for every comparison of a CI bound with a number, as written
+    `bound OP number` (a `number OP bound` is turned around)."""
+    if isinstance(rule, BoolOp):
+        return [item for term in rule.terms for item in interval_thresholds(term)]
+    flipped = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}
+    left, comparator, right = rule.left, rule.comparator, rule.right
+    if isinstance(left, float) and isinstance(right, str):
+        left, comparator, right = right, flipped[comparator], left
+    if isinstance(left, str) and isinstance(right, float) and left.endswith((".ci_low", ".ci_high")):
+        return [(left, comparator, right)]
+    return []
 
 
 def check_rule(text: str, vocabulary: set[str]) -> Rule:
@@ -185,7 +203,7 @@ def evaluate_rule(rule: Rule, statistics: Mapping[str, float]) -> bool:
     left, right = value(rule.left), value(rule.right)
     if math.isnan(left) or math.isnan(right):
         return False
-    return _COMPARATORS[rule.comparator](left, right)
+    return COMPARATORS[rule.comparator](left, right)
 
 
 @dataclass(frozen=True)
@@ -194,6 +212,8 @@ class Verdict:
     text: str
     supported_rule_held: bool
     contradicted_rule_held: bool
+    rules_outcome: str
+    """What the rules alone say (differs from `outcome` only at the smoke budget)."""
 
     def as_dict(self) -> dict[str, object]:
         return {
@@ -201,11 +221,14 @@ class Verdict:
             "text": self.text,
             "supported_rule_held": self.supported_rule_held,
             "contradicted_rule_held": self.contradicted_rule_held,
+            "rules_outcome": self.rules_outcome,
         }
 
 
-def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, float], budget: str) -> Verdict:
-    """Apply a claim's two pre-registered rules. At the smoke budget the answer is never evidence."""
+def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, float], budget: str,
+           budget_note: str = "") -> Verdict:
+    """Apply a claim's two pre-registered rules. At the smoke budget the answer is never evidence; below the
+    paper's budget the text says how far below (`budget_note`)."""
     supported = evaluate_rule(parse_rule(supported_if), statistics)
     contradicted = evaluate_rule(parse_rule(contradicted_if), statistics)
     if supported and contradicted:
@@ -217,5 +240,7 @@ def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, flo
     else:
         outcome, text = "inconclusive", "neither pre-registered rule held"
     if budget == "smoke":
-        return Verdict("smoke", f"{SMOKE_TEXT} (rules would say: {outcome})", supported, contradicted)
-    return Verdict(outcome, text, supported, contradicted)
+        return Verdict("smoke", f"{SMOKE_TEXT} (rules would say: {outcome})", supported, contradicted, outcome)
+    if budget_note:
+        text = f"{text} — {budget_note}"
+    return Verdict(outcome, text, supported, contradicted, outcome)

@@ -47,10 +47,17 @@ def claim_data() -> dict[str, Any]:
     return copy.deepcopy(TINY_CLAIM)
 
 
+class _NoAliasDumper(yaml.SafeDumper):
+    """Claim files refuse YAML aliases, so test data shared between keys is written out in full."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
+
 def write_claim(folder: Path, data: dict[str, Any], name: str | None = None) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{name or data.get('id', 'claim')}.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True), encoding="utf-8")
+    path.write_text(yaml.dump(data, Dumper=_NoAliasDumper, sort_keys=False, allow_unicode=True), encoding="utf-8")
     return path
 
 

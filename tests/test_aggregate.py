@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 import pytest
@@ -10,40 +11,11 @@ from pypdf import PdfReader
 
 from harness.aggregate import aggregate_claim
 from harness.claims import load_claim
-from harness.provenance import git_state, host_info, package_versions
 from harness.report.render import render_report
-from harness.results import (
-    CurvePoint, Manifest, MetricValue, RunOutputError, Summary, curve_csv, dumps_json,
-)
-from harness.runspec import config_hash, expand_runs, resolved_config, run_dir
+from harness.results import RunOutputError
+from harness.runspec import expand_runs, run_dir
 from tests.conftest import write_claim
-
-
-def fake_runs(claim, budget: str, results: Path, final_return) -> None:
-    """Write run directories whose metric is `final_return(condition, seed)`."""
-    for spec in expand_runs(claim, budget):
-        config = resolved_config(claim, spec)
-        digest = config_hash(config)
-        value = float(final_return(spec.condition, spec.seed))
-        steps = config["steps"]
-        every = claim.budget(budget).eval_every
-        curve = [CurvePoint(s, value * s / steps, 1.0, 100.0) for s in range(every, steps + 1, every)]
-        summary = Summary(claim=claim.id, condition=spec.condition, task=spec.task, seed=spec.seed, budget=budget,
-                          config_hash=digest, steps=steps, evaluations=len(curve),
-                          metric=MetricValue(name="final_return", last_evals=1, value=value),
-                          final_return_mean=value, best_return_mean=value)
-        manifest = Manifest(
-            claim=claim.id, condition=spec.condition, algorithm="sac", task=spec.task, env_kwargs={}, seed=spec.seed,
-            budget=budget, config_hash=digest, config=config, hyperparameters=config["hyperparameters"],
-            **git_state(), versions=package_versions(), host=host_info(), threads=1, device="cpu",
-            started_at="2026-01-01T00:00:00+00:00", finished_at="2026-01-01T00:01:00+00:00", wall_time_s=60.0,
-            steps_per_second=10.0, resumed_from_step=None, command=["test"],
-        )
-        folder = run_dir(results, spec)
-        folder.mkdir(parents=True)
-        (folder / "curve.csv").write_text(curve_csv(curve))
-        (folder / "summary.json").write_text(dumps_json(summary.model_dump(mode="json")))
-        (folder / "manifest.json").write_text(dumps_json(manifest.model_dump(mode="json")))
+from tests.fakes import fake_runs
 
 
 @pytest.fixture
@@ -60,11 +32,12 @@ def test_aggregation_computes_known_numbers_and_is_byte_identical(claim, tmp_pat
     stats = json.loads(first)
     assert stats["scores"]["sac"]["InvertedPendulum-v5"] == [900.0, 1000.0]
     assert stats["aggregates"]["sac"]["mean"]["point"] == pytest.approx(950.0)
-    assert stats["comparison"]["probability_of_improvement"]["point"] == pytest.approx(1.0)
+    assert stats["comparisons"][0]["probability_of_improvement"]["point"] == pytest.approx(1.0)
     assert stats["verdict"]["outcome"] == "supported"  # P = 1 with a CI of [1, 1] passes the tiny claim's rule
     assert stats["bootstrap_reps"] == 2000
     assert stats["budget_fraction"]["seeds"] == pytest.approx(2 / 5)
     assert (path.parent / "figures" / "learning_curves.png").stat().st_size > 1000
+    assert stats["power"] is None  # a decided verdict needs no power analysis
     aggregate_claim(claim, "reduced", results)
     assert path.read_bytes() == first
 
@@ -131,3 +104,80 @@ def test_report_has_a_row_per_claim_and_every_section_in_the_pdf(tmp_path: Path,
     for claim_id in ("tiny", "second"):
         assert f"Claim <b>{claim_id}</b> & co" in text
     assert "smoke budget" in text
+
+
+def test_an_inconclusive_verdict_says_how_many_seeds_to_run(claim, tmp_path: Path) -> None:
+    # Overlapping scores: sac {900, 1000} vs sb3 {950, 1050}: neither rule can hold with 2 seeds.
+    fake_runs(claim, "reduced", tmp_path, lambda c, s: (900 if c == "sac" else 950) + 100 * s)
+    stats = json.loads(aggregate_claim(claim, "reduced", tmp_path).read_text())
+    assert stats["verdict"]["outcome"] == "inconclusive"
+    assert "reduced budget: InvertedPendulum-v5 3% of the paper's env steps; 2 of its 5 seeds" in stats["verdict"]["text"]
+    power = stats["power"]
+    assert power["seeds_now"] == 2
+    assert [p["statistic"] for p in power["projections"]] == ["probability_of_improvement.ci_low",
+                                                              "probability_of_improvement.ci_high"]
+    assert power["welch"]["effect"] == pytest.approx(-50.0)  # raw scores: the tiny claim is not normalized
+    assert power["welch"]["seeds_needed"] > 2
+
+
+def test_every_declared_pair_gets_a_probability_of_improvement(tmp_path: Path, claim_data: dict) -> None:
+    claim_data["experiment"]["conditions"]["sac-b"] = claim_data["experiment"]["conditions"]["sac"]
+    claim_data["experiment"]["comparisons"] = [{"x": "sac-b", "y": "sb3"}]
+    claim_data["verdict"]["supported_if"] = "probability_of_improvement.sac-b.sb3.ci_low > 0.3"
+    claim = load_claim(write_claim(tmp_path / "claims", claim_data))
+    fake_runs(claim, "smoke", tmp_path, lambda c, s: {"sac": 3, "sac-b": 2, "sb3": 1}[c] + 0.1 * s)
+    stats = json.loads(aggregate_claim(claim, "smoke", tmp_path).read_text())
+    assert [(p["x"], p["y"]) for p in stats["comparisons"]] == [("sac", "sb3"), ("sac-b", "sb3")]
+    assert stats["statistics"]["probability_of_improvement.sac-b.sb3.point"] == pytest.approx(1.0)
+    assert stats["statistics"]["probability_of_improvement.point"] == pytest.approx(1.0)  # the primary pair
+    assert stats["verdict"]["supported_rule_held"]
+
+
+def test_normalized_claims_get_an_optimality_gap_and_a_sample_efficiency_curve(tmp_path: Path,
+                                                                               claim_data: dict) -> None:
+    claim_data["experiment"]["tasks"] = ["InvertedPendulum-v5", "Hopper-v5"]
+    claim_data["metric"]["normalize"] = {"InvertedPendulum-v5": {"min": 0.0, "max": 1000.0, "source": "t"},
+                                         "Hopper-v5": {"min": 0.0, "max": 100.0, "source": "t"}}
+    claim = load_claim(write_claim(tmp_path / "claims", claim_data))
+    fake_runs(claim, "smoke", tmp_path, lambda c, s: 50.0)
+    stats = json.loads(aggregate_claim(claim, "smoke", tmp_path).read_text())
+    # Scores 50 normalize to 0.05 and 0.5: optimality gap = 1 - mean(0.05, 0.5) = 0.725.
+    assert stats["aggregates"]["sac"]["optimality_gap"]["point"] == pytest.approx(0.725)
+    assert stats["sample_efficiency"]["sac"]["steps"] == [300, 600]
+    figures = tmp_path / "smoke" / "claims" / "tiny" / "figures"
+    names = [f["name"] for f in json.loads((figures / "index.json").read_text())]
+    assert names == ["learning_curves", "sample_efficiency", "interval_estimates", "probability_of_improvement",
+                     "performance_profile"]
+    assert all((figures / f"{n}.svg").stat().st_size > 1000 for n in names)
+
+
+def test_figures_are_byte_identical_across_aggregations(claim, tmp_path: Path) -> None:
+    fake_runs(claim, "smoke", tmp_path, lambda c, s: 10.0 * s)
+    folder = aggregate_claim(claim, "smoke", tmp_path).parent / "figures"
+    first = {p.name: p.read_bytes() for p in folder.iterdir()}
+    aggregate_claim(claim, "smoke", tmp_path)
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == first
+
+
+def test_mixed_code_versions_are_flagged_and_strict_refuses_them(claim, tmp_path: Path) -> None:
+    fake_runs(claim, "smoke", tmp_path, lambda c, s: 1.0, git_sha=lambda c, s: ("a" if s == 0 else "b") * 40)
+    out = aggregate_claim(claim, "smoke", tmp_path).parent
+    provenance = json.loads((out / "provenance.json").read_text())
+    assert provenance["mixed_code_versions"] and provenance["git_shas"] == ["a" * 40, "b" * 40]
+    with pytest.raises(RunOutputError, match="2 code versions .* --strict refuses the mix"):
+        aggregate_claim(claim, "smoke", tmp_path, strict=True)
+
+
+def test_aggregating_a_large_claim_takes_under_30_seconds(tmp_path: Path, claim_data: dict) -> None:
+    # 5 tasks x 2 conditions x 10 seeds x 200 evaluation points at 2000 bootstrap replications, on one core.
+    tasks = ["Hopper-v5", "Walker2d-v5", "HalfCheetah-v5", "Ant-v5", "Humanoid-v5"]
+    claim_data["experiment"]["tasks"] = tasks
+    claim_data["budgets"]["reduced"] = {"seeds": 10, "steps": 200_000, "eval_every": 1000, "eval_episodes": 1}
+    claim_data["budgets"]["paper"] = {"seeds": 10, "steps": 1_000_000, "eval_every": 5000, "eval_episodes": 1}
+    claim = load_claim(write_claim(tmp_path / "claims", claim_data))
+    fake_runs(claim, "reduced", tmp_path, lambda c, s: 100.0 * s + (50 if c == "sac" else 0))
+    started = time.process_time()
+    stats = json.loads(aggregate_claim(claim, "reduced", tmp_path).read_text())
+    elapsed = time.process_time() - started
+    assert len(stats["curves"]["sac"]["Ant-v5"]["steps"]) == 200 and stats["bootstrap_reps"] == 2000
+    assert elapsed < 30, f"aggregation took {elapsed:.1f} s of CPU"

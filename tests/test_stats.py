@@ -5,7 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.stats import aggregate_intervals, iqm_curve, iqm_difference, normalize, probability_of_improvement
+from harness.stats import (
+    aggregate_intervals, iqm_curve, iqm_difference, normalize, performance_profile, probability_of_improvement,
+    scalar_interval,
+)
 
 
 def test_iqm_of_rliables_own_example_is_one_and_a_half() -> None:
@@ -74,3 +77,41 @@ def test_normalize_maps_min_to_zero_and_max_to_one() -> None:
 def test_non_finite_scores_are_refused() -> None:
     with pytest.raises(ValueError, match="non-finite"):
         aggregate_intervals(np.array([[1.0], [np.nan]]), reps=10, label="n")
+
+
+def test_optimality_gap_by_hand() -> None:
+    # gap = 1 - mean(min(score, 1)): scores 0.5 and 1.5 -> 1 - (0.5 + 1) / 2 = 0.25.
+    intervals = aggregate_intervals(np.array([[0.5], [1.5]]), reps=50, label="g", optimality_gap=True)
+    assert intervals["optimality_gap"].point == pytest.approx(0.25)
+    assert "optimality_gap" not in aggregate_intervals(np.array([[0.5], [1.5]]), reps=50, label="g")
+
+
+def test_performance_profile_is_the_fraction_above_each_tau() -> None:
+    scores = np.array([[0.1], [0.5], [0.9]])
+    point, low, high = performance_profile(scores, np.array([0.0, 0.5, 1.0]), reps=100, label="p")
+    np.testing.assert_allclose(point, [1.0, 1 / 3, 0.0])
+    assert np.all(low <= point) and np.all(point <= high)
+
+
+def test_scalar_interval_of_per_run_values() -> None:
+    values = np.array([1.0, 2.0, 3.0, 4.0])
+    intervals = scalar_interval(values, reps=500, label="s")
+    assert intervals["mean"].point == pytest.approx(2.5)
+    assert 1.0 <= intervals["mean"].ci_low < 2.5 < intervals["mean"].ci_high <= 4.0
+
+
+def test_fast_estimators_equal_rliables() -> None:
+    from rliable import metrics
+
+    from harness.stats import improvement_probability, interquartile_mean
+
+    rng = np.random.default_rng(3)
+    for runs_x, runs_y, tasks in [(5, 5, 1), (10, 7, 5), (3, 4, 2)]:
+        x = rng.integers(0, 4, size=(runs_x, tasks)).astype(float)  # small integers: many ties
+        y = rng.integers(0, 4, size=(runs_y, tasks)).astype(float)
+        assert improvement_probability(x, y) == pytest.approx(metrics.probability_of_improvement(x, y), abs=1e-12)
+        z = rng.normal(size=(runs_x * tasks, 6))
+        for j in range(6):
+            assert interquartile_mean(z, axis=0)[j] == pytest.approx(metrics.aggregate_iqm(z[:, j]), abs=1e-12)
+    same = np.array([[1.0, 2.0], [3.0, 4.0]])
+    assert improvement_probability(same, same.copy()) == 0.5

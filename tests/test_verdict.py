@@ -55,13 +55,27 @@ def test_malformed_rules_are_refused_with_a_reason(text: str, reason: str) -> No
 
 
 def test_unknown_statistics_are_refused() -> None:
-    vocabulary = statistic_vocabulary(["sac", "sb3"], has_comparison=True)
+    vocabulary = statistic_vocabulary(["sac", "sb3"], primary=("sac", "sb3"))
     assert "iqm.sac.ci_low" in vocabulary and "probability_of_improvement.point" in vocabulary
     check_rule("iqm.sac.ci_low > 0.5", vocabulary)
     with pytest.raises(RuleError, match="unknown statistic 'iqm.td3.point'"):
         check_rule("iqm.td3.point > 0.5", vocabulary)
     with pytest.raises(RuleError, match="unknown statistic"):
-        check_rule("probability_of_improvement.point > 0.5", statistic_vocabulary(["sac"], has_comparison=False))
+        check_rule("probability_of_improvement.point > 0.5", statistic_vocabulary(["sac"], primary=None))
+
+
+def test_vocabulary_names_every_pair_and_the_optimality_gap_only_when_normalized() -> None:
+    names = statistic_vocabulary(["a", "b", "c"], primary=("a", "b"), pairs=[("a", "c")])
+    assert {"probability_of_improvement.a.b.ci_low", "probability_of_improvement.a.c.point",
+            "iqm_difference.a.c.ci_high", "probability_of_improvement.ci_low"} <= names
+    assert "probability_of_improvement.b.c.point" not in names
+    assert "optimality_gap.a.point" not in names
+    assert "optimality_gap.a.point" in statistic_vocabulary(["a"], primary=None, normalized=True)
+
+
+def test_reduced_budget_verdicts_say_how_far_below_the_paper() -> None:
+    verdict = decide("p > 0.3", "p < 0.1", {"p": 0.5}, budget="reduced", budget_note="reduced budget: 5% of steps")
+    assert verdict.outcome == "supported" and verdict.text.endswith("— reduced budget: 5% of steps")
 
 
 def test_evaluation_follows_the_comparisons() -> None:

@@ -1,0 +1,39 @@
+"""Synthetic run directories with known numbers, written through the real run-directory contract."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+from harness.provenance import host_info, package_versions
+from harness.results import CurvePoint, Manifest, MetricValue, Summary, curve_csv, dumps_json
+from harness.runspec import config_hash, expand_runs, resolved_config, run_dir
+
+
+def fake_runs(claim, budget: str, results: Path, final_return: Callable[[str, int], float],
+              git_sha: Callable[[str, int], str] = lambda condition, seed: "0" * 40) -> None:
+    """Write run directories whose metric is `final_return(condition, seed)` (the curve rises to it linearly)."""
+    for spec in expand_runs(claim, budget):
+        config = resolved_config(claim, spec)
+        digest = config_hash(config)
+        value = float(final_return(spec.condition, spec.seed))
+        steps = config["steps"]
+        every = claim.budget(budget).eval_every
+        curve = [CurvePoint(s, value * s / steps, 1.0, 100.0) for s in range(every, steps + 1, every)]
+        summary = Summary(claim=claim.id, condition=spec.condition, task=spec.task, seed=spec.seed, budget=budget,
+                          config_hash=digest, steps=steps, evaluations=len(curve),
+                          metric=MetricValue(name="final_return", last_evals=1, value=value),
+                          final_return_mean=value, best_return_mean=value)
+        manifest = Manifest(
+            claim=claim.id, condition=spec.condition, algorithm="sac", task=spec.task, env_kwargs={}, seed=spec.seed,
+            budget=budget, config_hash=digest, config=config, hyperparameters=config["hyperparameters"],
+            git_sha=git_sha(spec.condition, spec.seed), git_dirty=False, versions=package_versions(),
+            host=host_info(), threads=1, device="cpu",
+            started_at="2026-01-01T00:00:00+00:00", finished_at="2026-01-01T00:01:00+00:00", wall_time_s=60.0,
+            steps_per_second=10.0, resumed_from_step=None, command=["test"],
+        )
+        folder = run_dir(results, spec)
+        folder.mkdir(parents=True)
+        (folder / "curve.csv").write_text(curve_csv(curve))
+        (folder / "summary.json").write_text(dumps_json(summary.model_dump(mode="json")))
+        (folder / "manifest.json").write_text(dumps_json(manifest.model_dump(mode="json")))
