@@ -13,6 +13,9 @@ pipeline = Pipeline(config)
 SOFTWARE = "profiles/conda/environment.yaml"
 
 
+report: "harness/report/captions/workflow.rst"
+
+
 wildcard_constraints:
     budget="smoke|reduced|paper",
     claim=NAME_PATTERN,
@@ -59,7 +62,13 @@ rule aggregate:
     output:
         stats="results/{budget}/claims/{claim}/stats.json",
         provenance="results/{budget}/claims/{claim}/provenance.json",
-        figures=directory("results/{budget}/claims/{claim}/figures"),
+        figures=report(
+            directory("results/{budget}/claims/{claim}/figures"),
+            patterns=["{name}.png"],
+            caption="harness/report/captions/figure.rst",
+            category="Figures",
+            subcategory="{claim}",
+        ),
     log:
         "results/{budget}/logs/{claim}/aggregate.log",
     conda:

@@ -14,6 +14,7 @@ from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescap
 
 from harness.aggregate import FIGURES_DIR, PROVENANCE_FILE, STATS_FILE
 from harness.claims import Claim
+from harness.report.figures import read_figure_index
 from harness.results import RunOutputError
 from harness.runspec import claim_dir
 from harness.tasks import task_info
@@ -36,16 +37,31 @@ def _interval(value: dict[str, float], digits: int = 2) -> str:
 
 
 def _measured(stats: dict[str, Any]) -> list[str]:
-    """The one or two lines of the summary table's 'what we measured' cell."""
+    """The lines of the summary table's 'what we measured' cell."""
     lines = []
-    comparison = stats.get("comparison")
-    if comparison:
-        x = stats["conditions"][comparison["x"]]["label"]
-        y = stats["conditions"][comparison["y"]]["label"]
-        lines.append(f"P({x} > {y}) = {_interval(comparison['probability_of_improvement'])}")
-    for c, info in stats["conditions"].items():
-        lines.append(f"IQM {info['label']}: {_interval(stats['aggregates'][c]['iqm'])}")
+    labels = {c: info["label"] for c, info in stats["conditions"].items()}
+    primary = stats.get("primary_comparison")
+    for pair in stats.get("comparisons", []):
+        if primary and [pair["x"], pair["y"]] == primary:
+            lines.append(f"P({labels[pair['x']]} > {labels[pair['y']]}) = "
+                         f"{_interval(pair['probability_of_improvement'])}")
+    for c, label in labels.items():
+        lines.append(f"IQM {label}: {_interval(stats['aggregates'][c]['iqm'])}")
     return lines
+
+
+def _hyperparameter_rows(claim: Claim, condition: str, budget: str) -> list[dict[str, str]]:
+    """Every hyperparameter of a condition: its value, whether the claim set it, and where the default is from."""
+    declared = claim.experiment.conditions[condition].hyperparameters
+    resolved = claim.hyperparameters_for(condition, budget)
+    overridden = set(claim.budget(budget).overrides.get(condition, {}))
+    rows = []
+    for name, field in type(resolved).model_fields.items():
+        origin = ("budget override" if name in overridden else "claim" if name in declared.model_fields_set
+                  else "default")
+        rows.append({"name": name, "value": repr(getattr(resolved, name)), "origin": origin,
+                     "source": field.description or ""})
+    return rows
 
 
 def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> dict[str, Any]:
@@ -54,13 +70,15 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
     provenance = _read_json(folder / PROVENANCE_FILE)
     if stats.get("claim") != claim.id or stats.get("budget") != budget:
         raise RunOutputError(f"{folder / STATS_FILE}: is for {stats.get('claim')!r} at {stats.get('budget')!r}")
-    figures = []
     source_figures = folder / FIGURES_DIR
     target = output / "figures" / claim.id
     target.mkdir(parents=True, exist_ok=True)
-    for png in sorted(source_figures.glob("*.png")):
-        shutil.copyfile(png, target / png.name)
-        figures.append(f"figures/{claim.id}/{png.name}")
+    figures = []
+    for figure in read_figure_index(source_figures):
+        for extension in ("png", "svg"):
+            shutil.copyfile(source_figures / f"{figure.name}.{extension}", target / f"{figure.name}.{extension}")
+        figures.append({"png": f"figures/{claim.id}/{figure.name}.png", "svg": f"figures/{claim.id}/{figure.name}.svg",
+                        "caption": figure.caption, "name": figure.name})
     used = claim.budget(budget)
     deviations = list(claim.deviations) + [f"{t}: {task_info(t).version_notes} (paper: {task_info(t).paper_versions})"
                                            for t in claim.tasks_for(budget)]
@@ -71,8 +89,8 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
         "claim": claim, "stats": stats, "provenance": provenance, "figures": figures, "measured": _measured(stats),
         "deviations": deviations, "per_task": per_task, "budget": used, "paper_budget": claim.budgets.paper,
         "steps_used": {t: used.steps_for(t) for t in claim.tasks_for(budget)},
+        "hyperparameters": {c: _hyperparameter_rows(claim, c, budget) for c in stats["conditions"]},
         "command": f"snakemake --cores 2 --config budget={budget} claims={claim.id}",
-        "interval": _interval,
     }
 
 
