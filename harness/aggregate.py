@@ -14,13 +14,14 @@ from typing import Any
 import numpy as np
 
 from harness.claims import Claim
-from harness.results import RunOutputError, RunRecord, dumps_json, read_run, write_text_atomic
+from harness.results import RunOutputError, RunRecord, dumps_json, read_run, read_table, write_text_atomic
 from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config, run_dir
 from harness.power import project_rule, welch_seeds_needed
 from harness.stats import (
-    CONFIDENCE, DEFAULT_BOOTSTRAP_REPS, Interval, aggregate_intervals, iqm_curve, iqm_difference, normalize,
-    performance_profile, probability_of_improvement,
+    CONFIDENCE, DEFAULT_BOOTSTRAP_REPS, Interval, aggregate_intervals, group_mean_intervals, iqm_curve,
+    iqm_difference, normalize, performance_profile, probability_of_improvement,
 )
+from harness.tasks import TableSpec, task_info, task_slug
 from harness.verdict import decide
 
 log = logging.getLogger("harness.aggregate")
@@ -165,27 +166,17 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
             if claim.verdict.compare and (x, y) == (claim.verdict.compare.x, claim.verdict.compare.y):
                 _add(statistics, name, interval)
 
-    curves: dict[str, dict[str, Any]] = {c: {} for c in conditions}
-    sample_efficiency: dict[str, Any] | None = {}
-    for c in conditions:
-        for t in tasks:
-            steps, returns = _curve_arrays(runs[(c, t)])
-            point, low, high = iqm_curve(returns[:, None, :], reps, f"{label}/curve/{c}/{t}")
-            curves[c][t] = {"steps": steps, "iqm": point.tolist(), "ci_low": low.tolist(), "ci_high": high.tolist()}
-        aligned = _aligned_curves(claim, runs, c, tasks, bounds)
-        if aligned is None or sample_efficiency is None:
-            sample_efficiency = None
-        else:
-            steps, stacked = aligned
-            point, low, high = iqm_curve(stacked, reps, f"{label}/sample_efficiency/{c}")
-            sample_efficiency[c] = {"steps": steps, "iqm": point.tolist(), "ci_low": low.tolist(),
-                                    "ci_high": high.tolist()}
-
-    taus = _profile_taus(scores, normalized)
-    profiles = {}
-    for c in conditions:
-        point, low, high = performance_profile(scores[c], taus, reps, f"{label}/profile/{c}")
-        profiles[c] = {"fraction": point.tolist(), "ci_low": low.tolist(), "ci_high": high.tolist()}
+    scalars = _scalar_intervals(runs, conditions, tasks, reps, label, statistics)
+    tables = _tables(runs, conditions, tasks, reps, label)
+    curves = sample_efficiency = profile = None
+    if claim.experiment.kind == "rl":
+        curves, sample_efficiency = _learning_curves(claim, runs, conditions, tasks, bounds, reps, label)
+        taus = _profile_taus(scores, normalized)
+        profile = {"taus": taus.tolist(), "conditions": {}}
+        for c in conditions:
+            point, low, high = performance_profile(scores[c], taus, reps, f"{label}/profile/{c}")
+            profile["conditions"][c] = {"fraction": point.tolist(), "ci_low": low.tolist(),
+                                        "ci_high": high.tolist()}
 
     verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if, statistics, budget,
                      budget_note(claim, budget))
@@ -215,10 +206,85 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         "rules": {"supported_if": claim.verdict.supported_if, "contradicted_if": claim.verdict.contradicted_if},
         "power": power,
         "budget_fraction": budget_fraction(claim, budget),
+        "scalars": scalars,
+        "tables": tables,
         "curves": curves,
         "sample_efficiency": sample_efficiency,
-        "performance_profile": {"taus": taus.tolist(), "conditions": profiles},
+        "performance_profile": profile,
     }
+
+
+def _learning_curves(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str],
+                     tasks: list[str], bounds: dict[str, tuple[float, float]] | None, reps: int,
+                     label: str) -> tuple[dict[str, Any], dict[str, Any] | None]:
+    """Per task: IQM over seeds at each evaluation; across tasks (when they share evaluation steps): the IQM
+    of normalized returns over all runs and tasks (rliable's sample-efficiency curve)."""
+    curves: dict[str, dict[str, Any]] = {c: {} for c in conditions}
+    sample_efficiency: dict[str, Any] | None = {}
+    for c in conditions:
+        for t in tasks:
+            steps, returns = _curve_arrays(runs[(c, t)])
+            point, low, high = iqm_curve(returns[:, None, :], reps, f"{label}/curve/{c}/{t}")
+            curves[c][t] = {"steps": steps, "iqm": point.tolist(), "ci_low": low.tolist(), "ci_high": high.tolist()}
+        aligned = _aligned_curves(claim, runs, c, tasks, bounds)
+        if aligned is None or sample_efficiency is None:
+            sample_efficiency = None
+        else:
+            steps, stacked = aligned
+            point, low, high = iqm_curve(stacked, reps, f"{label}/sample_efficiency/{c}")
+            sample_efficiency[c] = {"steps": steps, "iqm": point.tolist(), "ci_low": low.tolist(),
+                                    "ci_high": high.tolist()}
+    return curves, sample_efficiency
+
+
+def _scalar_intervals(runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str],
+                      reps: int, label: str, statistics: dict[str, float]) -> dict[str, Any]:
+    """Mean over seeds, with a 95% bootstrap CI, of every per-run scalar, per condition and task."""
+    result: dict[str, dict[str, dict[str, Any]]] = {}
+    for t in tasks:
+        for name in task_info(t).scalars:
+            for c in conditions:
+                values = np.array([[r.summary.scalars[name]] for r in sorted(runs[(c, t)],
+                                                                              key=lambda r: r.summary.seed)])
+                point, low, high = group_mean_intervals(values, reps, f"{label}/scalar/{name}/{c}/{t}")
+                interval = Interval(float(point[0]), float(low[0]), float(high[0]))
+                result.setdefault(name, {}).setdefault(c, {})[task_slug(t)] = interval.as_dict()
+                _add(statistics, f"{name}.{c}.{task_slug(t)}", interval)
+    return result
+
+
+def _tables(runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str], reps: int,
+            label: str) -> dict[str, Any]:
+    """Each task's per-run tables: "grouped" ones pooled over seeds (mean and CI per key), "first_seed" ones
+    kept as seed 0 wrote them."""
+    result: dict[str, dict[str, Any]] = {}
+    for t in tasks:
+        for spec in task_info(t).tables:
+            for c in conditions:
+                records = sorted(runs[(c, t)], key=lambda r: r.summary.seed)
+                tables = [read_table(r.path / f"{spec.name}.csv", spec.keys, spec.values) for r in records]
+                if spec.summary == "first_seed":
+                    rows = tables[0]
+                else:
+                    rows = _grouped_rows(spec, tables, reps, f"{label}/table/{spec.name}/{c}/{t}",
+                                         [r.path for r in records])
+                result.setdefault(spec.name, {}).setdefault(task_slug(t), {})[c] = rows
+    return result
+
+
+def _grouped_rows(spec: TableSpec, tables: list[list[dict[str, object]]], reps: int, label: str,
+                  paths: list[Path]) -> list[dict[str, object]]:
+    keys = [tuple(row[k] for k in spec.keys) for row in tables[0]]
+    for table, path in zip(tables[1:], paths[1:]):
+        if [tuple(row[k] for k in spec.keys) for row in table] != keys:
+            raise RunOutputError(f"{path / (spec.name + '.csv')}: its rows differ from {paths[0]}'s")
+    rows = [dict(zip(spec.keys, key)) for key in keys]
+    for value in spec.values:
+        matrix = np.array([[row[value] for row in table] for table in tables], dtype=float)  # (seeds, groups)
+        point, low, high = group_mean_intervals(matrix, reps, f"{label}/{value}")
+        for i, row in enumerate(rows):
+            row[value] = {"point": float(point[i]), "ci_low": float(low[i]), "ci_high": float(high[i])}
+    return rows
 
 
 def _power_analysis(claim: Claim, conditions: list[str], scores: dict[str, np.ndarray],

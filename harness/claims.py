@@ -73,8 +73,12 @@ class Compare(StrictModel):
 
 
 class Experiment(StrictModel):
-    kind: Literal["rl"] = Field(description="What the runs are: `rl` = training runs scored by evaluation return.")
-    tasks: list[str] = Field(min_length=1, max_length=64, description="Task ids (gymnasium ids), see harness/tasks.py.")
+    kind: Literal["rl", "entropy_estimation"] = Field(
+        description="What the runs are: `rl` = training runs scored by evaluation return; `entropy_estimation` = "
+        "sampler studies scored against a known entropy (harness/experiments/entropy.py)."
+    )
+    tasks: list[str] = Field(min_length=1, max_length=64,
+                             description="Task ids (gymnasium ids or study names), see harness/tasks.py.")
     env_kwargs: dict[str, dict[str, Union[bool, int, float, str]]] = Field(
         default_factory=dict, description="Per-task keyword arguments for gymnasium.make."
     )
@@ -94,10 +98,11 @@ class Normalization(StrictModel):
 
 
 class Metric(StrictModel):
-    name: Literal["final_return"] = Field(
-        description="`final_return`: mean evaluation return over the last `last_evals` evaluations of a run."
+    name: str = Field(
+        description="The per-run scalar aggregated across tasks (one of every task's scalars, harness/tasks.py), "
+        "e.g. `final_return`: the mean evaluation return over the last `last_evals` evaluations."
     )
-    last_evals: int = Field(1, ge=1, le=1000, description="How many final evaluations are averaged.")
+    last_evals: int = Field(1, ge=1, le=1000, description="rl: how many final evaluations `final_return` averages.")
     normalize: Optional[dict[str, Normalization]] = Field(
         None, description="Per-task (score - min) / (max - min), applied before aggregating across tasks."
     )
@@ -105,9 +110,14 @@ class Metric(StrictModel):
 
 class Budget(StrictModel):
     seeds: int = Field(ge=1, le=1000, description="Seeds per (condition, task); seeds are 0..seeds-1.")
-    steps: Union[int, dict[str, int]] = Field(description="Env steps per run, or a mapping task -> steps.")
-    eval_every: int = Field(ge=1, description="Env steps between evaluations.")
-    eval_episodes: int = Field(ge=1, le=1000, description="Episodes per evaluation.")
+    steps: Union[int, dict[str, int], None] = Field(
+        None, description="rl (required): env steps per run, or a mapping task -> steps."
+    )
+    eval_every: Optional[int] = Field(None, ge=1, description="rl (required): env steps between evaluations.")
+    eval_episodes: Optional[int] = Field(None, ge=1, le=1000, description="rl (required): episodes per evaluation.")
+    analysis_episodes: int = Field(
+        100, ge=1, le=100_000, description="rl tasks with an analysis (harness/tasks.py): episodes it rolls out."
+    )
     tasks: Optional[list[str]] = Field(None, min_length=1, description="Subset of experiment.tasks (default: all).")
     conditions: Optional[list[str]] = Field(
         None, min_length=1, description="Subset of experiment.conditions (default: all)."
@@ -124,6 +134,9 @@ class Budget(StrictModel):
     notes: Optional[str] = Field(None, description="Why this budget is what it is.")
 
     def steps_for(self, task: str) -> int:
+        """Env steps of an rl run (0 for studies, which have no environment)."""
+        if self.steps is None:
+            return 0
         return self.steps if isinstance(self.steps, int) else self.steps[task]
 
 
@@ -203,6 +216,12 @@ def _check_tasks(claim: Claim) -> None:
     for i, task in enumerate(claim.experiment.tasks):
         if task not in TASKS:
             raise FieldError(f"experiment.tasks[{i}]", f"unknown task {task!r} (known: {', '.join(sorted(TASKS))})")
+        if TASKS[task].kind != claim.experiment.kind:
+            raise FieldError(f"experiment.tasks[{i}]",
+                             f"{task!r} is a {TASKS[task].kind} task, not {claim.experiment.kind}")
+        if claim.metric.name not in TASKS[task].scalars:
+            raise FieldError("metric.name", f"{claim.metric.name!r} is not a scalar of task {task!r} "
+                             f"(it has: {', '.join(TASKS[task].scalars)})")
         slug = task_slug(task)
         if slug in slugs:
             raise FieldError(f"experiment.tasks[{i}]", f"{task!r} repeats {slugs[slug]!r} (same path component)")
@@ -242,13 +261,11 @@ def _check_subset(field: str, values: list[str] | None, allowed: list[str], what
         raise FieldError(field, "repeats an entry")
 
 
-def _check_budget(claim: Claim, name: str) -> None:
-    budget: Budget = getattr(claim.budgets, name)
+def _check_rl_budget(claim: Claim, name: str, budget: Budget, tasks: list[str]) -> None:
     prefix = f"budgets.{name}"
-    _check_subset(f"{prefix}.tasks", budget.tasks, claim.experiment.tasks, "experiment.tasks")
-    _check_subset(f"{prefix}.conditions", budget.conditions, list(claim.experiment.conditions),
-                  "experiment.conditions")
-    tasks = claim.tasks_for(name)
+    for field in ("steps", "eval_every", "eval_episodes"):
+        if getattr(budget, field) is None:
+            raise FieldError(f"{prefix}.{field}", "required field missing (an rl budget needs it)")
     if isinstance(budget.steps, dict):
         for task, steps in budget.steps.items():
             if task not in tasks:
@@ -268,6 +285,21 @@ def _check_budget(claim: Claim, name: str) -> None:
             raise FieldError(
                 "metric.last_evals", f"{claim.metric.last_evals} > the {evaluations} evaluations of budget {name!r}"
             )
+
+
+def _check_budget(claim: Claim, name: str) -> None:
+    budget: Budget = getattr(claim.budgets, name)
+    prefix = f"budgets.{name}"
+    _check_subset(f"{prefix}.tasks", budget.tasks, claim.experiment.tasks, "experiment.tasks")
+    _check_subset(f"{prefix}.conditions", budget.conditions, list(claim.experiment.conditions),
+                  "experiment.conditions")
+    tasks = claim.tasks_for(name)
+    if claim.experiment.kind == "rl":
+        _check_rl_budget(claim, name, budget, tasks)
+    else:
+        for field in ("steps", "eval_every", "eval_episodes"):
+            if getattr(budget, field) is not None:
+                raise FieldError(f"{prefix}.{field}", f"only rl budgets have it ({claim.experiment.kind} runs no env)")
     for condition, override in budget.overrides.items():
         if condition not in claim.experiment.conditions:
             raise FieldError(f"{prefix}.overrides.{condition}", "not one of experiment.conditions")
@@ -302,9 +334,11 @@ def _check_verdict(claim: Claim) -> None:
 
 def rule_vocabulary(claim: Claim) -> set[str]:
     compare = claim.verdict.compare
+    scalars = {task_slug(t): TASKS[t].scalars for t in claim.experiment.tasks if t in TASKS}
     return statistic_vocabulary(
         list(claim.experiment.conditions), (compare.x, compare.y) if compare else None,
         [(p.x, p.y) for p in claim.experiment.comparisons], normalized=claim.metric.normalize is not None,
+        scalars=scalars,
     )
 
 

@@ -49,8 +49,11 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def cmd_schema(args: argparse.Namespace) -> int:
-    from harness.schema_docs import claim_json_schema, claim_markdown_reference
+    from harness.schema_docs import claim_json_schema, claim_markdown_reference, update_readme_reference
 
+    if args.readme:
+        update_readme_reference(Path(args.readme))
+        return 0
     text = claim_markdown_reference() if args.markdown else json.dumps(claim_json_schema(), indent=2) + "\n"
     if args.output:
         Path(args.output).write_text(text, encoding="utf-8")
@@ -134,6 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("schema", help="print the claim JSON Schema (or its Markdown field reference)")
     p.add_argument("--markdown", action="store_true", help="the field reference used in claims/README.md")
     p.add_argument("--output", help="write to this file instead of stdout")
+    p.add_argument("--readme", help="regenerate the field reference inside this README (claims/README.md)")
     p.set_defaults(func=cmd_schema)
 
     p = sub.add_parser("run", help="train one (claim, condition, task, seed) at a budget")

@@ -17,7 +17,7 @@ from typing import Any, Optional
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-RUN_SCHEMA_VERSION = 1
+RUN_SCHEMA_VERSION = 2
 CURVE_FILE, TIMING_FILE, SUMMARY_FILE, MANIFEST_FILE = "curve.csv", "timing.csv", "summary.json", "manifest.json"
 CURVE_COLUMNS = ("step", "return_mean", "return_std", "episode_length_mean")
 TIMING_COLUMNS = ("step", "wall_time_s")
@@ -43,7 +43,6 @@ class _Strict(BaseModel):
 
 class MetricValue(_Strict):
     name: str
-    last_evals: int = Field(ge=1)
     value: float
 
 
@@ -57,11 +56,10 @@ class Summary(_Strict):
     seed: int = Field(ge=0)
     budget: str
     config_hash: str
-    steps: int = Field(ge=1)
-    evaluations: int = Field(ge=1)
+    steps: int = Field(ge=0, description="Env steps trained (0 for studies without an environment).")
+    evaluations: int = Field(ge=0, description="Rows of curve.csv (0: the run has no learning curve).")
     metric: MetricValue
-    final_return_mean: float
-    best_return_mean: float
+    scalars: dict[str, float] = Field(description="Every per-run value the claim's kind reports, metric included.")
 
 
 class Manifest(_Strict):
@@ -191,14 +189,50 @@ def read_run(run_dir: Path) -> RunRecord:
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise RunOutputError(f"{run_dir}: run directory missing")
-    for name in (CURVE_FILE, SUMMARY_FILE, MANIFEST_FILE):
+    for name in (SUMMARY_FILE, MANIFEST_FILE):
         if not (run_dir / name).is_file():
             raise RunOutputError(f"{run_dir / name}: missing")
     summary = read_summary(run_dir / SUMMARY_FILE)
     manifest = read_manifest(run_dir / MANIFEST_FILE)
-    curve = read_curve(run_dir / CURVE_FILE)
+    if summary.schema_version != RUN_SCHEMA_VERSION:
+        raise RunOutputError(f"{run_dir / SUMMARY_FILE}: schema_version {summary.schema_version}, this harness reads "
+                             f"{RUN_SCHEMA_VERSION} (rerun it)")
+    curve = read_curve(run_dir / CURVE_FILE) if summary.evaluations else []
     if summary.config_hash != manifest.config_hash:
         raise RunOutputError(f"{run_dir}: summary.json and manifest.json disagree on config_hash")
     if len(curve) != summary.evaluations:
         raise RunOutputError(f"{run_dir}: curve.csv has {len(curve)} evaluations, summary.json says {summary.evaluations}")
+    if summary.scalars.get(summary.metric.name) != summary.metric.value:
+        raise RunOutputError(f"{run_dir / SUMMARY_FILE}: metric {summary.metric.name!r} disagrees with its scalar")
     return RunRecord(run_dir, summary, manifest, curve)
+
+
+def table_csv(columns: tuple[str, ...], rows: list[tuple[object, ...]]) -> str:
+    """A per-run table as CSV text; floats as repr, so the same run gives the same bytes."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(columns)
+    writer.writerows([repr(float(v)) if isinstance(v, float) else v for v in row] for row in rows)
+    return buffer.getvalue()
+
+
+def read_table(path: Path, keys: tuple[str, ...], values: tuple[str, ...]) -> list[dict[str, object]]:
+    """A per-run table: key columns kept as text, value columns as finite floats; names the file in errors."""
+    try:
+        rows = list(csv.DictReader(io.StringIO(path.read_text(encoding="utf-8"))))
+    except FileNotFoundError:
+        raise RunOutputError(f"{path}: missing") from None
+    except (OSError, UnicodeDecodeError, csv.Error) as error:
+        raise RunOutputError(f"{path}: cannot read ({error})") from None
+    parsed = []
+    for line_number, row in enumerate(rows, start=2):
+        if set(row) != set(keys) | set(values):
+            raise RunOutputError(f"{path}: columns must be {', '.join(keys + values)}")
+        try:
+            numbers = {v: float(row[v]) for v in values}
+        except (TypeError, ValueError):
+            raise RunOutputError(f"{path}: line {line_number}: a value is not a number") from None
+        if not all(math.isfinite(x) for x in numbers.values()):
+            raise RunOutputError(f"{path}: line {line_number}: non-finite value")
+        parsed.append({**{k: row[k] for k in keys}, **numbers})
+    return parsed

@@ -11,7 +11,7 @@ import random
 import time
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import torch
@@ -19,9 +19,17 @@ import torch
 from harness.checkpoint import load_checkpoint, remove_checkpoint, save_checkpoint
 from harness.evaluation import ActFunction, run_episodes
 from harness.progress import Progress
-from harness.results import CurvePoint
+from harness.results import CurvePoint, table_csv
 from harness.seeding import derive_seed
 from harness.tasks import make_env
+
+
+class Policy(Protocol):
+    """What a training loop returns: the learned policy, acting as in training and as in evaluation."""
+
+    def act(self, obs: np.ndarray) -> np.ndarray: ...
+
+    def act_deterministic(self, obs: np.ndarray) -> np.ndarray: ...
 
 
 def env_rng_state(env) -> dict[str, Any]:  # type: ignore[no-untyped-def]
@@ -154,3 +162,20 @@ class RunContext:
         self.progress.close()
         if self._eval_env is not None:
             self._eval_env.close()
+
+
+class StudyContext:
+    """What a non-RL study gets from the runner: its seed and task, a folder for its tables, progress logging."""
+
+    def __init__(self, *, seed: int, task: str, out_dir: Path, log: logging.Logger, show_progress: bool | None = None):
+        self.seed = seed
+        self.task = task
+        self.out_dir = out_dir
+        self.log = log
+        self.show_progress = show_progress
+
+    def write_table(self, name: str, columns: tuple[str, ...], rows: list[tuple[Any, ...]]) -> Path:
+        """`<name>.csv` in the run directory (harness/results.py::table_csv)."""
+        path = self.out_dir / f"{name}.csv"
+        path.write_text(table_csv(columns, rows), encoding="utf-8")
+        return path

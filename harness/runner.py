@@ -2,24 +2,28 @@
 
 from __future__ import annotations
 
+import importlib
 import logging
 import os
-import shutil
 import sys
 import time
+from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Optional
 
 from harness.algorithms import get_algorithm
 from harness.claims import Claim
 from harness.provenance import git_state, host_info, package_versions
+from harness.checkpoint import remove_checkpoint
 from harness.results import (
-    CURVE_FILE, MANIFEST_FILE, SUMMARY_FILE, TIMING_FILE, Manifest, MetricValue, RunOutputError, Summary,
-    curve_csv, dumps_json, read_summary, timing_csv, write_text_atomic,
+    CURVE_FILE, MANIFEST_FILE, SUMMARY_FILE, TIMING_FILE, CurvePoint, Manifest, MetricValue, RunOutputError,
+    Summary, curve_csv, dumps_json, read_summary, timing_csv, write_text_atomic,
 )
-from harness.run_context import RunContext
+from harness.run_context import RunContext, StudyContext
 from harness.runspec import RunSpec, checkpoint_interval, config_hash, partial_dir, resolved_config, run_dir
 from harness.seeding import configure_torch, seed_everything
+from harness.tasks import task_info
 
 log = logging.getLogger("harness.run")
 CHECKPOINT_FILE = "checkpoint.pt"
@@ -52,54 +56,94 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     condition = claim.experiment.conditions[spec.condition]
     algorithm = get_algorithm(condition.algorithm)
     hyperparameters = claim.hyperparameters_for(spec.condition, spec.budget)
-    budget = claim.budget(spec.budget)
     work = partial_dir(final)
     work.mkdir(parents=True, exist_ok=True)
 
     configure_torch(threads)
     seed_everything(spec.seed)
-    train = algorithm.load_train()
-    started_at, started = _now(), time.perf_counter()
-    ctx = RunContext(
-        seed=spec.seed, env_id=spec.task, env_kwargs=dict(config["env_kwargs"]), total_steps=config["steps"],
-        eval_every=budget.eval_every, eval_episodes=budget.eval_episodes,
-        checkpoint_every=checkpoint_interval(claim, spec), checkpoint_path=work / CHECKPOINT_FILE,
-        config_hash=digest, device=device, log=log, show_progress=show_progress, resumable=algorithm.resumable,
-    )
-    log.info("run %s: %s, config %s, %d steps", spec.label(), condition.algorithm, digest, config["steps"])
-    try:
-        train(ctx, hyperparameters)
-    finally:
-        ctx.close()
-    wall = time.perf_counter() - started
-
-    expected = ctx.total_steps // ctx.eval_every + (1 if ctx.total_steps % ctx.eval_every else 0)
-    if len(ctx.curve) != expected:
-        raise RunError(f"{spec.label()}: the training loop made {len(ctx.curve)} evaluations, expected {expected}")
-    last = ctx.curve[-claim.metric.last_evals:]
+    entry = algorithm.load_train()
+    started_at = _now()
+    log.info("run %s: %s, config %s", spec.label(), condition.algorithm, digest)
+    if algorithm.kind == "rl":
+        outcome = _train_rl(entry, claim, spec, config, digest, hyperparameters, work, algorithm.resumable,
+                            device, show_progress)
+    else:
+        outcome = _run_study(entry, spec, hyperparameters, work, show_progress)
+    scalars = outcome.scalars
+    if claim.metric.name not in scalars:
+        raise RunError(f"{spec.label()}: the run reported no {claim.metric.name!r} (it has {sorted(scalars)})")
     summary = Summary(
         claim=spec.claim, condition=spec.condition, task=spec.task, seed=spec.seed, budget=spec.budget,
-        config_hash=digest, steps=ctx.total_steps, evaluations=len(ctx.curve),
-        metric=MetricValue(name=claim.metric.name, last_evals=claim.metric.last_evals,
-                           value=sum(p.return_mean for p in last) / len(last)),
-        final_return_mean=ctx.curve[-1].return_mean, best_return_mean=max(p.return_mean for p in ctx.curve),
+        config_hash=digest, steps=config["steps"], evaluations=len(outcome.curve),
+        metric=MetricValue(name=claim.metric.name, value=scalars[claim.metric.name]),
+        scalars=dict(sorted(scalars.items())),
     )
-    steps_run = ctx.total_steps - (ctx.resumed_from_step or 0)
     manifest = Manifest(
         claim=spec.claim, condition=spec.condition, algorithm=condition.algorithm, task=spec.task,
         env_kwargs=config["env_kwargs"], seed=spec.seed, budget=spec.budget, config_hash=digest, config=config,
         hyperparameters=hyperparameters.model_dump(mode="json"), **git_state(), versions=package_versions(),
         host=host_info(), threads=threads, device=device, started_at=started_at, finished_at=_now(),
-        wall_time_s=ctx.elapsed(), steps_per_second=steps_run / wall if wall > 0 else 0.0,
-        resumed_from_step=ctx.resumed_from_step, command=sys.argv,
+        wall_time_s=outcome.wall_time_s, steps_per_second=outcome.steps_per_second,
+        resumed_from_step=outcome.resumed_from_step, command=sys.argv,
     )
-    write_text_atomic(work / CURVE_FILE, curve_csv(ctx.curve))
-    write_text_atomic(work / TIMING_FILE, timing_csv(ctx.timing))
+    if outcome.curve:
+        write_text_atomic(work / CURVE_FILE, curve_csv(outcome.curve))
+        write_text_atomic(work / TIMING_FILE, timing_csv(outcome.timing))
     write_text_atomic(work / SUMMARY_FILE, dumps_json(summary.model_dump(mode="json")))
     write_text_atomic(work / MANIFEST_FILE, dumps_json(manifest.model_dump(mode="json")))
-    for leftover in work.iterdir():
-        if leftover.name not in (CURVE_FILE, TIMING_FILE, SUMMARY_FILE, MANIFEST_FILE):
-            leftover.unlink() if leftover.is_file() else shutil.rmtree(leftover)
+    remove_checkpoint(work / CHECKPOINT_FILE)
     os.rename(work, final)  # the atomic step: a run directory that exists is complete
-    log.info("finished %s in %.1f s: %s = %.2f", spec.label(), wall, claim.metric.name, summary.metric.value)
+    log.info("finished %s in %.1f s: %s = %.4g", spec.label(), outcome.wall_time_s, claim.metric.name,
+             summary.metric.value)
     return final
+
+
+@dataclass
+class Outcome:
+    scalars: dict[str, float]
+    curve: list[CurvePoint] = field(default_factory=list)
+    timing: list[tuple[int, float]] = field(default_factory=list)
+    wall_time_s: float = 0.0
+    steps_per_second: float = 0.0
+    resumed_from_step: Optional[int] = None
+
+
+def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyperparameters, work: Path,
+              resumable: bool, device: str, show_progress: bool | None) -> Outcome:  # type: ignore[no-untyped-def]
+    budget = claim.budget(spec.budget)
+    started = time.perf_counter()
+    ctx = RunContext(
+        seed=spec.seed, env_id=spec.task, env_kwargs=dict(config["env_kwargs"]), total_steps=config["steps"],
+        eval_every=budget.eval_every, eval_episodes=budget.eval_episodes,
+        checkpoint_every=checkpoint_interval(claim, spec), checkpoint_path=work / CHECKPOINT_FILE,
+        config_hash=digest, device=device, log=log, show_progress=show_progress, resumable=resumable,
+    )
+    try:
+        policy = train(ctx, hyperparameters)
+    finally:
+        ctx.close()
+    wall = time.perf_counter() - started
+    expected = ctx.total_steps // ctx.eval_every + (1 if ctx.total_steps % ctx.eval_every else 0)
+    if len(ctx.curve) != expected:
+        raise RunError(f"{spec.label()}: the training loop made {len(ctx.curve)} evaluations, expected {expected}")
+    last = ctx.curve[-claim.metric.last_evals:]
+    scalars = {
+        "final_return": sum(p.return_mean for p in last) / len(last),
+        "best_return": max(p.return_mean for p in ctx.curve),
+    }
+    analysis = task_info(spec.task).analysis
+    if analysis is not None:
+        module_name, function_name = analysis.entry_point.split(":")
+        analyze = getattr(importlib.import_module(module_name), function_name)
+        log.info("analysis %s: %d episodes with the stochastic policy", analysis.name, budget.analysis_episodes)
+        scalars.update(analyze(ctx.make_env, policy.act, budget.analysis_episodes, spec.seed, work))
+    steps_run = ctx.total_steps - (ctx.resumed_from_step or 0)
+    return Outcome(scalars, ctx.curve, ctx.timing, ctx.elapsed(), steps_run / wall if wall > 0 else 0.0,
+                   ctx.resumed_from_step)
+
+
+def _run_study(run, spec: RunSpec, hyperparameters, work: Path, show_progress: bool | None) -> Outcome:  # type: ignore[no-untyped-def]
+    started = time.perf_counter()
+    ctx = StudyContext(seed=spec.seed, task=spec.task, out_dir=work, log=log, show_progress=show_progress)
+    scalars = run(ctx, hyperparameters)
+    return Outcome(dict(scalars), wall_time_s=time.perf_counter() - started)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from harness.claims import Claim
@@ -64,3 +65,10 @@ def claim_markdown_reference() -> str:
     for name in sorted(defs):
         lines += _table(name, defs[name], defs)
     return "\n".join(lines + [REFERENCE_END]) + "\n"
+
+
+def update_readme_reference(path: Path) -> None:
+    """Replace the generated field reference between the markers of a README (claims/README.md)."""
+    text = path.read_text(encoding="utf-8")
+    start, end = text.index(REFERENCE_BEGIN), text.index(REFERENCE_END) + len(REFERENCE_END)
+    path.write_text(text[:start] + claim_markdown_reference().rstrip("\n") + text[end:], encoding="utf-8")

@@ -116,6 +116,14 @@ def performance_profile(scores: np.ndarray, taus: np.ndarray, reps: int,
     return np.asarray(points[label], dtype=float), bounds[0], bounds[1]
 
 
+def group_mean_intervals(matrix: np.ndarray, reps: int, label: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean over runs of each column of a `(num_runs, num_groups)` matrix, with 95% CIs: rliable's stratified
+    bootstrap with each group as a stratum, so one call serves every cell of a table."""
+    _check_matrix(matrix)
+    points, bounds = _interval(matrix, lambda x: x.mean(axis=0), reps, label)
+    return points, bounds[0], bounds[1]
+
+
 def scalar_interval(values: np.ndarray, reps: int, label: str) -> dict[str, Interval]:
     """Point estimate and bootstrap CI of any per-run scalar (an entropy error, a heading concentration)."""
     return aggregate_intervals(np.asarray(values, dtype=float).reshape(-1, 1), reps, label)

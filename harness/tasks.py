@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Optional, Union
 
 # Claim ids, condition names and task slugs become path components: nothing else is allowed.
 PATH_COMPONENT = re.compile(r"^[a-z0-9][a-z0-9._-]*$")
@@ -12,9 +12,38 @@ PATH_COMPONENT = re.compile(r"^[a-z0-9][a-z0-9._-]*$")
 CONDITION_NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 
 
+RL_SCALARS = ("final_return", "best_return")
+"""Per-run scalars every `rl` run reports: the mean of the last `metric.last_evals` evaluations, and the best one."""
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    """A per-run table (`<name>.csv` in the run directory) and how aggregation summarizes it.
+
+    "grouped": rows with equal `keys` are pooled over seeds into a mean with a bootstrap CI per value column;
+    "first_seed": the rows of seed 0 are kept as they are (example trajectories for a figure).
+    """
+
+    name: str
+    keys: tuple[str, ...]
+    values: tuple[str, ...]
+    summary: str = "grouped"
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """A measurement after training, with the stochastic policy (e.g. which goals the rollouts reach)."""
+
+    name: str
+    entry_point: str
+    """`module:function(env_factory, act, episodes, seed, out_dir) -> dict[str, float]`."""
+    scalars: tuple[str, ...]
+    tables: tuple[TableSpec, ...] = ()
+
+
 @dataclass(frozen=True)
 class TaskInfo:
-    """What the harness knows about a task before creating it."""
+    """What the harness knows about an RL task before creating it."""
 
     env_id: str
     obs_dim: int
@@ -25,6 +54,34 @@ class TaskInfo:
     version_notes: str
     """How this version differs from the papers' (rewards, observations, termination)."""
     env_kwargs: dict[str, Any] = field(default_factory=dict)
+    analysis: Optional[Analysis] = None
+    kind: str = "rl"
+
+    @property
+    def slug(self) -> str:
+        return task_slug(self.env_id)
+
+    @property
+    def scalars(self) -> tuple[str, ...]:
+        return RL_SCALARS + (self.analysis.scalars if self.analysis else ())
+
+    @property
+    def tables(self) -> tuple[TableSpec, ...]:
+        return self.analysis.tables if self.analysis else ()
+
+
+@dataclass(frozen=True)
+class StudyInfo:
+    """A non-RL task: one run computes every setting of a study for one seed (no environment)."""
+
+    env_id: str
+    """The task's name (kept as `env_id` so every task has one id field)."""
+    kind: str
+    description: str
+    scalars: tuple[str, ...]
+    tables: tuple[TableSpec, ...] = ()
+    paper_versions: str = "n/a"
+    version_notes: str = "no environment"
 
     @property
     def slug(self) -> str:
@@ -40,37 +97,79 @@ _V5 = "gymnasium 1.x MuJoCo v5 on mujoco>=3 (the papers: mujoco-py)"
 _HEALTHY_FIX = "the healthy reward is now paid only while healthy (v2-v4 paid it on the terminating step too)"
 
 # Notes summarize the 'Version History' in gymnasium's own env docstrings (gymnasium/envs/mujoco/*_v5.py).
-TASKS: dict[str, TaskInfo] = {
-    info.env_id: info
-    for info in [
-        TaskInfo("InvertedPendulum-v5", 4, 1, 1000, "v2", f"{_V5}; {_HEALTHY_FIX}; action range [-3, 3]."),
-        TaskInfo("Hopper-v5", 11, 3, 1000, "v2/v3", f"{_V5}; {_HEALTHY_FIX}."),
-        TaskInfo(
-            "Walker2d-v5", 17, 6, 1000, "v2/v3",
-            f"{_V5}; {_HEALTHY_FIX}; both feet now have friction 1.9 (v2-v4: right foot 0.9), "
-            "so the right foot slides less.",
-        ),
-        TaskInfo("HalfCheetah-v5", 17, 6, 1000, "v2/v3", f"{_V5}; reward unchanged, no termination."),
-        TaskInfo(
-            "Ant-v5", 105, 8, 1000, "v2 or rllab Ant",
-            f"{_V5}; {_HEALTHY_FIX}; contact cost always in the reward; observation drops the "
-            "always-zero worldbody contact forces (105-dim; v2: 111).",
-        ),
-        TaskInfo(
-            "Humanoid-v5", 348, 17, 1000, "v2 or rllab Humanoid",
-            f"{_V5}; {_HEALTHY_FIX}; contact cost restored as in v3 (removed in v4); observation drops "
-            "always-zero worldbody/root terms (348-dim; v2: 376); action range [-0.4, 0.4].",
-        ),
-        TaskInfo(
-            "Pusher-v5", 23, 7, 100, "v2",
-            f"{_V5}; object density raised above air's; distance rewards now use the state after the "
-            "physics step (v2-v4: before); action range [-2, 2].",
-        ),
+_MUJOCO_TASKS = [
+    TaskInfo("InvertedPendulum-v5", 4, 1, 1000, "v2", f"{_V5}; {_HEALTHY_FIX}; action range [-3, 3]."),
+    TaskInfo("Hopper-v5", 11, 3, 1000, "v2/v3", f"{_V5}; {_HEALTHY_FIX}."),
+    TaskInfo(
+        "Walker2d-v5", 17, 6, 1000, "v2/v3",
+        f"{_V5}; {_HEALTHY_FIX}; both feet now have friction 1.9 (v2-v4: right foot 0.9), "
+        "so the right foot slides less.",
+    ),
+    TaskInfo("HalfCheetah-v5", 17, 6, 1000, "v2/v3", f"{_V5}; reward unchanged, no termination."),
+    TaskInfo(
+        "Ant-v5", 105, 8, 1000, "v2 or rllab Ant",
+        f"{_V5}; {_HEALTHY_FIX}; contact cost always in the reward; observation drops the "
+        "always-zero worldbody contact forces (105-dim; v2: 111).",
+    ),
+    TaskInfo(
+        "Humanoid-v5", 348, 17, 1000, "v2 or rllab Humanoid",
+        f"{_V5}; {_HEALTHY_FIX}; contact cost restored as in v3 (removed in v4); observation drops "
+        "always-zero worldbody/root terms (348-dim; v2: 376); action range [-0.4, 0.4].",
+    ),
+    TaskInfo(
+        "Pusher-v5", 23, 7, 100, "v2",
+        f"{_V5}; object density raised above air's; distance rewards now use the state after the "
+        "physics step (v2-v4: before); action range [-2, 2].",
+    ),
+]
+
+
+_GOAL_COVERAGE_TABLES = (
+    TableSpec("goal_hits", keys=("goal",), values=("share",)),
+    TableSpec("trajectories", keys=("episode", "t"), values=("x", "y"), summary="first_seed"),
+)
+
+
+def _goal_coverage(goals: int) -> Analysis:
+    return Analysis(
+        "goal_coverage", "harness.envs.multigoal:goal_coverage",
+        scalars=("reached_fraction", "goal_entropy", "goals_covered",
+                 *(f"goal_share_{i}" for i in range(goals))),
+        tables=_GOAL_COVERAGE_TABLES,
+    )
+
+
+_MULTIGOAL_TASKS = [
+    TaskInfo(
+        "MultiGoal-v0", 2, 2, 30, "SQL's multi-goal environment (Haarnoja et al. 2017), S2AC authors' variant",
+        "harness/envs/multigoal.py: the S2AC variant (start at the origin, +10 on reaching a goal, done within 0.5)",
+        analysis=_goal_coverage(4),
+    ),
+    TaskInfo(
+        "MultiGoalAsymmetric-v0", 2, 2, 30, "S2AC Sec. 4.2 asymmetric three-goal variant",
+        "harness/envs/multigoal.py: goals (5, 0), (-4, 3), (-4, -3)", analysis=_goal_coverage(3),
+    ),
+]
+
+_ENTROPY_TABLE = (TableSpec("entropy", keys=("setting", "estimator"), values=("estimate", "truth", "error")),)
+_ENTROPY_SCALARS = ("abs_error", "estimate", "truth", "mean_abs_error")
+_STUDIES = [
+    StudyInfo(f"entropy-{name}", "entropy_estimation", description, _ENTROPY_SCALARS, _ENTROPY_TABLE)
+    for name, description in [
+        ("gaussian", "the paper's 2-D Gaussian target from its two initial distributions (S2AC Sec. 4.1, Fig. 4a)"),
+        ("kernel-sigma", "kernel sigma in {0.1, 1, 3, 5, 7, 10, 100} on the 2-D Gaussian (Fig. 4c)"),
+        ("particles-steps", "(particles, steps) in {(10,20), (20,20), (100,100), (200,200)} on the 2-D Gaussian"),
+        ("dimension", "Gaussian targets of dimension 2, 10, 20, 100"),
+        ("gmm", "Gaussian mixtures: components {1, 2, 4, 6} x std {0.5, 1, 2, 5} (Fig. 4b)"),
     ]
+]
+
+TASKS: dict[str, Union[TaskInfo, StudyInfo]] = {
+    info.env_id: info for info in [*_MUJOCO_TASKS, *_MULTIGOAL_TASKS, *_STUDIES]
 }
 
 
-def task_info(env_id: str) -> TaskInfo:
+def task_info(env_id: str) -> Union[TaskInfo, StudyInfo]:
     try:
         return TASKS[env_id]
     except KeyError:
@@ -88,7 +187,11 @@ def make_env(env_id: str, env_kwargs: dict[str, Any] | None = None):
     import numpy as np
     from gymnasium.wrappers import RescaleAction
 
+    import harness.envs  # noqa: F401  (registers the harness's own environments with gymnasium)
+
     info = task_info(env_id)
+    if not isinstance(info, TaskInfo):
+        raise ValueError(f"{env_id!r} is a {info.kind} study, not an environment")
     kwargs = {**info.env_kwargs, **(env_kwargs or {})}
     env = gym.make(env_id, **kwargs)
     low, high = env.action_space.low, env.action_space.high

@@ -150,15 +150,21 @@ def rule_statistics(rule: Rule) -> set[str]:
 
 
 def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | None,
-                         pairs: Iterable[tuple[str, str]] = (), normalized: bool = False) -> set[str]:
+                         pairs: Iterable[tuple[str, str]] = (), normalized: bool = False,
+                         scalars: Mapping[str, Iterable[str]] | None = None) -> set[str]:
     """The statistics stats.json provides for a claim, hence the names its rules may use.
 
     Per condition: `iqm|mean|median.<c>.<field>` (and `optimality_gap.<c>.<field>` on normalized scores).
     The primary pair (`verdict.compare`): `probability_of_improvement.<field>`, `iqm_difference.<field>`.
     Every pair, primary included: `probability_of_improvement.<x>.<y>.<field>`, `iqm_difference.<x>.<y>.<field>`.
+    Per condition and task, the mean over seeds of every per-run scalar the task reports:
+    `<scalar>.<c>.<task slug>.<field>` (`scalars` maps task slug -> its scalar names).
     """
+    conditions = list(conditions)
     aggregates = PER_CONDITION_AGGREGATES if normalized else PER_CONDITION_AGGREGATES[:3]
     names = {f"{a}.{c}.{f}" for a in aggregates for c in conditions for f in INTERVAL_FIELDS}
+    for task, task_scalars in (scalars or {}).items():
+        names |= {f"{s}.{c}.{task}.{f}" for s in task_scalars for c in conditions for f in INTERVAL_FIELDS}
     all_pairs = list(pairs) + ([primary] if primary else [])
     names |= {f"{p}.{x}.{y}.{f}" for p in PAIRWISE for x, y in all_pairs for f in INTERVAL_FIELDS}
     if primary:

@@ -22,8 +22,8 @@ def fake_runs(claim, budget: str, results: Path, final_return: Callable[[str, in
         curve = [CurvePoint(s, value * s / steps, 1.0, 100.0) for s in range(every, steps + 1, every)]
         summary = Summary(claim=claim.id, condition=spec.condition, task=spec.task, seed=spec.seed, budget=budget,
                           config_hash=digest, steps=steps, evaluations=len(curve),
-                          metric=MetricValue(name="final_return", last_evals=1, value=value),
-                          final_return_mean=value, best_return_mean=value)
+                          metric=MetricValue(name="final_return", value=value),
+                          scalars={"final_return": value, "best_return": value})
         manifest = Manifest(
             claim=claim.id, condition=spec.condition, algorithm="sac", task=spec.task, env_kwargs={}, seed=spec.seed,
             budget=budget, config_hash=digest, config=config, hyperparameters=config["hyperparameters"],

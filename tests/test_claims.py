@@ -169,7 +169,7 @@ def test_schema_is_json_and_the_readme_reference_is_current(capsys) -> None:
     readme = (REPO / "claims" / "README.md").read_text(encoding="utf-8")
     start, end = readme.index(REFERENCE_BEGIN), readme.index(REFERENCE_END) + len(REFERENCE_END)
     assert readme[start:end] + "\n" == claim_markdown_reference(), (
-        "claims/README.md is stale: regenerate its field reference with `harness schema --markdown`"
+        "claims/README.md is stale: regenerate it with `harness schema --readme claims/README.md`"
     )
 
 

@@ -37,7 +37,20 @@ def sb3_keyword_arguments(hp: SB3SACHyperparameters, total_steps: int) -> dict[s
     }
 
 
-def train(ctx: RunContext, hp: SB3SACHyperparameters) -> object:
+class SB3Policy:
+    """An SB3 model behind the harness's Policy interface."""
+
+    def __init__(self, model):  # type: ignore[no-untyped-def]
+        self.model = model
+
+    def act(self, obs):  # type: ignore[no-untyped-def]
+        return self.model.predict(obs, deterministic=False)[0]
+
+    def act_deterministic(self, obs):  # type: ignore[no-untyped-def]
+        return self.model.predict(obs, deterministic=True)[0]
+
+
+def train(ctx: RunContext, hp: SB3SACHyperparameters) -> SB3Policy:
     from stable_baselines3 import SAC
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -46,17 +59,16 @@ def train(ctx: RunContext, hp: SB3SACHyperparameters) -> object:
     model = SAC("MlpPolicy", env, seed=derive_seed(ctx.seed, "sb3"), device=ctx.device, verbose=0,
                 **sb3_keyword_arguments(hp, ctx.total_steps))
 
-    def act(obs):  # type: ignore[no-untyped-def]
-        return model.predict(obs, deterministic=True)[0]
+    policy = SB3Policy(model)
 
     class HarnessEvaluation(BaseCallback):
         def _on_step(self) -> bool:
             step = self.num_timesteps
             if ctx.is_eval_step(step):
-                ctx.evaluate(step, act)
+                ctx.evaluate(step, policy.act_deterministic)
             ctx.tick(step)
             return True
 
     model.learn(total_timesteps=ctx.total_steps, callback=HarnessEvaluation(), progress_bar=False)
     env.close()
-    return model
+    return policy

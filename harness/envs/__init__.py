@@ -1,0 +1,13 @@
+"""The harness's own environments, registered with gymnasium on import."""
+
+from gymnasium.envs.registration import register, registry
+
+_ENVIRONMENTS = {
+    "MultiGoal-v0": ("harness.envs.multigoal:MultiGoalEnv", {"goals": "symmetric"}),
+    "MultiGoalAsymmetric-v0": ("harness.envs.multigoal:MultiGoalEnv", {"goals": "asymmetric"}),
+}
+
+for _env_id, (_entry_point, _kwargs) in _ENVIRONMENTS.items():
+    if _env_id not in registry:
+        # 30 steps: the S2AC authors' Multi-goal episode length (shared/protocols/s2ac.md).
+        register(id=_env_id, entry_point=_entry_point, kwargs=_kwargs, max_episode_steps=30)

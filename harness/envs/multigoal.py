@@ -1,0 +1,100 @@
+"""The Multi-goal 2-D point mass (Haarnoja et al. 2017, SQL; the S2AC authors' variant) and its goal analysis.
+
+State: position in [-7, 7]^2, starting at the origin. Action: velocity in [-1, 1]^2, s' = clip(s + a).
+Reward: -30 |a|^2 - min_g |s' - g|^2, plus 10 on reaching a goal; the episode terminates within 0.5 of a goal
+and is truncated after 30 steps (the S2AC authors' STAC/envs/multigoal_env.py; SQL used a 1.0 radius, no goal
+bonus and a start drawn from N(0, 0.1^2 I)).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Callable
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from harness.results import table_csv
+
+GOALS = {
+    "symmetric": np.array([(5.0, 0.0), (-5.0, 0.0), (0.0, 5.0), (0.0, -5.0)]),
+    # S2AC Sec. 4.2: two goals on the left, one on the right.
+    "asymmetric": np.array([(5.0, 0.0), (-4.0, 3.0), (-4.0, -3.0)]),
+}
+ACTION_COST = 30.0
+DISTANCE_COST = 1.0
+GOAL_REWARD = 10.0
+GOAL_RADIUS = 0.5
+BOUND = 7.0
+COVERED_SHARE = 0.05
+"""A goal counts as covered when at least 5% of the analysis episodes end there (one lucky hit is not a mode)."""
+EXAMPLE_TRAJECTORIES = 30
+
+
+class MultiGoalEnv(gym.Env):
+    metadata = {"render_modes": []}
+
+    def __init__(self, goals: str = "symmetric"):
+        self.goals = GOALS[goals]
+        self.observation_space = spaces.Box(-BOUND, BOUND, shape=(2,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.position = np.zeros(2)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):  # type: ignore[override]
+        super().reset(seed=seed)
+        self.position = np.zeros(2)  # deterministic start: the policy alone chooses the mode
+        return self.position.astype(np.float32), {}
+
+    def step(self, action):  # type: ignore[no-untyped-def]
+        action = np.clip(np.asarray(action, dtype=np.float64).ravel(), -1.0, 1.0)
+        self.position = np.clip(self.position + action, -BOUND, BOUND)
+        distances = np.linalg.norm(self.goals - self.position, axis=1)
+        reward = -ACTION_COST * float(action @ action) - DISTANCE_COST * float(np.min(distances) ** 2)
+        goal = int(np.argmin(distances))
+        terminated = bool(distances[goal] < GOAL_RADIUS)
+        if terminated:
+            reward += GOAL_REWARD
+        return self.position.astype(np.float32), reward, terminated, False, {"goal": goal if terminated else -1}
+
+
+def goal_coverage(make_env: Callable[[], gym.Env], act: Callable[[np.ndarray], np.ndarray], episodes: int,
+                  seed: int, out_dir: Path) -> dict[str, float]:
+    """Roll out the stochastic policy: which goals do its episodes end at, and how evenly?
+
+    Writes goal_hits.csv (share of episodes ending at each goal) and trajectories.csv (the first
+    EXAMPLE_TRAJECTORIES episodes, for the figure). Scalars: reached_fraction, goal_share_<i>, goal_entropy
+    (nats, of the distribution over the goals reached), goals_covered (goals with share >= COVERED_SHARE).
+    """
+    env = make_env()
+    n_goals = len(env.unwrapped.goals)
+    hits = np.zeros(n_goals)
+    rows = []
+    for episode in range(episodes):
+        obs, _ = env.reset(seed=seed * 100_003 + episode)
+        path = [obs]
+        done, info = False, {"goal": -1}
+        while not done:
+            obs, _, terminated, truncated, info = env.step(act(obs))
+            path.append(obs)
+            done = terminated or truncated
+        if info["goal"] >= 0:
+            hits[info["goal"]] += 1
+        if episode < EXAMPLE_TRAJECTORIES:
+            rows += [(episode, t, float(p[0]), float(p[1])) for t, p in enumerate(path)]
+    env.close()
+    shares = hits / episodes
+    reached = hits.sum()
+    entropy = 0.0
+    if reached > 0:
+        p = hits[hits > 0] / reached
+        entropy = float(-(p * np.log(p)).sum())
+    (out_dir / "goal_hits.csv").write_text(table_csv(("goal", "share"), [(i, float(s)) for i, s in enumerate(shares)]))
+    (out_dir / "trajectories.csv").write_text(table_csv(("episode", "t", "x", "y"), rows))
+    scalars = {
+        "reached_fraction": float(reached / episodes),
+        "goal_entropy": entropy,
+        "goals_covered": float(np.sum(shares >= COVERED_SHARE)),
+    }
+    scalars.update({f"goal_share_{i}": float(s) for i, s in enumerate(shares)})
+    return scalars
