@@ -90,7 +90,8 @@ def budget_fraction(claim: Claim, budget: str) -> dict[str, Any]:
     used, paper = claim.budget(budget), claim.budgets.paper
     tasks = claim.tasks_for(budget)
     return {
-        "steps": {t: used.steps_for(t) / paper.steps_for(t) for t in tasks if t in claim.tasks_for("paper")},
+        "steps": {t: used.steps_for(t) / paper.steps_for(t) for t in tasks
+                  if t in claim.tasks_for("paper") and paper.steps_for(t) > 0},
         "seeds": used.seeds / paper.seeds,
         "tasks": len(tasks) / len(claim.tasks_for("paper")),
     }
@@ -101,10 +102,14 @@ def budget_note(claim: Claim, budget: str) -> str:
     if budget == "paper":
         return ""
     fraction = budget_fraction(claim, budget)
-    steps = ", ".join(f"{task} {100 * share:.3g}%" for task, share in fraction["steps"].items())
     used, paper = claim.budget(budget), claim.budgets.paper
-    return (f"{budget} budget: {steps} of the paper's env steps; {used.seeds} of its {paper.seeds} seeds "
-            f"({100 * fraction['seeds']:.3g}%); {len(claim.tasks_for(budget))} of {len(claim.tasks_for('paper'))} tasks")
+    parts = []
+    if fraction["steps"]:
+        steps = ", ".join(f"{task} {100 * share:.3g}%" for task, share in fraction["steps"].items())
+        parts.append(f"{steps} of the paper's env steps")
+    parts.append(f"{used.seeds} of its {paper.seeds} seeds ({100 * fraction['seeds']:.3g}%)")
+    parts.append(f"{len(claim.tasks_for(budget))} of {len(claim.tasks_for('paper'))} tasks")
+    return f"{budget} budget: " + "; ".join(parts)
 
 
 def _add(statistics: dict[str, float], prefix: str, interval: Interval) -> None:

@@ -82,6 +82,8 @@ class StudyInfo:
     tables: tuple[TableSpec, ...] = ()
     paper_versions: str = "n/a"
     version_notes: str = "no environment"
+    minutes: int = 10
+    """A cautious one-core runtime for Snakemake's `runtime` resource (the slowest sampler measured x 5)."""
 
     @property
     def slug(self) -> str:
@@ -133,7 +135,7 @@ _GOAL_COVERAGE_TABLES = (
 def _goal_coverage(goals: int) -> Analysis:
     return Analysis(
         "goal_coverage", "harness.envs.multigoal:goal_coverage",
-        scalars=("reached_fraction", "goal_entropy", "goals_covered",
+        scalars=("reached_fraction", "goal_entropy", "goals_covered", "left_share",
                  *(f"goal_share_{i}" for i in range(goals))),
         tables=_GOAL_COVERAGE_TABLES,
     )
@@ -151,7 +153,9 @@ _MULTIGOAL_TASKS = [
     ),
 ]
 
-_ENTROPY_TABLE = (TableSpec("entropy", keys=("setting", "estimator"), values=("estimate", "truth", "error")),)
+_ENTROPY_TABLE = (
+    TableSpec("entropy", keys=("setting", "estimator"), values=("estimate", "truth", "error", "headline")),
+)
 _ENTROPY_SCALARS = ("abs_error", "estimate", "truth", "mean_abs_error")
 _STUDIES = [
     StudyInfo(f"entropy-{name}", "entropy_estimation", description, _ENTROPY_SCALARS, _ENTROPY_TABLE)

@@ -13,7 +13,7 @@ from harness.claims import BUDGET_NAMES, Claim, ClaimError, load_claims
 from harness.runspec import (
     RunSpec, claim_dir, config_hash, expand_runs, resolved_config, run_dir,
 )
-from harness.tasks import PATH_COMPONENT, task_info
+from harness.tasks import PATH_COMPONENT, StudyInfo, task_info
 
 DEFAULT_BUDGET = "reduced"
 NAME_PATTERN = PATH_COMPONENT.pattern.strip("^$")
@@ -87,6 +87,8 @@ class Pipeline:
         spec = self.spec(wildcards)
         claim = self.claims[spec.claim]
         info = task_info(spec.task)
+        if isinstance(info, StudyInfo):
+            return 2048
         steps = claim.budget(spec.budget).steps_for(spec.task)
         capacity = min(getattr(claim.hyperparameters_for(spec.condition, spec.budget), "buffer_size", steps), steps)
         buffer_bytes = capacity * (2 * info.obs_dim + info.act_dim + 2) * 4
@@ -97,6 +99,9 @@ class Pipeline:
         """Minutes, from the algorithm's cautious one-core throughput plus evaluation, with a 1.5x margin."""
         spec = self.spec(wildcards)
         claim = self.claims[spec.claim]
+        info = task_info(spec.task)
+        if isinstance(info, StudyInfo):
+            return info.minutes
         budget = claim.budget(spec.budget)
         steps = budget.steps_for(spec.task)
         algorithm = get_algorithm(claim.experiment.conditions[spec.condition].algorithm)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 
+import numpy as np
 import pytest
 
 from harness.hyperparameters import SACHyperparameters
@@ -49,3 +50,46 @@ def test_sac_balances_the_inverted_pendulum_within_20k_steps(tmp_path) -> None:
         train(ctx, SACHyperparameters(start_steps=1000, update_after=1000))
     assert reached.value.mean_return >= 950.0
     assert reached.value.step <= 20_000
+
+
+def test_s2ac_learns_to_reach_a_multigoal_goal(tmp_path) -> None:
+    # Why passing is not luck: the goals are 5 away and must be reached within 0.5 in 30 steps of at most
+    # unit length; a uniform-random policy gets there in 14% of episodes (the companion test below), and
+    # 18 or more of 20 episodes at that rate has probability below 1e-13: it needs a learned policy.
+    # The networks are smaller than the authors' (64 units) to keep the test under three minutes; the claim
+    # s2ac-multigoal runs the authors' sizes.
+    from harness.algorithms.s2ac import train
+    from harness.hyperparameters import S2ACHyperparameters
+
+    configure_torch(1)
+    seed_everything(0)
+    ctx = RunContext(
+        seed=0, env_id="MultiGoal-v0", env_kwargs={}, total_steps=5000, eval_every=1000, eval_episodes=5,
+        checkpoint_every=10**9, checkpoint_path=tmp_path / "checkpoint.pt", config_hash="learning-test",
+        device="cpu", log=logging.getLogger("test"), show_progress=False,
+    )
+    hp = S2ACHyperparameters(start_steps=500, update_after=500, svgd_steps=3, critic_hidden_sizes=(64, 64),
+                             q0_hidden_sizes=(64, 64, 64))
+    agent = train(ctx, hp)
+    reached = _reach_fraction(ctx.make_env, agent.act_deterministic, episodes=20)
+    assert reached >= 0.9, f"evaluation episodes reaching a goal: {reached:.0%} (curve: {ctx.curve})"
+
+
+def test_a_random_policy_rarely_reaches_a_multigoal_goal() -> None:
+    from harness.tasks import make_env
+
+    rng = np.random.default_rng(0)
+    assert _reach_fraction(lambda: make_env("MultiGoal-v0"), lambda obs: rng.uniform(-1, 1, 2), episodes=500) < 0.2
+
+
+def _reach_fraction(make_env, act, episodes: int) -> float:  # type: ignore[no-untyped-def]
+    env = make_env()
+    reached = 0
+    for episode in range(episodes):
+        obs, _ = env.reset(seed=episode)
+        done = terminated = False
+        while not done:
+            obs, _, terminated, truncated, _ = env.step(act(obs))
+            done = terminated or truncated
+        reached += bool(terminated)
+    return reached / episodes

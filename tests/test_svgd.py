@@ -169,3 +169,16 @@ def test_many_particles_reach_a_gaussian_target() -> None:
     x = 4.0 + math.sqrt(0.2) * torch.randn(20, 2, generator=generator)
     result = svgd_unroll(x, torch.zeros(20), lambda y: (PAPER_MEAN - y) @ precision, 300, 0.5)
     np.testing.assert_allclose(result.particles.mean(0).numpy(), PAPER_MEAN.numpy(), atol=0.05)
+
+
+def test_closed_form_jacobian_matrix_equals_autograd() -> None:
+    from harness.algorithms.svgd import stein_jacobian
+
+    m, d = 5, 3
+    score_fn, _ = _random_q(d, seed=7)
+    x = torch.randn(m, d, generator=torch.Generator().manual_seed(8))
+    xg = x.detach().requires_grad_(True)
+    g = score_fn(xg)
+    hessian = torch.stack([torch.autograd.grad(g[:, k].sum(), xg, retain_graph=True)[0] for k in range(d)], dim=1)
+    closed = stein_jacobian(score_fn(x), rbf_kernel(x, "authors"), hessian)
+    torch.testing.assert_close(closed, _autograd_jacobians(x, score_fn, "authors"), atol=1e-10, rtol=0)

@@ -6,7 +6,10 @@ import importlib
 from dataclasses import dataclass
 from typing import Callable
 
-from harness.hyperparameters import Hyperparameters, SACHyperparameters, SB3SACHyperparameters
+from harness.hyperparameters import (
+    DLDHyperparameters, HMCHyperparameters, Hyperparameters, S2ACHyperparameters, SACHyperparameters,
+    SB3SACHyperparameters, SGLDHyperparameters, SVGDSamplerHyperparameters,
+)
 
 
 @dataclass(frozen=True)
@@ -38,6 +41,19 @@ ALGORITHMS: dict[str, Algorithm] = {
         Algorithm(
             "sb3_sac", "rl", SB3SACHyperparameters, "harness.algorithms.sb3_sac:train", False, 45.0,
             "Stable-Baselines3's SAC with the same hyperparameters, through the harness's runner.",
+        ),
+        Algorithm(
+            "s2ac", "rl", S2ACHyperparameters, "harness.algorithms.s2ac:train", True, 8.0,
+            "Stein Soft Actor-Critic (Messaoud et al. 2024): an SVGD sampler on exp(Q) as the policy.",
+        ),
+        *(
+            Algorithm(name, "entropy_estimation", model, "harness.experiments.entropy:run_study", False, 0.0, text)
+            for name, model, text in [
+                ("svgd_sampler", SVGDSamplerHyperparameters, "SVGD with its closed-form density (S2AC Eq. 10-11)."),
+                ("sgld", SGLDHyperparameters, "Stochastic gradient Langevin dynamics."),
+                ("dld", DLDHyperparameters, "Deterministic Langevin dynamics (gradient ascent on log p)."),
+                ("hmc", HMCHyperparameters, "Hamiltonian Monte Carlo steps (fresh momentum, no accept/reject)."),
+            ]
         ),
     ]
 }

@@ -129,3 +129,22 @@ def svgd_unroll(x: torch.Tensor, log_q0: torch.Tensor, score_fn: ScoreFunction, 
         log_q = log_q - step_size * stein_divergence(score, kernel, estimator, laplacian)
         x = x + step_size * stein_direction(score, kernel)
     return SVGDResult(x, log_q, score)
+
+
+def stein_jacobian(score: torch.Tensor, kernel: Kernel, hessian: torch.Tensor) -> torch.Tensor:
+    """d phi(x_i) / d x_i with the other particles fixed, (..., m, d, d), in closed form:
+
+    (1/m) [ sum_{j != i} k_ij ( -2 gamma score_j (x_i - x_j)^T + 2 gamma I - 4 gamma^2 (x_i - x_j)(x_i - x_j)^T )
+            + Hessian(log p)(x_i) ].
+    Its trace is the "jacobian" estimator; its log-determinant gives the exact per-step log-density change.
+    """
+    m, d = score.shape[-2], score.shape[-1]
+    gamma = kernel.gamma.unsqueeze(-1)  # (..., 1, 1, 1)
+    off_diagonal = (1.0 - torch.eye(m, dtype=score.dtype, device=score.device)).unsqueeze(-1).unsqueeze(-1)
+    k = kernel.value.unsqueeze(-1).unsqueeze(-1) * off_diagonal  # (..., m, m, 1, 1), zero for j = i
+    diff = kernel.difference  # (..., i, j, d): x_i - x_j
+    score_j = score.unsqueeze(-3).expand_as(diff)  # (..., i, j, d): score_j
+    eye = torch.eye(d, dtype=score.dtype, device=score.device)
+    terms = k * (-2.0 * gamma * score_j.unsqueeze(-1) * diff.unsqueeze(-2)
+                 + 2.0 * gamma * eye - 4.0 * gamma**2 * diff.unsqueeze(-1) * diff.unsqueeze(-2))
+    return (terms.sum(-3) + hessian) / m

@@ -64,7 +64,8 @@ def goal_coverage(make_env: Callable[[], gym.Env], act: Callable[[np.ndarray], n
 
     Writes goal_hits.csv (share of episodes ending at each goal) and trajectories.csv (the first
     EXAMPLE_TRAJECTORIES episodes, for the figure). Scalars: reached_fraction, goal_share_<i>, goal_entropy
-    (nats, of the distribution over the goals reached), goals_covered (goals with share >= COVERED_SHARE).
+    (nats, of the distribution over the goals reached), goals_covered (goals with share >= COVERED_SHARE),
+    left_share (of the goal-reaching episodes, those ending at a goal with x < 0; 0.5 when none reach one).
     """
     env = make_env()
     n_goals = len(env.unwrapped.goals)
@@ -88,13 +89,17 @@ def goal_coverage(make_env: Callable[[], gym.Env], act: Callable[[np.ndarray], n
     entropy = 0.0
     if reached > 0:
         p = hits[hits > 0] / reached
-        entropy = float(-(p * np.log(p)).sum())
+        entropy = float(-(p * np.log(p)).sum()) + 0.0  # + 0.0: one goal gives 0.0, not -0.0
     (out_dir / "goal_hits.csv").write_text(table_csv(("goal", "share"), [(i, float(s)) for i, s in enumerate(shares)]))
     (out_dir / "trajectories.csv").write_text(table_csv(("episode", "t", "x", "y"), rows))
+    left = env.unwrapped.goals[:, 0] < 0
     scalars = {
         "reached_fraction": float(reached / episodes),
         "goal_entropy": entropy,
         "goals_covered": float(np.sum(shares >= COVERED_SHARE)),
+        # Of the episodes that reach a goal, the share ending left of the start (x < 0): the side with two goals
+        # in the asymmetric variant, where a MaxEnt policy should go more often (S2AC Sec. 4.2).
+        "left_share": float(hits[left].sum() / reached) if reached > 0 else 0.5,
     }
     scalars.update({f"goal_share_{i}": float(s) for i, s in enumerate(shares)})
     return scalars

@@ -17,6 +17,7 @@ import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import seaborn as sns  # noqa: E402
 
 INDEX_FILE = "index.json"
@@ -168,8 +169,180 @@ def performance_profile(stats: dict[str, Any], folder: Path) -> Figure:
                  f"Performance profile (score distribution over all runs and tasks) with {_ci_percent(stats)}% CIs.")
 
 
+
+
+# -- entropy estimation --------------------------------------------------------------------------------------
+
+
+def _headline_rows(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The rows of each run's headline estimator (the one behind its scalars)."""
+    return [r for r in rows if r["headline"]["point"] > 0.5]
+
+
+def entropy_estimates(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    tables = stats.get("tables", {}).get("entropy")
+    if not tables:
+        return None
+    conditions = list(stats["conditions"])
+    colors = _palette(conditions)
+    studies = list(tables)
+    fig, axes = plt.subplots(len(studies), 1, figsize=(11, 3.1 * len(studies)), squeeze=False, layout="constrained")
+    for ax, study in zip(axes[:, 0], studies):
+        settings = None
+        for offset, c in enumerate(conditions):
+            rows = _headline_rows(tables[study][c])
+            settings = [r["setting"] for r in rows]
+            x = np.arange(len(rows)) + (offset - (len(conditions) - 1) / 2) * 0.12
+            point = np.array([r["estimate"]["point"] for r in rows])
+            low = np.array([r["estimate"]["ci_low"] for r in rows])
+            high = np.array([r["estimate"]["ci_high"] for r in rows])
+            ax.errorbar(x, point, yerr=[point - low, high - point], fmt="o", ms=4, color=colors[c],
+                        label=_label(stats, c), capsize=2)
+        truth_rows = _headline_rows(tables[study][conditions[0]])
+        ax.scatter(np.arange(len(truth_rows)), [r["truth"]["point"] for r in truth_rows], marker="_", s=600,
+                   color="black", label="ground truth", zorder=3)
+        ax.set_xticks(np.arange(len(settings)))
+        ax.set_xticklabels(settings, rotation=30 if len(settings) > 6 else 0, ha="right" if len(settings) > 6 else "center",
+                           fontsize=7)
+        ax.set_ylabel("entropy (nats)")
+        ax.set_title(study)
+        ax.set_yscale("symlog", linthresh=10)
+        ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "entropy_estimates",
+                 "Each sampler's entropy estimate (its headline estimator: the authors' closed form for SVGD, the "
+                 "first-order change of variables for the others), mean over seeds with 95% CIs, against the "
+                 "ground truth (black); symmetric-log axis.")
+
+
+def svgd_estimators(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    tables = stats.get("tables", {}).get("entropy")
+    svgd = [c for c, info in stats["conditions"].items() if info["algorithm"] == "svgd_sampler"]
+    if not tables or not svgd:
+        return None
+    condition = svgd[0]
+    studies = [s for s in ("entropy-gaussian", "entropy-particles-steps", "entropy-dimension") if s in tables]
+    estimators = ["authors", "mean_field", "jacobian", "exact"]
+    colors = dict(zip(estimators, sns.color_palette("colorblind", len(estimators))))
+    fig, axes = plt.subplots(1, len(studies), figsize=(4.6 * len(studies), 3.6), squeeze=False, layout="constrained")
+    for ax, study in zip(axes[0], studies):
+        rows = tables[study][condition]
+        settings = list(dict.fromkeys(r["setting"] for r in rows))
+        for offset, estimator in enumerate(estimators):
+            chosen = [next(r for r in rows if r["setting"] == s and r["estimator"] == estimator) for s in settings]
+            x = np.arange(len(settings)) + (offset - 1.5) * 0.15
+            point = np.array([r["estimate"]["point"] for r in chosen])
+            low = np.array([r["estimate"]["ci_low"] for r in chosen])
+            high = np.array([r["estimate"]["ci_high"] for r in chosen])
+            ax.errorbar(x, point, yerr=[point - low, high - point], fmt="o", ms=4, color=colors[estimator],
+                        label=estimator, capsize=2)
+        truth = [next(r for r in rows if r["setting"] == s)["truth"]["point"] for s in settings]
+        ax.scatter(np.arange(len(settings)), truth, marker="_", s=600, color="black", label="ground truth", zorder=3)
+        ax.set_xticks(np.arange(len(settings)))
+        ax.set_xticklabels(settings, rotation=20, ha="right", fontsize=7)
+        ax.set_title(f"{study} ({_label(stats, condition)})", fontsize=9)
+        ax.set_yscale("symlog", linthresh=10)
+        ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("entropy (nats)")
+    axes[0][0].legend(loc="best", fontsize=7)
+    return _save(fig, folder, "svgd_estimators",
+                 "SVGD's four estimates on the same trajectories: the authors' closed form (j != i over m - 1), the "
+                 "mean-field form, the finite-particle Jacobian trace, and the exact per-particle log-determinant.")
+
+
+def scalar_intervals(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    """The claim's metric per condition and task, mean over seeds with CIs (non-RL kinds)."""
+    scalar = stats["scalars"].get(stats["metric"])
+    if not scalar:
+        return None
+    conditions = list(stats["conditions"])
+    colors = _palette(conditions)
+    tasks = [task for task in next(iter(scalar.values()))]
+    fig, ax = plt.subplots(figsize=(1.6 * len(tasks) * len(conditions) / 2 + 3, 3.4), layout="constrained")
+    for offset, c in enumerate(conditions):
+        values = [scalar[c][t] for t in tasks]
+        x = np.arange(len(tasks)) + (offset - (len(conditions) - 1) / 2) * 0.15
+        point = np.array([v["point"] for v in values])
+        ax.errorbar(x, point, yerr=[point - [v["ci_low"] for v in values], [v["ci_high"] for v in values] - point],
+                    fmt="o", color=colors[c], label=_label(stats, c), capsize=3)
+    ax.set_xticks(np.arange(len(tasks)))
+    ax.set_xticklabels(tasks, fontsize=8)
+    ax.set_ylabel(stats["metric"].replace("_", " "))
+    ax.set_yscale("symlog", linthresh=1)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    return _save(fig, folder, "metric_by_task",
+                 f"{stats['metric'].replace('_', ' ')} per condition and task: mean over seeds with "
+                 f"{_ci_percent(stats)}% bootstrap CIs (symmetric-log axis).")
+
+
+# -- Multi-goal ------------------------------------------------------------------------------------------
+
+
+def goal_trajectories(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    tables = stats.get("tables", {}).get("trajectories")
+    if not tables:
+        return None
+    from harness.envs.multigoal import BOUND, GOALS
+
+    tasks, conditions = list(tables), list(stats["conditions"])
+    goals_by_task = {t: GOALS["asymmetric" if "asymmetric" in t else "symmetric"] for t in tasks}
+    fig, axes = plt.subplots(len(tasks), len(conditions), figsize=(3.4 * len(conditions), 3.4 * len(tasks)),
+                             squeeze=False, layout="constrained")
+    grid = np.linspace(-BOUND, BOUND, 141)
+    xx, yy = np.meshgrid(grid, grid)
+    for row, task in enumerate(tasks):
+        goals = goals_by_task[task]
+        cost = np.min([(xx - gx) ** 2 + (yy - gy) ** 2 for gx, gy in goals], axis=0)
+        for col, c in enumerate(conditions):
+            ax = axes[row][col]
+            ax.contour(xx, yy, cost, levels=12, cmap="Greys", linewidths=0.6)
+            points = tables[task][c]
+            for episode in sorted({p["episode"] for p in points}, key=int):
+                path = [p for p in points if p["episode"] == episode]
+                ax.plot([p["x"] for p in path], [p["y"] for p in path], lw=0.8, color="#1f77b4", alpha=0.7)
+            ax.scatter(goals[:, 0], goals[:, 1], color="red", s=30, zorder=3)
+            ax.set_xlim(-BOUND, BOUND)
+            ax.set_ylim(-BOUND, BOUND)
+            ax.set_aspect("equal")
+            ax.set_title(f"{_label(stats, c)} — {task}", fontsize=8)
+    return _save(fig, folder, "goal_trajectories",
+                 "Rollouts of the stochastic policy (seed 0, the first 30 analysis episodes) over the cost "
+                 "landscape (contours: squared distance to the nearest goal; red: goals).")
+
+
+def goal_shares(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    tables = stats.get("tables", {}).get("goal_hits")
+    if not tables:
+        return None
+    tasks, conditions = list(tables), list(stats["conditions"])
+    colors = _palette(conditions)
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.4 * len(tasks), 3.2), squeeze=False, layout="constrained")
+    for ax, task in zip(axes[0], tasks):
+        for offset, c in enumerate(conditions):
+            rows = tables[task][c]
+            x = np.arange(len(rows)) + (offset - (len(conditions) - 1) / 2) * 0.25
+            point = np.array([r["share"]["point"] for r in rows])
+            low = np.array([r["share"]["ci_low"] for r in rows])
+            high = np.array([r["share"]["ci_high"] for r in rows])
+            ax.bar(x, point, width=0.24, color=colors[c], label=_label(stats, c))
+            ax.errorbar(x, point, yerr=[point - low, high - point], fmt="none", color="black", capsize=2)
+        ax.set_xticks(np.arange(len(tables[task][conditions[0]])))
+        ax.set_xticklabels([f"goal {r['goal']}" for r in tables[task][conditions[0]]])
+        ax.set_ylabel("share of episodes")
+        ax.set_title(task)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0][-1].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "goal_shares",
+                 f"Share of analysis episodes ending at each goal, mean over seeds with {_ci_percent(stats)}% CIs.")
+
+
 FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
-    "rl": [learning_curves, sample_efficiency, interval_estimates, probability_of_improvement, performance_profile],
+    "rl": [learning_curves, sample_efficiency, interval_estimates, probability_of_improvement, performance_profile,
+           goal_trajectories, goal_shares],
+    "entropy_estimation": [entropy_estimates, svgd_estimators, scalar_intervals],
 }
 
 

@@ -18,6 +18,7 @@ from harness.report.figures import read_figure_index
 from harness.results import RunOutputError
 from harness.runspec import claim_dir
 from harness.tasks import task_info
+from harness.verdict import parse_rule, rule_statistics
 
 log = logging.getLogger("harness.report")
 HTML_FILE, PDF_FILE = "index.html", "report.pdf"
@@ -37,17 +38,26 @@ def _interval(value: dict[str, float], digits: int = 2) -> str:
 
 
 def _measured(stats: dict[str, Any]) -> list[str]:
-    """The lines of the summary table's 'what we measured' cell."""
+    """The summary table's 'what we measured' cell: every statistic the verdict rules name, with its CI."""
+    names = rule_statistics(parse_rule(stats["rules"]["supported_if"])) | rule_statistics(
+        parse_rule(stats["rules"]["contradicted_if"]))
+    families = sorted({name.rsplit(".", 1)[0] for name in names})
     lines = []
-    labels = {c: info["label"] for c, info in stats["conditions"].items()}
-    primary = stats.get("primary_comparison")
-    for pair in stats.get("comparisons", []):
-        if primary and [pair["x"], pair["y"]] == primary:
-            lines.append(f"P({labels[pair['x']]} > {labels[pair['y']]}) = "
-                         f"{_interval(pair['probability_of_improvement'])}")
-    for c, label in labels.items():
-        lines.append(f"IQM {label}: {_interval(stats['aggregates'][c]['iqm'])}")
+    for family in families:
+        values = {field: stats["statistics"].get(f"{family}.{field}") for field in ("point", "ci_low", "ci_high")}
+        if None in values.values():
+            continue
+        lines.append(f"{_pretty(family, stats)} = {_interval(values)}")
     return lines
+
+
+def _pretty(family: str, stats: dict[str, Any]) -> str:
+    """`probability_of_improvement` -> `P(x > y)` for the verdict's pair; other names as they are."""
+    primary = stats.get("primary_comparison")
+    if family in ("probability_of_improvement", "iqm_difference") and primary:
+        x, y = (stats["conditions"][c]["label"] for c in primary)
+        return f"P({x} > {y})" if family == "probability_of_improvement" else f"IQM({x}) − IQM({y})"
+    return family
 
 
 def _hyperparameter_rows(claim: Claim, condition: str, budget: str) -> list[dict[str, str]]:

@@ -1,0 +1,76 @@
+# S2AC claim A2 (Sec. 4.1, Fig. 4): the SVGD sampler's closed-form entropy estimate is correct, while the
+# change-of-variables estimates of SGLD, DLD and HMC are not (their updates are not invertible).
+schema_version: 1
+id: s2ac-entropy-estimate
+title: The SVGD sampler's closed-form entropy is correct; SGLD, DLD and HMC's are not
+source:
+  document: 000_593ad1c11251658b.txt
+  reference: Messaoud et al., S2AC (ICLR 2024), Sec. 4.1 and Fig. 4; the authors' ToyExperiments notebook
+  statement: >-
+    On a 2-D Gaussian target the entropy estimated through the SVGD sampler's closed-form change of
+    variables matches the ground truth, from a wide and from a far initialization, and converges to it as
+    particles and steps grow; the estimates of SGLD, DLD and HMC do not ("This empirically supports
+    Proposition 3.4 that SGLD, DLD, and HMC update rules are not invertible").
+paper_result:
+  summary: >-
+    Fig. 4a: SVGD's estimate on the analytic entropy (about 3.41 nats) from N(0, 6I) after 30 steps and from
+    N(4, 0.2I) after 100 steps, the others off it; Fig. 4b-c: sweeps over dimension, mixtures, kernel
+    variance, particles and steps (values read off the figures were not available).
+  seeds: null
+experiment:
+  kind: entropy_estimation
+  tasks: [entropy-gaussian, entropy-kernel-sigma, entropy-particles-steps, entropy-dimension, entropy-gmm]
+  conditions:
+    svgd:
+      algorithm: svgd_sampler
+      label: SVGD (closed form)
+      notes: 20 particles, eps 0.5, 30 / 100 steps, the authors' bandwidth rule ('forth' in the notebook).
+    sgld:
+      algorithm: sgld
+      label: SGLD
+      notes: 20 steps; noise 2 sqrt(eps) N(0, 0.05 I) as in the authors' notebook.
+    dld:
+      algorithm: dld
+      label: DLD
+      notes: Deterministic Langevin dynamics, 20 steps.
+    hmc:
+      algorithm: hmc
+      label: HMC
+      notes: 15 steps; one leapfrog step with fresh momentum each step, no accept/reject.
+metric:
+  name: mean_abs_error
+budgets:
+  smoke:
+    tasks: [entropy-gaussian, entropy-particles-steps]
+    seeds: 2
+    notes: Plumbing only.
+  reduced:
+    seeds: 5
+    notes: The whole study at the protocol's 5 seeds; it needs minutes, so reduced equals paper.
+  paper:
+    seeds: 5
+    notes: "Protocol A2: 5 seeds."
+verdict:
+  supported_if: >-
+    mean_abs_error.svgd.entropy-gaussian.ci_high < 0.34
+    and mean_abs_error.sgld.entropy-gaussian.ci_low > 0.34
+    and mean_abs_error.dld.entropy-gaussian.ci_low > 0.34
+    and mean_abs_error.hmc.entropy-gaussian.ci_low > 0.34
+  contradicted_if: >-
+    mean_abs_error.svgd.entropy-gaussian.ci_low > 0.34
+    or mean_abs_error.sgld.entropy-gaussian.ci_high < 0.34
+    or mean_abs_error.dld.entropy-gaussian.ci_high < 0.34
+    or mean_abs_error.hmc.entropy-gaussian.ci_high < 0.34
+  rationale: >-
+    Fig. 4a is the claim's evidence: the absolute error of each sampler's estimate, averaged over its two
+    initializations, on the paper's Gaussian (analytic entropy 3.41 nats). "Matches" is taken as within 10% of
+    the entropy (0.34 nats), the resolution at which the figure's points sit on the line. Supported when the
+    whole 95% CI of SVGD's error is below 0.34 and every baseline's is above; contradicted when SVGD's is above
+    or some baseline's is below. The sweeps are reported as measured results, not judged.
+deviations:
+  - Ground truth is analytic for Gaussians and a 200,000-sample Monte-Carlo estimate for mixtures (the notebook
+    used 500 samples for both, and its mixture density omitted the dimension in the normalizer).
+  - HMC is one leapfrog step with fresh unit momentum per step (the notebook's recursion over two past states
+    is not a standard HMC and was not copied).
+  - Every estimator is computed on the same trajectories; the table also holds the mean-field and the
+    finite-particle Jacobian estimators and the exact per-particle log-determinant.

@@ -1,0 +1,95 @@
+# S2AC claim A3 (Sec. 4.2, Figs. 2 and 5-7): on the Multi-goal point mass S2AC's stochastic policy reaches every
+# goal, and on the asymmetric variant it goes more often to the side with more goals; SAC collapses to fewer.
+schema_version: 1
+id: s2ac-multigoal
+title: S2AC reaches every Multi-goal mode and favours the side with more modes; SAC collapses
+source:
+  document: 000_593ad1c11251658b.txt
+  reference: Messaoud et al., S2AC (ICLR 2024), Sec. 4.2, Figs. 2 and 5-7; the authors' multigoal_env.py
+  statement: >-
+    S2AC learns a multimodal policy that reaches all four goals of the Multi-goal environment and, maximizing
+    future entropy, is biased towards the side with more modes in the asymmetric variant; SAC collapses to
+    fewer modes.
+paper_result:
+  summary: >-
+    Fig. 2: S2AC's rollouts reach the four goals while SAC's go to fewer; Figs. 5-7: on the asymmetric
+    variant S2AC visits the two-goal side more often. Goal-hit frequencies were shown as figures only.
+  seeds: null
+experiment:
+  kind: rl
+  tasks: [MultiGoal-v0, MultiGoalAsymmetric-v0]
+  conditions:
+    s2ac:
+      algorithm: s2ac
+      label: S2AC(φ,θ)
+      hyperparameters:
+        svgd_steps: 10
+      notes: The authors' code defaults with L = 10 (their Multi-goal README) and alpha 0.2.
+    sac:
+      algorithm: sac
+      label: SAC (Haarnoja, auto-α)
+    sac-fixed:
+      algorithm: sac
+      label: SAC (authors' baseline, α = 0.2)
+      hyperparameters:
+        alpha: 0.2
+        learning_rate: 0.001
+        batch_size: 100
+        update_every: 50
+        gradient_steps: 50
+  comparisons:
+    - {x: s2ac, y: sac-fixed}
+metric:
+  name: goals_covered
+budgets:
+  smoke:
+    seeds: 2
+    steps: 300
+    eval_every: 150
+    eval_episodes: 2
+    analysis_episodes: 10
+    overrides:
+      s2ac: {start_steps: 100, update_after: 100, gradient_steps: 2, svgd_steps: 2}
+      sac: {start_steps: 100, update_after: 100}
+      sac-fixed: {start_steps: 100, update_after: 100, gradient_steps: 2}
+    notes: Plumbing only.
+  reduced:
+    seeds: 3
+    steps: 5000
+    eval_every: 500
+    eval_episodes: 5
+    analysis_episodes: 100
+    overrides:
+      s2ac: {start_steps: 1000, svgd_steps: 5}
+      sac: {start_steps: 1000}
+      sac-fixed: {start_steps: 1000}
+    notes: >-
+      5k steps (1% of the README's 500k) with a 1k-step random start for every condition alike, and S2AC with
+      L = 5 (the code's default) instead of the README's 10: one S2AC update costs about 0.2 s here.
+  paper:
+    seeds: 5
+    steps: 500000
+    eval_every: 5000
+    eval_episodes: 10
+    analysis_episodes: 500
+    notes: The authors' README budget for Multi-goal (500k steps, L = 10).
+verdict:
+  compare: {x: s2ac, y: sac}
+  supported_if: >-
+    goals_covered.s2ac.multigoal-v0.ci_low > 3.5
+    and goals_covered.sac.multigoal-v0.ci_high < goals_covered.s2ac.multigoal-v0.ci_low
+    and left_share.s2ac.multigoalasymmetric-v0.ci_low > 0.5
+  contradicted_if: >-
+    goals_covered.s2ac.multigoal-v0.ci_high < 3.5
+    or goals_covered.sac.multigoal-v0.ci_low >= goals_covered.s2ac.multigoal-v0.ci_high
+    or left_share.s2ac.multigoalasymmetric-v0.ci_high < 0.5
+  rationale: >-
+    Three parts, all on the stochastic policy's rollouts after training. "Reaches every goal": S2AC covers all
+    four goals (each reached by at least 5% of 100 episodes) in every seed, i.e. the 95% CI of its mean
+    goals_covered lies above 3.5. "SAC collapses": SAC's CI lies entirely below S2AC's. "Biased towards the side
+    with more modes": on the asymmetric variant, more than half of S2AC's goal-reaching episodes end on the
+    two-goal side (CI above 0.5). Contradicted when any part is clearly reversed: S2AC misses a goal, SAC covers
+    at least as many, or S2AC favours the one-goal side.
+deviations:
+  - "Start exactly at the origin, goal radius 0.5, +10 at a goal, 30 steps: the S2AC authors' variant (SQL's original: start N(0, 0.1^2 I), radius 1, no bonus)."
+  - "Goal coverage is measured on 100 rollouts of the training-time stochastic policy (a random particle for S2AC, a sample for SAC) after training."

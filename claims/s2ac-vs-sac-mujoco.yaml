@@ -1,0 +1,106 @@
+# S2AC claim A1 (Fig. 8): S2AC against SAC on five MuJoCo tasks, aggregated with rliable. Two SACs, because the
+# verdict may depend on which SAC is the baseline: Haarnoja et al.'s automatic-temperature SAC, and the
+# fixed-temperature, SpinningUp-style SAC the S2AC authors' code compared against.
+schema_version: 1
+id: s2ac-vs-sac-mujoco
+title: S2AC matches SAC on four MuJoCo tasks and beats it on Humanoid
+source:
+  document: 000_593ad1c11251658b.txt
+  reference: Messaoud et al., S2AC (ICLR 2024), Sec. 4.3 and Fig. 8 (rliable IQM and probability of improvement)
+  statement: >-
+    S2AC is as good as SAC on four tasks and better, more sample-efficient, on Humanoid; amortized S2AC is
+    slightly lower but still significantly better than the baselines.
+paper_result:
+  summary: >-
+    Fig. 8: normalized IQM and probability of improvement of S2AC over SAC with 95% stratified bootstrap CIs,
+    5 seeds, gym v2 tasks at 1M (3M Ant/HalfCheetah) steps; per-task returns were not recoverable. Reviewers
+    noted the large CI overlap with 5 seeds.
+  seeds: 5
+experiment:
+  kind: rl
+  tasks: [Hopper-v5, Walker2d-v5, HalfCheetah-v5, Ant-v5, Humanoid-v5]
+  conditions:
+    s2ac:
+      algorithm: s2ac
+      label: S2AC(φ,θ)
+      notes: The authors' code defaults with L = 3 SVGD steps (their MuJoCo README), parametrized q0.
+    s2ac-amortized:
+      algorithm: s2ac
+      label: S2AC amortized
+      hyperparameters:
+        amortized: true
+      notes: The same agent, acting at evaluation with f(s, xi) trained along the Stein direction.
+    sac:
+      algorithm: sac
+      label: SAC (Haarnoja, auto-α)
+      notes: Haarnoja et al. 2018b defaults (harness/hyperparameters.py), checked against SB3 by sac-reference.
+    sac-fixed:
+      algorithm: sac
+      label: SAC (authors' baseline, α = 0.2)
+      hyperparameters:
+        alpha: 0.2
+        learning_rate: 0.001
+        batch_size: 100
+        update_every: 50
+        gradient_steps: 50
+      notes: The SpinningUp-style SAC in the S2AC authors' code (shared/protocols/s2ac.md).
+  comparisons:
+    - {x: s2ac, y: sac-fixed}
+    - {x: s2ac-amortized, y: sac}
+metric:
+  name: final_return
+  last_evals: 3
+  normalize:
+    Hopper-v5: {min: 18.5, max: 3370.0, source: "min: harness random-score Hopper-v5 (100 episodes, seed 0); max: SAC at 1M steps, Haarnoja et al. 2018b (protocol)"}
+    Walker2d-v5: {min: 2.8, max: 3740.0, source: "min: harness random-score Walker2d-v5; max: SAC at 1M steps, Haarnoja et al. 2018b (protocol)"}
+    HalfCheetah-v5: {min: -286.0, max: 10400.0, source: "min: harness random-score HalfCheetah-v5; max: SAC at 1M steps, Haarnoja et al. 2018b (protocol)"}
+    Ant-v5: {min: -42.3, max: 3720.0, source: "min: harness random-score Ant-v5; max: SAC at 1M steps, Haarnoja et al. 2018b (protocol)"}
+    Humanoid-v5: {min: 115.5, max: 5200.0, source: "min: harness random-score Humanoid-v5; max: SAC at 1M steps, Haarnoja et al. 2018b (protocol)"}
+budgets:
+  smoke:
+    tasks: [Hopper-v5]
+    seeds: 2
+    steps: 300
+    eval_every: 100
+    eval_episodes: 1
+    overrides:
+      s2ac: {start_steps: 100, update_after: 100, update_every: 50, gradient_steps: 2}
+      s2ac-amortized: {start_steps: 100, update_after: 100, update_every: 50, gradient_steps: 2}
+      sac: {start_steps: 100, update_after: 100}
+      sac-fixed: {start_steps: 100, update_after: 100, gradient_steps: 2}
+    notes: Plumbing only; a handful of updates per run.
+  reduced:
+    tasks: [Hopper-v5]
+    seeds: 3
+    steps: 15000
+    eval_every: 1500
+    eval_episodes: 5
+    overrides:
+      s2ac: {start_steps: 5000}
+      s2ac-amortized: {start_steps: 5000}
+      sac: {start_steps: 5000, update_after: 1000}
+      sac-fixed: {start_steps: 5000}
+    notes: >-
+      One S2AC update costs about 15x a SAC update here (ELU critics on 10 particles x 3 SVGD steps), so 2 cores
+      buy Hopper only, 15k steps (1.5% of 1M), 3 seeds; the random start is cut to 5k steps for every condition
+      alike. Early learning speed only: expect an inconclusive verdict.
+  paper:
+    seeds: 5
+    steps: {Hopper-v5: 1000000, Walker2d-v5: 1000000, HalfCheetah-v5: 3000000, Ant-v5: 3000000, Humanoid-v5: 10000000}
+    eval_every: 5000
+    eval_episodes: 10
+    notes: SAC's own budgets (Haarnoja et al.), 5 seeds as the paper.
+verdict:
+  compare: {x: s2ac, y: sac}
+  supported_if: "probability_of_improvement.ci_low > 0.5"
+  contradicted_if: "probability_of_improvement.ci_high < 0.5"
+  rationale: >-
+    Fig. 8's evidence is the probability of improvement of S2AC over SAC with 95% CIs. Supported when the whole
+    CI of P(S2AC > SAC) is above 0.5 (S2AC better overall), contradicted when it is below 0.5 (SAC better);
+    otherwise inconclusive. Haarnoja's SAC is the primary baseline; the authors' fixed-α SAC is reported beside
+    it, because the verdict may differ with the baseline.
+deviations:
+  - "Gymnasium v5 tasks on mujoco>=3 (the paper: gym v2 on mujoco-py); see the task notes."
+  - Normalization max values are SAC's 1M-step returns read off Haarnoja et al.'s plots (v2 tasks).
+  - "S2AC: Q is evaluated on the pre-tanh particle and the target is exp(Q) without 1/α, as in the authors' code (switches score_input and score_temperature)."
+  - S2AC evaluation acts with the max-Q particle at the final particles (the code took Q from the step before the last).

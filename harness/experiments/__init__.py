@@ -1,0 +1,1 @@
+"""Studies that are not RL training runs (the entropy-estimation study, ...)."""

@@ -1,0 +1,78 @@
+"""The entropy study's targets and samplers against closed forms; a study run writes its table."""
+
+from __future__ import annotations
+
+import csv
+import logging
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from harness.experiments.entropy import (
+    STUDIES, Mixture, paper_gaussian, per_particle_jacobian, run_baseline, run_study,
+)
+from harness.hyperparameters import DLDHyperparameters, SVGDSamplerHyperparameters
+from harness.run_context import StudyContext
+
+
+def test_paper_gaussian_entropy_is_the_analytic_value() -> None:
+    # 0.5 log det(2 pi e Sigma) for Sigma = 5 [[0.2260, 0.1652], [0.1652, 0.6779]].
+    determinant = 25 * (0.2260 * 0.6779 - 0.1652**2)
+    assert paper_gaussian().entropy() == pytest.approx(math.log(2 * math.pi * math.e) + 0.5 * math.log(determinant))
+    assert paper_gaussian().entropy() == pytest.approx(3.411, abs=1e-3)
+
+
+def test_mixture_density_integrates_to_one_and_its_monte_carlo_entropy_is_right() -> None:
+    mixture = Mixture(2, 4, 1.0)
+    grid = torch.linspace(-12, 12, 481, dtype=torch.float64)
+    xx, yy = torch.meshgrid(grid, grid, indexing="ij")
+    density = mixture.log_prob(torch.stack([xx, yy], -1)).exp()
+    cell = (grid[1] - grid[0]) ** 2
+    assert float(density.sum() * cell) == pytest.approx(1.0, abs=1e-3)
+    # One component is a Gaussian: the Monte-Carlo entropy must match 0.5 d log(2 pi e s^2).
+    single = Mixture(10, 1, 2.0)
+    assert single.entropy() == pytest.approx(0.5 * 10 * math.log(2 * math.pi * math.e * 4.0), abs=0.02)
+
+
+def test_mixture_score_is_the_gradient_of_its_log_density() -> None:
+    mixture = Mixture(3, 2, 0.7)
+    x = torch.randn(5, 3, dtype=torch.float64)
+    eps = 1e-6
+    for k in range(3):
+        step = torch.zeros(3, dtype=torch.float64)
+        step[k] = eps
+        numeric = (mixture.log_prob(x + step) - mixture.log_prob(x - step)) / (2 * eps)
+        torch.testing.assert_close(mixture.score(x)[:, k], numeric, atol=1e-6, rtol=1e-6)
+
+
+def test_dld_jacobian_is_identity_plus_eps_hessian_on_a_gaussian() -> None:
+    target = paper_gaussian()
+    x = torch.randn(4, 2, dtype=torch.float64)
+    jacobian = per_particle_jacobian(lambda y: y + 0.5 * target.score(y), x)
+    expected = torch.eye(2, dtype=torch.float64) - 0.5 * target.precision
+    torch.testing.assert_close(jacobian, expected.expand(4, 2, 2))
+
+
+def test_dld_entropy_bookkeeping_is_exact_for_its_linear_map() -> None:
+    # DLD on a Gaussian target is x -> A x + b with A = I - eps P: exact log-det = L log|det A| per particle.
+    target = paper_gaussian()
+    x0 = torch.randn(7, 2, dtype=torch.float64)
+    log_q0 = torch.zeros(7, dtype=torch.float64)
+    hp = DLDHyperparameters(step_size=0.1)
+    estimates = run_baseline(target, x0, log_q0, 5, hp, torch.Generator().manual_seed(0))
+    a = torch.eye(2, dtype=torch.float64) - 0.1 * target.precision
+    torch.testing.assert_close(estimates["exact"], torch.full((7,), -5 * torch.logdet(a).item(), dtype=torch.float64))
+
+
+def test_smoke_a_study_writes_a_row_per_setting_and_estimator(tmp_path: Path) -> None:
+    ctx = StudyContext(seed=0, task="entropy-gaussian", out_dir=tmp_path, log=logging.getLogger("test"))
+    scalars = run_study(ctx, SVGDSamplerHyperparameters())
+    rows = list(csv.DictReader(open(tmp_path / "entropy.csv")))
+    assert len(rows) == len(STUDIES["entropy-gaussian"]) * 4
+    assert sum(float(r["headline"]) for r in rows) == len(STUDIES["entropy-gaussian"])
+    assert scalars["truth"] == pytest.approx(paper_gaussian().entropy())
+    assert scalars["abs_error"] == pytest.approx(abs(scalars["estimate"] - scalars["truth"]))
+    assert np.isfinite(scalars["mean_abs_error"])
