@@ -18,7 +18,7 @@ from harness.verdict import RuleError, check_rule, statistic_vocabulary
 
 SCHEMA_VERSION = 1
 BUDGET_NAMES = ("smoke", "reduced", "paper")
-MAX_CLAIM_BYTES = 1_000_000
+MAX_CLAIM_BYTES = 128_000  # a claim is a few kB; a big file is refused before YAML sees it
 
 
 class ClaimError(Exception):
@@ -27,8 +27,13 @@ class ClaimError(Exception):
     def __init__(self, path: Path | str, problems: list[tuple[str, str]]):
         self.path = str(path)
         self.problems = problems
-        super().__init__("\n".join(f"{self.path}: {field}: {message}" if field else f"{self.path}: {message}"
+        super().__init__("\n".join(_one_line(f"{self.path}: {field}: {message}" if field else f"{self.path}: {message}")
                                    for field, message in problems))
+
+
+def _one_line(text: str) -> str:
+    """Control characters (a key may hold any) escaped, so each problem stays one line of the message."""
+    return "".join(c if c.isprintable() or c == " " else c.encode("unicode_escape").decode("ascii") for c in text)
 
 
 class StrictModel(BaseModel):
@@ -374,7 +379,35 @@ _ClaimLoader.add_implicit_resolver(
 )
 
 
+MAX_FLOW_DEPTH = 64
+
+
+def _flow_depth(text: str) -> int:
+    """Deepest nesting of [ and { outside quoted scalars. PyYAML's pure-Python parser takes seconds on tens of
+    thousands of nested brackets before its recursion limit stops it, so such files are refused first."""
+    depth = deepest = 0
+    quote = ""
+    previous = ""
+    for char in text:
+        if char == "\n":
+            quote = ""  # an apostrophe in a plain scalar ("the paper's") must not hide the lines after it
+        elif quote:
+            if char == quote and not (quote == '"' and previous == "\\"):
+                quote = ""
+        elif char in "'\"":
+            quote = char
+        elif char in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif char in "]}":
+            depth = max(depth - 1, 0)
+        previous = char
+    return deepest
+
+
 def parse_yaml(text: str) -> Any:
+    if _flow_depth(text) > MAX_FLOW_DEPTH:
+        raise yaml.YAMLError(f"nested more than {MAX_FLOW_DEPTH} levels deep")
     return yaml.load(text, Loader=_ClaimLoader)  # noqa: S506 - a SafeLoader subclass
 
 
@@ -484,6 +517,8 @@ def validate_claim_data(data: Any, path: Path | str = "<claim>") -> Claim:
         return Claim.model_validate(data)
     except ValidationError as error:
         raise ClaimError(path, _problems(error, data)) from None
+    except RecursionError:
+        raise ClaimError(path, [("", "nested too deeply")]) from None
 
 
 def load_claim(path: Path | str) -> Claim:
@@ -501,6 +536,8 @@ def load_claim(path: Path | str) -> Claim:
         raise ClaimError(path, [("", "not UTF-8 text")]) from None
     try:
         data = parse_yaml(text)
+    except RecursionError:
+        raise ClaimError(path, [("", "not valid YAML: nested too deeply")]) from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Sequence
 
 from harness.claims import BUDGET_NAMES, Claim, ClaimError, claim_paths, load_claim
+from harness.tasks import PATH_COMPONENT
 
 BAD_INPUT = 2
 
@@ -28,6 +29,8 @@ def _configure_logging(verbose: bool = False) -> None:
 
 
 def _load(claims_dir: str, claim_id: str) -> Claim:
+    if not PATH_COMPONENT.match(claim_id):
+        raise ClaimError(claims_dir, [("", f"claim id {claim_id!r} must match [a-z0-9][a-z0-9._-]*")])
     return load_claim(Path(claims_dir) / f"{claim_id}.yaml")
 
 

@@ -7,6 +7,7 @@ validate every file and name the file in any error.
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -19,6 +20,9 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 RUN_SCHEMA_VERSION = 2
 CURVE_FILE, TIMING_FILE, SUMMARY_FILE, MANIFEST_FILE = "curve.csv", "timing.csv", "summary.json", "manifest.json"
+CHECKSUM_FILE = "SHA256SUMS"
+# Not the run's: the checksum list itself, and the marker Snakemake adds to every directory() output it finishes.
+UNSEALED_FILES = frozenset({CHECKSUM_FILE, ".snakemake_timestamp"})
 CURVE_COLUMNS = ("step", "return_mean", "return_std", "episode_length_mean")
 TIMING_COLUMNS = ("step", "wall_time_s")
 
@@ -184,11 +188,40 @@ class RunRecord:
     curve: list[CurvePoint]
 
 
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def write_checksums(run_dir: Path) -> None:
+    """SHA256SUMS over every file of a run directory (sha256sum's format), written last."""
+    lines = [f"{_sha256(p)}  {p.name}\n" for p in sorted(run_dir.iterdir()) if p.is_file() and p.name != CHECKSUM_FILE]
+    write_text_atomic(run_dir / CHECKSUM_FILE, "".join(lines))
+
+
+def verify_checksums(run_dir: Path) -> None:
+    """Every file listed in SHA256SUMS exists and matches; nothing unlisted is there."""
+    path = run_dir / CHECKSUM_FILE
+    try:
+        listed = dict(reversed(line.split("  ", 1)) for line in path.read_text(encoding="utf-8").splitlines())
+    except FileNotFoundError:
+        raise RunOutputError(f"{path}: missing (the run directory is incomplete or not the harness's)") from None
+    except (OSError, UnicodeDecodeError, ValueError) as error:
+        raise RunOutputError(f"{path}: unreadable ({error})") from None
+    present = {p.name for p in run_dir.iterdir() if p.is_file() and p.name not in UNSEALED_FILES}
+    if present != set(listed):
+        odd = sorted(present ^ set(listed))
+        raise RunOutputError(f"{run_dir}: files {odd} are not as SHA256SUMS lists them")
+    for name, digest in sorted(listed.items()):
+        if _sha256(run_dir / name) != digest:
+            raise RunOutputError(f"{run_dir / name}: checksum mismatch (the file changed after the run)")
+
+
 def read_run(run_dir: Path) -> RunRecord:
     """Load and cross-check one finished run directory."""
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise RunOutputError(f"{run_dir}: run directory missing")
+    verify_checksums(run_dir)
     for name in (SUMMARY_FILE, MANIFEST_FILE):
         if not (run_dir / name).is_file():
             raise RunOutputError(f"{run_dir / name}: missing")

@@ -18,7 +18,7 @@ from harness.provenance import git_state, host_info, package_versions
 from harness.checkpoint import remove_checkpoint
 from harness.results import (
     CURVE_FILE, MANIFEST_FILE, SUMMARY_FILE, TIMING_FILE, CurvePoint, Manifest, MetricValue, RunOutputError,
-    Summary, curve_csv, dumps_json, read_summary, timing_csv, write_text_atomic,
+    Summary, curve_csv, dumps_json, read_summary, timing_csv, write_checksums, write_text_atomic,
 )
 from harness.run_context import RunContext, StudyContext
 from harness.runspec import RunSpec, checkpoint_interval, config_hash, partial_dir, resolved_config, run_dir
@@ -92,6 +92,7 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     write_text_atomic(work / SUMMARY_FILE, dumps_json(summary.model_dump(mode="json")))
     write_text_atomic(work / MANIFEST_FILE, dumps_json(manifest.model_dump(mode="json")))
     remove_checkpoint(work / CHECKPOINT_FILE)
+    write_checksums(work)
     os.rename(work, final)  # the atomic step: a run directory that exists is complete
     log.info("finished %s in %.1f s: %s = %.4g", spec.label(), outcome.wall_time_s, claim.metric.name,
              summary.metric.value)

@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Callable
 
 from harness.provenance import host_info, package_versions
-from harness.results import CurvePoint, Manifest, MetricValue, Summary, curve_csv, dumps_json
+from harness.results import CurvePoint, Manifest, MetricValue, Summary, curve_csv, dumps_json, write_checksums
 from harness.runspec import config_hash, expand_runs, resolved_config, run_dir
 
 
@@ -37,3 +37,4 @@ def fake_runs(claim, budget: str, results: Path, final_return: Callable[[str, in
         (folder / "curve.csv").write_text(curve_csv(curve))
         (folder / "summary.json").write_text(dumps_json(summary.model_dump(mode="json")))
         (folder / "manifest.json").write_text(dumps_json(manifest.model_dump(mode="json")))
+        write_checksums(folder)

@@ -12,7 +12,7 @@ from pypdf import PdfReader
 from harness.aggregate import aggregate_claim
 from harness.claims import load_claim
 from harness.report.render import render_report
-from harness.results import RunOutputError
+from harness.results import CHECKSUM_FILE, RunOutputError, write_checksums
 from harness.runspec import expand_runs, run_dir
 from tests.conftest import write_claim
 from tests.fakes import fake_runs
@@ -68,10 +68,31 @@ def test_missing_runs_are_listed(claim, tmp_path: Path) -> None:
     assert not (tmp_path / "smoke" / "claims").exists()  # nothing half-written
 
 
-def test_corrupt_run_output_names_the_file(claim, tmp_path: Path) -> None:
+def test_a_file_changed_after_its_run_fails_its_checksum(claim, tmp_path: Path) -> None:
     fake_runs(claim, "smoke", tmp_path, lambda c, s: 1.0)
     summary = run_dir(tmp_path, expand_runs(claim, "smoke")[0]) / "summary.json"
     summary.write_text(summary.read_text()[:40])
+    with pytest.raises(RunOutputError, match="checksum mismatch") as caught:
+        aggregate_claim(claim, "smoke", tmp_path)
+    assert str(summary) in str(caught.value)
+    assert not (tmp_path / "smoke" / "claims").exists()  # nothing half-written
+
+
+def test_a_run_without_checksums_is_refused(claim, tmp_path: Path) -> None:
+    fake_runs(claim, "smoke", tmp_path, lambda c, s: 1.0)
+    victim = run_dir(tmp_path, expand_runs(claim, "smoke")[0])
+    (victim / CHECKSUM_FILE).unlink()
+    with pytest.raises(RunOutputError, match=CHECKSUM_FILE) as caught:
+        aggregate_claim(claim, "smoke", tmp_path)
+    assert str(victim) in str(caught.value)
+
+
+def test_corrupt_run_output_names_the_file(claim, tmp_path: Path) -> None:
+    # Re-sealed after the damage, so the checksums pass and the schema check must catch it.
+    fake_runs(claim, "smoke", tmp_path, lambda c, s: 1.0)
+    summary = run_dir(tmp_path, expand_runs(claim, "smoke")[0]) / "summary.json"
+    summary.write_text(summary.read_text()[:40])
+    write_checksums(summary.parent)
     with pytest.raises(RunOutputError, match="not valid JSON") as caught:
         aggregate_claim(claim, "smoke", tmp_path)
     assert str(summary) in str(caught.value)
