@@ -4,6 +4,7 @@
 #   snakemake --cores 2 --config budget=smoke            # plumbing check (minutes)
 #   snakemake --cores 2 --config claims=sac-reference    # one claim (comma-separated list for several)
 #   snakemake --profile profiles/slurm --config budget=paper   # on a SLURM cluster
+#   snakemake --cores 8 --resources gpu=1 --config device=cuda   # training runs on a GPU
 #
 # The logic lives in harness/workflow.py (unit-tested); this file only names rules, files and resources.
 
@@ -42,13 +43,16 @@ rule run:
         "results/{budget}/logs/{claim}/{condition}/{task}/seed{seed}.log",
     params:
         config_hash=pipeline.config_hash,
-        device=pipeline.device,
+        device=pipeline.run_device,
     threads: 1
+    # Transient failures (a node lost, an OOM-killed neighbour): the rerun resumes from the run's checkpoint.
+    retries: 2
     conda:
         SOFTWARE
     resources:
         mem_mb=pipeline.mem_mb,
         runtime=pipeline.runtime,
+        gpu=pipeline.gpu,
     shell:
         "python -m harness run --claim {wildcards.claim} --condition {wildcards.condition} --task {wildcards.task}"
         " --seed {wildcards.seed} --budget {wildcards.budget} --threads {threads} --device {params.device}"

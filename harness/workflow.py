@@ -5,6 +5,7 @@ The Snakefile stays a table of contents; each function here takes Snakemake's `w
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -31,6 +32,9 @@ def _claim_ids(value: Any) -> list[str] | None:
     return [str(item).strip() for item in items if str(item).strip()]
 
 
+DEVICE_PATTERN = re.compile(r"cpu|cuda(:\d+)?")
+
+
 class Pipeline:
     """The selected claims at the selected budget, as Snakemake sees them."""
 
@@ -43,6 +47,8 @@ class Pipeline:
         if self.budget not in BUDGET_NAMES:
             raise WorkflowError(f"--config budget={self.budget}: must be one of {', '.join(BUDGET_NAMES)}")
         self.device = str(config.get("device", "cpu"))
+        if not DEVICE_PATTERN.fullmatch(self.device):
+            raise WorkflowError(f"--config device={self.device}: must be cpu, cuda or cuda:N")
         self.claims_dir = Path(claims_dir)
         self.results = Path(results)
         self.report_dir = Path(report)
@@ -94,6 +100,14 @@ class Pipeline:
         buffer_bytes = capacity * (2 * info.obs_dim + info.act_dim + 2) * 4
         # Buffer, its copy in a checkpoint and the serialized checkpoint, on top of torch + MuJoCo (~1 GB).
         return int(1024 + 3 * buffer_bytes / 2**20)
+
+    def run_device(self, wildcards: Any) -> str:
+        """The torch device of one run: --config device for training runs; the (numpy-sized) studies stay on CPU."""
+        return "cpu" if isinstance(task_info(self.spec(wildcards).task), StudyInfo) else self.device
+
+    def gpu(self, wildcards: Any) -> int:
+        """GPUs a run asks the scheduler for (Snakemake's standard `gpu` resource; SLURM's --gpus)."""
+        return int(self.run_device(wildcards).startswith("cuda"))
 
     def runtime(self, wildcards: Any) -> int:
         """Minutes, from the algorithm's cautious one-core throughput plus evaluation, with a 1.5x margin."""

@@ -53,10 +53,22 @@ def test_resources_scale_with_the_budget(claims_dir: Path) -> None:
     assert pipeline.mem_mb(_wildcards(budget="paper")) > smoke.mem_mb(_wildcards())
 
 
+def test_training_runs_ask_for_a_gpu_only_with_device_cuda() -> None:
+    claims = {"claims": "sac-reference,s2ac-entropy-estimate"}
+    training = _wildcards(claim="sac-reference", condition="harness-sac")
+    study = _wildcards(claim="s2ac-entropy-estimate", condition="svgd", task="entropy-gaussian")
+    on_cpu = Pipeline(claims, claims_dir=REPO / "claims")
+    on_gpu = Pipeline({**claims, "device": "cuda:1"}, claims_dir=REPO / "claims")
+    assert (on_cpu.gpu(training), on_cpu.run_device(training)) == (0, "cpu")
+    assert (on_gpu.gpu(training), on_gpu.run_device(training)) == (1, "cuda:1")
+    assert (on_gpu.gpu(study), on_gpu.run_device(study)) == (0, "cpu")  # the studies stay on CPU
+
+
 @pytest.mark.parametrize("config,message", [
     ({"budget": "huge"}, "budget=huge: must be one of smoke, reduced, paper"),
     ({"claims": "nope"}, "no claim file for id 'nope'"),
     ({"bugdet": "smoke"}, "unknown key 'bugdet'"),
+    ({"device": "tpu"}, "device=tpu: must be cpu, cuda or cuda:N"),
 ])
 def test_bad_config_is_refused(claims_dir: Path, config: dict, message: str) -> None:
     with pytest.raises(WorkflowError, match=re.escape(message)):
