@@ -123,6 +123,16 @@ def cmd_random_score(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    from harness.bench.run import run_bench
+
+    threads = [int(t) for t in args.threads.split(",")]
+    path = run_bench(Path(args.output), steps=args.steps, warmup=args.warmup, repeats=args.repeats, threads=threads,
+                     update_repeats=args.update_repeats)
+    sys.stdout.write((path.parent / "bench.md").read_text(encoding="utf-8"))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="harness", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -174,12 +184,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, default=100)
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=cmd_random_score)
+
+    p = sub.add_parser("bench", help="training-loop throughput vs SB3 and CleanRL-style, update costs, overheads")
+    p.add_argument("--steps", type=int, default=2000, help="timed env steps per loop run (default 2000)")
+    p.add_argument("--warmup", type=int, default=1000, help="random steps first, untimed (default 1000)")
+    p.add_argument("--repeats", type=int, default=3, help="interleaved repetitions (default 3)")
+    p.add_argument("--threads", default="1,2", help="comma-separated thread counts (default 1,2)")
+    p.add_argument("--update-repeats", type=int, default=50, help="timed updates per algorithm (default 50)")
+    p.add_argument("--output", default="results/bench", help="folder for bench.json, bench.md")
+    p.set_defaults(func=cmd_bench)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     from harness.results import RunOutputError
 
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["bench-one"]:  # one measurement of `harness bench`, in its own process; its own parser
+        from harness.bench.worker import main as bench_one
+
+        return bench_one(argv[1:])
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)

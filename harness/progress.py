@@ -3,11 +3,22 @@
 from __future__ import annotations
 
 import logging
+import os
 import sys
 import time
 from datetime import timedelta
 
 from tqdm import tqdm
+
+
+def seconds_since_process_start() -> float | None:
+    """Wall seconds since this process was started (Linux: /proc), interpreter start-up and imports included."""
+    try:
+        fields = open("/proc/self/stat").read().rsplit(")", 1)[1].split()
+        started = int(fields[19]) / os.sysconf("SC_CLK_TCK")  # field 22 of stat(5): start time after boot
+        return time.clock_gettime(time.CLOCK_BOOTTIME) - started
+    except (OSError, ValueError, IndexError, AttributeError):
+        return None
 
 
 def _duration(seconds: float) -> str:

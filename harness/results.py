@@ -91,6 +91,7 @@ class Manifest(_Strict):
     wall_time_s: float = Field(ge=0)
     steps_per_second: float = Field(ge=0)
     resumed_from_step: Optional[int]
+    startup_seconds: Optional[float] = Field(default=None, ge=0)  # process start to the first env step
     command: list[str]
 
 

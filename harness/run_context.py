@@ -18,7 +18,7 @@ import torch
 
 from harness.checkpoint import load_checkpoint, remove_checkpoint, save_checkpoint
 from harness.evaluation import ActFunction, run_episodes
-from harness.progress import Progress
+from harness.progress import Progress, seconds_since_process_start
 from harness.results import CurvePoint, table_csv
 from harness.seeding import derive_seed
 from harness.tasks import make_env
@@ -64,6 +64,7 @@ class RunContext:
         self.curve: list[CurvePoint] = []
         self.timing: list[tuple[int, float]] = []
         self.resumed_from_step: int | None = None
+        self.startup_seconds: float | None = None  # process start to the first env step
         self._elapsed_before = 0.0
         self._clock_start = time.perf_counter()
         self._last_checkpoint_step = 0
@@ -101,6 +102,10 @@ class RunContext:
         return point
 
     def tick(self, step: int) -> None:
+        if self.startup_seconds is None:
+            self.startup_seconds = seconds_since_process_start()
+            if self.startup_seconds is not None:
+                self.log.info("first env step %.2f s after the process started", self.startup_seconds)
         self.progress.tick(step)
 
     # -- checkpoints --------------------------------------------------------------------------------------

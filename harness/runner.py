@@ -59,7 +59,7 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     work = partial_dir(final)
     work.mkdir(parents=True, exist_ok=True)
 
-    configure_torch(threads)
+    configure_torch(threads, device)
     seed_everything(spec.seed)
     entry = algorithm.load_train()
     started_at = _now()
@@ -84,7 +84,7 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
         hyperparameters=hyperparameters.model_dump(mode="json"), **git_state(), versions=package_versions(),
         host=host_info(), threads=threads, device=device, started_at=started_at, finished_at=_now(),
         wall_time_s=outcome.wall_time_s, steps_per_second=outcome.steps_per_second,
-        resumed_from_step=outcome.resumed_from_step, command=sys.argv,
+        resumed_from_step=outcome.resumed_from_step, startup_seconds=outcome.startup_seconds, command=sys.argv,
     )
     if outcome.curve:
         write_text_atomic(work / CURVE_FILE, curve_csv(outcome.curve))
@@ -107,6 +107,7 @@ class Outcome:
     wall_time_s: float = 0.0
     steps_per_second: float = 0.0
     resumed_from_step: Optional[int] = None
+    startup_seconds: Optional[float] = None
 
 
 def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyperparameters, work: Path,
@@ -140,7 +141,7 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
         scalars.update(analyze(ctx.make_env, policy.act, budget.analysis_episodes, spec.seed, work))
     steps_run = ctx.total_steps - (ctx.resumed_from_step or 0)
     return Outcome(scalars, ctx.curve, ctx.timing, ctx.elapsed(), steps_run / wall if wall > 0 else 0.0,
-                   ctx.resumed_from_step)
+                   ctx.resumed_from_step, ctx.startup_seconds)
 
 
 def _run_study(run, spec: RunSpec, hyperparameters, work: Path, show_progress: bool | None) -> Outcome:  # type: ignore[no-untyped-def]

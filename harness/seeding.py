@@ -27,10 +27,13 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(derive_seed(seed, "torch"))
 
 
-def configure_torch(threads: int) -> None:
+def configure_torch(threads: int, device: str = "cpu") -> None:
     """One intra-op thread per run by default: two one-thread jobs side by side beat one two-thread job."""
     import torch
 
     torch.set_num_threads(threads)
-    # CPU kernels are deterministic already; this turns any nondeterministic op into a warning we would see.
-    torch.use_deterministic_algorithms(True, warn_only=True)
+    if device != "cpu":
+        # GPU kernels (scatter/index_add backward, ...) are nondeterministic unless asked; this makes the ones that
+        # can be deterministic so, and warns about the rest. Not on CPU: its kernels are deterministic already (the
+        # byte-identical rerun tests check it), and the call imports torch._inductor, 1.2 s of every job's start-up.
+        torch.use_deterministic_algorithms(True, warn_only=True)

@@ -15,7 +15,7 @@ from harness.report.render import render_report
 from harness.results import CHECKSUM_FILE, RunOutputError, write_checksums
 from harness.runspec import expand_runs, run_dir
 from tests.conftest import write_claim
-from tests.fakes import fake_runs
+from harness.synthetic import write_synthetic_runs as fake_runs
 
 
 @pytest.fixture

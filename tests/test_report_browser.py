@@ -13,7 +13,7 @@ from harness.claims import load_claim
 from harness.report.figures import read_figure_index
 from harness.report.render import render_report
 from tests.conftest import REPO, write_claim
-from tests.fakes import fake_runs
+from harness.synthetic import write_synthetic_runs as fake_runs
 
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]

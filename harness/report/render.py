@@ -111,6 +111,19 @@ def _mean_sd(values: list[float]) -> str:
     return f"{mean:.1f} ± {sd:.1f} (n={n})"
 
 
+def _bench(results: Path) -> dict | None:
+    """`harness bench`'s last measurement (results/bench/bench.json), shown in the appendix when there is one."""
+    path = results / "bench" / "bench.json"
+    if not path.exists():
+        return None
+    try:
+        bench = json.loads(path.read_text(encoding="utf-8"))
+        _ = bench["machine"], bench["settings"], bench["loops"]["sb3-sac"], bench["checks"]
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise RunOutputError(f"{path}: not a harness bench file ({error}); rerun `harness bench` or remove it") from None
+    return bench
+
+
 def render_report(claims: list[Claim], budget: str, results: Path | str, output: Path | str) -> tuple[Path, Path]:
     """Write index.html, report.pdf and figures/ under `output`; the two documents appear atomically."""
     results, output = Path(results), Path(output)
@@ -120,7 +133,7 @@ def render_report(claims: list[Claim], budget: str, results: Path | str, output:
                       undefined=StrictUndefined, trim_blocks=True, lstrip_blocks=True)
     css = (Path(__file__).parent / "style.css").read_text(encoding="utf-8")
     html = env.get_template("index.html.j2").render(claims=contexts, budget=budget, css=css,
-                                                    interval=_interval)
+                                                    interval=_interval, bench=_bench(results))
     html_path, pdf_path = output / HTML_FILE, output / PDF_FILE
     with tempfile.TemporaryDirectory(dir=output) as tmp:
         tmp_html, tmp_pdf = Path(tmp) / HTML_FILE, Path(tmp) / PDF_FILE

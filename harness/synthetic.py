@@ -1,4 +1,6 @@
-"""Synthetic run directories with known numbers, written through the real run-directory contract."""
+"""Synthetic run directories with known numbers, written through the real run-directory contract.
+
+For tests (known answers) and for `harness bench` (aggregation cost at a claim's real shape); never for results."""
 
 from __future__ import annotations
 
@@ -10,7 +12,7 @@ from harness.results import CurvePoint, Manifest, MetricValue, Summary, curve_cs
 from harness.runspec import config_hash, expand_runs, resolved_config, run_dir
 
 
-def fake_runs(claim, budget: str, results: Path, final_return: Callable[[str, int], float],
+def write_synthetic_runs(claim, budget: str, results: Path, final_return: Callable[[str, int], float],
               git_sha: Callable[[str, int], str] = lambda condition, seed: "0" * 40) -> None:
     """Write run directories whose metric is `final_return(condition, seed)` (the curve rises to it linearly)."""
     for spec in expand_runs(claim, budget):

@@ -1,0 +1,186 @@
+"""`harness bench`: training-loop throughput against Stable-Baselines3 and a CleanRL-style loop, update costs,
+and the pipeline's own overheads, written as results/bench/bench.json + bench.md (the report's appendix shows it).
+
+Each measurement is its own process (`harness bench-one`), so thread counts do not leak between loops, and the
+loops are interleaved (A B C A B C ...) so that a machine getting slower or faster shifts them all alike.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from harness.results import dumps_json, write_text_atomic
+
+LOOP_NAMES = ("harness-sac", "sb3-sac", "cleanrl-style-sac")  # harness/bench/loops.py::LOOPS
+BENCH_FILE = "bench.json"
+TABLE_FILE = "bench.md"
+
+# What issue 8 asks of the harness; the table says whether each holds on the machine that ran it.
+TARGETS = {
+    "sac_vs_sb3_1_thread": 1.25,
+    "sac_vs_sb3_2_threads": 1.45,
+    "sac_update_over_floor": 1.4,
+    "s2ac_update_over_sac": 6.0,                 # against the harness's SAC (batch 256)
+    "s2ac_update_over_sac_same_batch": 6.0,      # against SAC at S2AC's batch (100)
+    "startup_s": 3.0,
+    "dag_build_s": 10.0,
+    "aggregate_s": 30.0,
+}
+
+
+def _one(arguments: list[str], threads: int, timeout: float) -> dict[str, Any]:
+    command = [sys.executable, "-m", "harness", "bench-one", "--threads", str(threads), *arguments]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+    if done.returncode != 0:
+        raise RuntimeError(f"{' '.join(command)} failed:\n{done.stderr[-2000:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def _spread(values: list[float]) -> dict[str, Any]:
+    return {"median": statistics.median(values), "min": min(values), "max": max(values), "runs": values}
+
+
+def measure_loops(steps: int, warmup: int, repeats: int, threads: list[int], log) -> dict[str, Any]:  # type: ignore[no-untyped-def]
+    rates: dict[str, dict[int, list[float]]] = {name: {t: [] for t in threads} for name in LOOP_NAMES}
+    for repeat in range(repeats):
+        for t in threads:
+            for name in LOOP_NAMES:
+                started = time.perf_counter()
+                result = _one(["--loop", name, "--steps", str(steps), "--warmup", str(warmup),
+                               "--seed", str(repeat)], t, timeout=3600)
+                rates[name][t].append(result["steps_per_second"])
+                log(f"repeat {repeat + 1}/{repeats}, {t} thread(s), {name}: {result['steps_per_second']:.1f} "
+                    f"env steps/s ({time.perf_counter() - started:.0f} s)")
+    return {name: {str(t): _spread(v) for t, v in by_threads.items()} for name, by_threads in rates.items()}
+
+
+def measure_overheads(log) -> dict[str, Any]:  # type: ignore[no-untyped-def]
+    """DAG build at the paper budget, `harness run` start-up (process start to first env step), aggregation."""
+    out: dict[str, Any] = {}
+    started = time.perf_counter()
+    done = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--quiet", "--config", "budget=paper"],
+                          capture_output=True, text=True, timeout=600)
+    out["dag_build_s"] = time.perf_counter() - started
+    if done.returncode != 0:
+        raise RuntimeError(f"snakemake -n failed:\n{done.stdout[-2000:]}{done.stderr[-2000:]}")
+    log(f"DAG build, all claims at the paper budget: {out['dag_build_s']:.1f} s")
+
+    startups = []
+    with tempfile.TemporaryDirectory() as results:
+        for seed in (0, 1):
+            subprocess.run([sys.executable, "-m", "harness", "run", "--claim", "sac-reference", "--condition",
+                            "harness-sac", "--task", "invertedpendulum-v5", "--seed", str(seed), "--budget", "smoke",
+                            "--results", results], capture_output=True, text=True, timeout=600, check=True)
+            manifest = next(Path(results).rglob(f"seed{seed}/manifest.json"))
+            startups.append(json.loads(manifest.read_text())["startup_seconds"])
+    out["startup_s"] = _spread(startups)
+    log(f"harness run start-up: {statistics.median(startups):.2f} s")
+
+    out.update(_one(["--aggregate"], 1, timeout=1200))
+    log(f"aggregation, {out['aggregate_shape']}: {out['aggregate_s']:.1f} s")
+    return out
+
+
+def run_bench(out_dir: Path, *, steps: int, warmup: int, repeats: int, threads: list[int], update_repeats: int,
+              log=print) -> Path:  # type: ignore[no-untyped-def]
+    started = time.perf_counter()
+    report: dict[str, Any] = {
+        "schema_version": 1,
+        "machine": {"platform": platform.platform(), "processor": platform.processor(),
+                    "python": platform.python_version()},
+        "settings": {"task": "Hopper-v5", "steps": steps, "warmup": warmup, "repeats": repeats, "threads": threads,
+                     "update_repeats": update_repeats},
+    }
+    report["loops"] = measure_loops(steps, warmup, repeats, threads, log)
+    report["updates"] = _one(["--updates", "--repeats", str(update_repeats)], 1, timeout=3600)
+    log(f"updates: {report['updates']}")
+    report["overheads"] = measure_overheads(log)
+    report["checks"] = checks(report)
+    report["wall_time_s"] = time.perf_counter() - started
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out_dir / BENCH_FILE, dumps_json(report))
+    write_text_atomic(out_dir / TABLE_FILE, markdown(report))
+    return out_dir / BENCH_FILE
+
+
+def _ratio(report: dict[str, Any], threads: str) -> float | None:
+    loops = report["loops"]
+    if threads not in loops["harness-sac"]:
+        return None
+    return loops["harness-sac"][threads]["median"] / loops["sb3-sac"][threads]["median"]
+
+
+def checks(report: dict[str, Any]) -> list[dict[str, Any]]:
+    updates, overheads = report["updates"], report["overheads"]
+    measured = {
+        "sac_vs_sb3_1_thread": _ratio(report, "1"),
+        "sac_vs_sb3_2_threads": _ratio(report, "2"),
+        "sac_update_over_floor": updates["sac_update_ms"] / updates["sac_floor_ms"],
+        "s2ac_update_over_sac": updates["s2ac_update_ms"] / updates["sac_update_ms"],
+        "s2ac_update_over_sac_same_batch": updates["s2ac_update_ms"] / updates["sac_at_s2ac_batch_update_ms"],
+        "startup_s": overheads["startup_s"]["median"],
+        "dag_build_s": overheads["dag_build_s"],
+        "aggregate_s": overheads["aggregate_s"],
+    }
+    higher_is_better = {"sac_vs_sb3_1_thread", "sac_vs_sb3_2_threads"}
+    rows = []
+    for name, target in TARGETS.items():
+        value = measured[name]
+        if value is None:
+            continue
+        met = value >= target if name in higher_is_better else value <= target
+        rows.append({"check": name, "value": value, "target": target,
+                     "direction": ">=" if name in higher_is_better else "<=", "met": met})
+    return rows
+
+
+def markdown(report: dict[str, Any]) -> str:
+    s = report["settings"]
+    lines = [
+        f"# harness bench ({s['task']}, {s['steps']} timed env steps after {s['warmup']} random ones, "
+        f"{s['repeats']} interleaved repetitions)",
+        "",
+        f"Machine: {report['machine']['platform']}; Python {report['machine']['python']}.",
+        "",
+        "| loop | threads | env steps/s, median (min–max) | vs SB3 |",
+        "|---|---|---|---|",
+    ]
+    for name, by_threads in report["loops"].items():
+        for threads, spread in by_threads.items():
+            sb3 = report["loops"]["sb3-sac"][threads]["median"]
+            lines.append(f"| {name} | {threads} | {spread['median']:.1f} ({spread['min']:.1f}–{spread['max']:.1f}) | "
+                         f"{spread['median'] / sb3:.2f}× |")
+    u = report["updates"]
+    lines += [
+        "",
+        "| update (one thread, no env) | ms |",
+        "|---|---|",
+        f"| SAC, batch 256 | {u['sac_update_ms']:.2f} |",
+        f"| its floor: target pass {u['floor_target_ms']:.2f} + critic fwd/bwd {u['floor_critic_ms']:.2f} + "
+        f"actor fwd/bwd {u['floor_actor_ms']:.2f} | {u['sac_floor_ms']:.2f} |",
+        f"| SAC, batch {int(u['s2ac_batch'])} (the S2AC authors' baseline) | {u['sac_at_s2ac_batch_update_ms']:.2f} |",
+        f"| S2AC, m = {int(u['s2ac_m'])}, L = {int(u['s2ac_svgd_steps'])}, batch {int(u['s2ac_batch'])} | "
+        f"{u['s2ac_update_ms']:.2f} |",
+    ]
+    o = report["overheads"]
+    lines += [
+        "",
+        f"Overheads: DAG build (all claims, paper budget) {o['dag_build_s']:.1f} s; `harness run` start-up "
+        f"(process start to first env step) {o['startup_s']['median']:.2f} s; aggregation of {o['aggregate_shape']} "
+        f"{o['aggregate_s']:.1f} s.",
+        "",
+        "| check | measured | target | met |",
+        "|---|---|---|---|",
+    ]
+    for row in report["checks"]:
+        lines.append(f"| {row['check']} | {row['value']:.2f} | {row['direction']} {row['target']} | "
+                     f"{'yes' if row['met'] else '**no**'} |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,64 @@
+"""`harness bench-one`: one measurement in a fresh process, printed as one JSON line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+AGGREGATE_CLAIM = "claims/s2ac-vs-sac-mujoco.yaml"  # the largest claim: 5 tasks x 4 conditions, up to 2000 evaluations
+AGGREGATE_REPS = 2000
+
+
+def measure_aggregation() -> dict[str, object]:
+    """Aggregate synthetic runs with the largest claim's real shape at its paper budget, 2000 replications."""
+    from harness.aggregate import aggregate_claim
+    from harness.claims import parse_yaml, validate_claim_data
+    from harness.synthetic import write_synthetic_runs
+
+    data = parse_yaml(Path(AGGREGATE_CLAIM).read_text())
+    data["budgets"]["paper"]["bootstrap_reps"] = AGGREGATE_REPS
+    claim = validate_claim_data(data, AGGREGATE_CLAIM)
+    with tempfile.TemporaryDirectory() as results:
+        write_synthetic_runs(claim, "paper", Path(results), lambda c, s: 1000.0 + 100.0 * s + 10.0 * len(c))
+        started = time.perf_counter()
+        aggregate_claim(claim, "paper", Path(results))
+        seconds = time.perf_counter() - started
+    budget = claim.budget("paper")
+    tasks = budget.tasks or claim.experiment.tasks
+    longest = max(budget.steps_for(t) for t in tasks) // budget.eval_every
+    shape = (f"{claim.id} (paper budget: {len(tasks)} tasks × {len(claim.experiment.conditions)} conditions × "
+             f"{budget.seeds} seeds, up to {longest} evaluations, {AGGREGATE_REPS} replications)")
+    return {"aggregate_s": seconds, "aggregate_shape": shape}
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="harness bench-one")
+    parser.add_argument("--threads", type=int, default=1)
+    what = parser.add_mutually_exclusive_group(required=True)
+    what.add_argument("--loop")
+    what.add_argument("--updates", action="store_true")
+    what.add_argument("--aggregate", action="store_true")
+    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--warmup", type=int, default=1000)
+    parser.add_argument("--repeats", type=int, default=50)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+
+    import torch
+
+    torch.set_num_threads(args.threads)
+    if args.aggregate:
+        result: dict[str, object] = measure_aggregation()
+    else:
+        from harness.bench.loops import LOOPS, update_costs
+
+        if args.updates:
+            result = dict(update_costs(args.repeats, args.seed))
+        else:
+            result = {"loop": args.loop, "steps_per_second": LOOPS[args.loop](args.warmup, args.steps, args.seed)}
+    result["threads"] = args.threads
+    print(json.dumps(result))
+    return 0
