@@ -64,7 +64,8 @@ class RunContext:
         self.curve: list[CurvePoint] = []
         self.timing: list[tuple[int, float]] = []
         self.resumed_from_step: int | None = None
-        self.startup_seconds: float | None = None  # process start to the first env step
+        self.startup_seconds: float | None = None  # process start to the first env step (None off Linux)
+        self._startup_measured = False
         self._elapsed_before = 0.0
         self._clock_start = time.perf_counter()
         self._last_checkpoint_step = 0
@@ -102,7 +103,8 @@ class RunContext:
         return point
 
     def tick(self, step: int) -> None:
-        if self.startup_seconds is None:
+        if not self._startup_measured:  # once: where /proc is missing, not again on every env step
+            self._startup_measured = True
             self.startup_seconds = seconds_since_process_start()
             if self.startup_seconds is not None:
                 self.log.info("first env step %.2f s after the process started", self.startup_seconds)
