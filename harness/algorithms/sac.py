@@ -16,11 +16,11 @@ import numpy as np
 import torch
 
 from harness.algorithms.critic_ensemble import EnsembleQ, polyak_update, soft_bellman_target
-from harness.algorithms.replay_buffer import ReplayBuffer, Transitions
+from harness.algorithms.off_policy import train_off_policy
+from harness.algorithms.replay_buffer import Transitions
 from harness.algorithms.tanh_gaussian import TanhGaussianActor
 from harness.hyperparameters import SACHyperparameters
-from harness.run_context import RunContext, env_rng_state, restore_env_rng
-from harness.seeding import derive_seed
+from harness.run_context import RunContext
 
 
 def make_adam(params, lr: float, device: torch.device) -> torch.optim.Adam:  # type: ignore[no-untyped-def]
@@ -116,52 +116,4 @@ class SACAgent:
 
 
 def train(ctx: RunContext, hp: SACHyperparameters) -> SACAgent:
-    env = ctx.make_env()
-    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
-    agent = SACAgent(obs_dim, act_dim, hp, ctx.device)
-    # Capacity beyond the run's length is never used; allocating only what is reachable saves memory.
-    buffer = ReplayBuffer(obs_dim, act_dim, min(hp.buffer_size, ctx.total_steps), ctx.device)
-    rng = np.random.default_rng(derive_seed(ctx.seed, "sac"))  # random-phase actions and minibatch indices
-
-    restored = ctx.restore()
-    if restored is None:
-        step = 0
-        obs, _ = env.reset(seed=ctx.train_env_seed)
-    else:
-        step, state = restored
-        agent.load_state_dict(state["agent"])
-        buffer.load_state_dict(state["buffer"])
-        rng.bit_generator.state = state["rng"]
-        restore_env_rng(env, state["env_rng"])
-        obs, _ = env.reset()  # checkpoints are taken at episode ends, so a resumed run starts a fresh episode
-    obs = np.asarray(obs, dtype=np.float32)
-
-    while step < ctx.total_steps:
-        if step < hp.start_steps:
-            action = rng.uniform(-1.0, 1.0, act_dim).astype(np.float32)
-        else:
-            action = agent.act(obs)
-        next_obs, reward, terminated, truncated, _ = env.step(action)
-        next_obs = np.asarray(next_obs, dtype=np.float32)
-        # Truncation by the time limit is not termination: the target still bootstraps there.
-        buffer.add(obs, action, float(reward), next_obs, terminated)
-        obs = next_obs
-        step += 1
-
-        if step >= hp.update_after and step % hp.update_every == 0:
-            for _ in range(hp.gradient_steps):
-                agent.update(buffer.sample(hp.batch_size, rng))
-        if ctx.is_eval_step(step):
-            ctx.evaluate(step, agent.act_deterministic)
-        ctx.tick(step)
-
-        if terminated or truncated:
-            if ctx.checkpoint_due(step):
-                ctx.save_checkpoint(step, {
-                    "agent": agent.state_dict(), "buffer": buffer.state_dict(),
-                    "rng": rng.bit_generator.state, "env_rng": env_rng_state(env),
-                })
-            obs, _ = env.reset()
-            obs = np.asarray(obs, dtype=np.float32)
-    env.close()
-    return agent
+    return train_off_policy(ctx, hp, lambda obs_dim, act_dim: SACAgent(obs_dim, act_dim, hp, ctx.device), "sac")

@@ -1,0 +1,66 @@
+"""The off-policy training loop SAC and S2AC share: random start, replay, periodic updates, evaluation and
+checkpoints at episode ends (so that a resumed run starts a fresh episode and ends with the same curve)."""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+
+from harness.algorithms.replay_buffer import ReplayBuffer
+from harness.run_context import RunContext, env_rng_state, restore_env_rng
+from harness.seeding import derive_seed
+
+
+def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], Any], rng_label: str) -> Any:
+    """`hp` has start_steps, update_after, update_every, gradient_steps, batch_size and buffer_size; the agent
+    has act, act_deterministic, update, state_dict and load_state_dict."""
+    env = ctx.make_env()
+    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    agent = make_agent(obs_dim, act_dim)
+    # Capacity beyond the run's length is never used; allocating only what is reachable saves memory.
+    buffer = ReplayBuffer(obs_dim, act_dim, min(hp.buffer_size, ctx.total_steps), ctx.device)
+    rng = np.random.default_rng(derive_seed(ctx.seed, rng_label))  # random-phase actions and minibatch indices
+
+    restored = ctx.restore()
+    if restored is None:
+        step = 0
+        obs, _ = env.reset(seed=ctx.train_env_seed)
+    else:
+        step, state = restored
+        agent.load_state_dict(state["agent"])
+        buffer.load_state_dict(state["buffer"])
+        rng.bit_generator.state = state["rng"]
+        restore_env_rng(env, state["env_rng"])
+        obs, _ = env.reset()  # checkpoints are taken at episode ends, so a resumed run starts a fresh episode
+    obs = np.asarray(obs, dtype=np.float32)
+
+    while step < ctx.total_steps:
+        if step < hp.start_steps:
+            action = rng.uniform(-1.0, 1.0, act_dim).astype(np.float32)
+        else:
+            action = agent.act(obs)
+        next_obs, reward, terminated, truncated, _ = env.step(action)
+        next_obs = np.asarray(next_obs, dtype=np.float32)
+        # Truncation by the time limit is not termination: the target still bootstraps there.
+        buffer.add(obs, action, float(reward), next_obs, terminated)
+        obs = next_obs
+        step += 1
+
+        if step >= hp.update_after and step % hp.update_every == 0:
+            for _ in range(hp.gradient_steps):
+                agent.update(buffer.sample(hp.batch_size, rng))
+        if ctx.is_eval_step(step):
+            ctx.evaluate(step, agent.act_deterministic)
+        ctx.tick(step)
+
+        if terminated or truncated:
+            if ctx.checkpoint_due(step):
+                ctx.save_checkpoint(step, {
+                    "agent": agent.state_dict(), "buffer": buffer.state_dict(),
+                    "rng": rng.bit_generator.state, "env_rng": env_rng_state(env),
+                })
+            obs, _ = env.reset()
+            obs = np.asarray(obs, dtype=np.float32)
+    env.close()
+    return agent
