@@ -235,3 +235,32 @@ class HMCHyperparameters(SamplerHyperparameters):
     steps: int = Field(15, ge=0, le=100_000, description=f"HMC steps from N(0, 6 I). {A2}: 15.")
     far_steps: int = Field(15, ge=0, le=100_000, description="HMC steps from N(4, 0.2 I) (as from the wide one).")
     momentum_std: float = Field(1.0, gt=0, description="Fresh momentum v ~ N(0, s^2 I) at every step.")
+
+
+VAML = "shared/protocols/vaml.md (the VAML report and the authors' code)"
+
+
+class ModelFitHyperparameters(Hyperparameters):
+    """How a dynamics model is fit (harness/algorithms/dynamics_model.py); each VAML claim's study adds its data."""
+
+    mle_coefficient: float = Field(
+        1.0, ge=0, le=1, description=f"alpha of Eq. 10: 1 = MLE, 0 = VAML, 0.001 = 'regularized VAML'. {VAML}."
+    )
+    learning_rate: float = Field(1e-3, gt=0, description=f"Adam step size. {VAML}: Sec. 5.1 / 5.2, 1e-3.")
+    weight_decay: float = Field(0.0, ge=0, description=f"Adam L2 penalty. {VAML}: none in Sec. 5.1 / 5.2.")
+    batch_size: int = Field(128, ge=1, description=f"Minibatch size. {VAML}: 128.")
+    max_epochs: int = Field(1000, ge=1, le=100_000, description=f"Epoch limit. {VAML}: 1000.")
+    patience: int = Field(3, ge=1, description=f"Epochs without a validation decrease before stopping. {VAML}: 3 (Sec. 5.1).")
+    vaml_samples: int = Field(10, ge=1, le=10_000, description=f"K, model samples per transition in Eq. 9. {VAML}: 10.")
+    eval_samples: int = Field(
+        100, ge=1, le=100_000, description="Model samples per test transition for the value-aware error (Eq. 8). "
+        "The report does not say; 100 keeps the Monte-Carlo part of the error below 1% of the model's variance term."
+    )
+    min_logvar: float = Field(-20.0, description=f"Initial lower soft bound of the log-variance. {VAML}.")
+    max_logvar: float = Field(2.0, description=f"Initial upper soft bound of the log-variance. {VAML}.")
+
+    @model_validator(mode="after")
+    def _check_logvar(self) -> "ModelFitHyperparameters":
+        if not self.min_logvar < self.max_logvar:
+            raise FieldError("min_logvar", "must be below max_logvar")
+        return self
