@@ -37,6 +37,9 @@ rule all:
 
 
 rule run:
+    input:
+        # A model-fitting run reads its data run's snapshots (declared outputs of that run); others need nothing.
+        data=pipeline.data_run_inputs,
     output:
         directory("results/{budget}/runs/{claim}/{condition}/{task}/seed{seed}"),
     log:

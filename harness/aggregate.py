@@ -21,7 +21,7 @@ from harness.stats import (
     CONFIDENCE, DEFAULT_BOOTSTRAP_REPS, Interval, aggregate_intervals, group_mean_intervals, iqm_curve,
     iqm_difference, normalize, performance_profile, probability_of_improvement,
 )
-from harness.tasks import TableSpec, task_info, task_slug
+from harness.tasks import TableSpec, task_slug
 from harness.verdict import decide
 
 log = logging.getLogger("harness.aggregate")
@@ -144,7 +144,7 @@ def _profile_taus(scores: dict[str, np.ndarray], normalized: bool) -> np.ndarray
 
 def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[RunRecord]]) -> dict[str, Any]:
     reps = claim.budget(budget).bootstrap_reps or DEFAULT_BOOTSTRAP_REPS[budget]
-    tasks, conditions = claim.tasks_for(budget), claim.conditions_for(budget)
+    tasks, conditions = claim.tasks_for(budget), claim.compared_conditions(budget)
     norm = claim.metric.normalize
     normalized = norm is not None
     bounds = {t: (norm[t].min, norm[t].max) for t in tasks} if norm else None
@@ -171,9 +171,12 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
             if claim.verdict.compare and (x, y) == (claim.verdict.compare.x, claim.verdict.compare.y):
                 _add(statistics, name, interval)
 
-    scalars = _scalar_intervals(runs, conditions, tasks, reps, label, statistics)
-    tables = _tables(runs, conditions, tasks, reps, label)
-    curves = sample_efficiency = profile = None
+    scalars = _scalar_intervals(claim, runs, conditions, tasks, reps, label, statistics)
+    tables = _tables(claim, runs, conditions, tasks, reps, label)
+    curves = sample_efficiency = profile = data_curves = None
+    data = claim.experiment.data_condition
+    if data is not None:  # the training runs behind the models (the VAML report's Fig. 4)
+        data_curves, _ = _learning_curves(claim, runs, [data], tasks, None, reps, label)
     if claim.experiment.kind == "rl":
         curves, sample_efficiency = _learning_curves(claim, runs, conditions, tasks, bounds, reps, label)
         taus = _profile_taus(scores, normalized)
@@ -214,6 +217,8 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         "scalars": scalars,
         "tables": tables,
         "curves": curves,
+        "data_condition": ({"name": data, "label": claim.label(data), "curves": data_curves[data]}
+                           if data is not None else None),
         "sample_efficiency": sample_efficiency,
         "performance_profile": profile,
     }
@@ -242,13 +247,13 @@ def _learning_curves(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]],
     return curves, sample_efficiency
 
 
-def _scalar_intervals(runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str],
-                      reps: int, label: str, statistics: dict[str, float]) -> dict[str, Any]:
+def _scalar_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str],
+                      tasks: list[str], reps: int, label: str, statistics: dict[str, float]) -> dict[str, Any]:
     """Mean over seeds, with a 95% bootstrap CI, of every per-run scalar, per condition and task."""
     result: dict[str, dict[str, dict[str, Any]]] = {}
     for t in tasks:
-        for name in task_info(t).scalars:
-            for c in conditions:
+        for c in conditions:
+            for name in claim.scalars_of(c, t):
                 values = np.array([[r.summary.scalars[name]] for r in sorted(runs[(c, t)],
                                                                               key=lambda r: r.summary.seed)])
                 point, low, high = group_mean_intervals(values, reps, f"{label}/scalar/{name}/{c}/{t}")
@@ -258,14 +263,14 @@ def _scalar_intervals(runs: dict[tuple[str, str], list[RunRecord]], conditions: 
     return result
 
 
-def _tables(runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str], reps: int,
-            label: str) -> dict[str, Any]:
-    """Each task's per-run tables: "grouped" ones pooled over seeds (mean and CI per key), "first_seed" ones
-    kept as seed 0 wrote them."""
+def _tables(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str],
+            reps: int, label: str) -> dict[str, Any]:
+    """Each run's tables: "grouped" ones pooled over seeds (mean and CI per key), "first_seed" ones kept as
+    seed 0 wrote them."""
     result: dict[str, dict[str, Any]] = {}
     for t in tasks:
-        for spec in task_info(t).tables:
-            for c in conditions:
+        for c in conditions:
+            for spec in claim.tables_of(c, t):
                 records = sorted(runs[(c, t)], key=lambda r: r.summary.seed)
                 tables = [read_table(r.path / f"{spec.name}.csv", spec.keys, spec.values) for r in records]
                 if spec.summary == "first_seed":

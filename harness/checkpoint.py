@@ -18,21 +18,26 @@ def _sidecar(path: Path) -> Path:
     return path.with_name(path.name + ".sha256")
 
 
-def save_checkpoint(path: Path, state: dict[str, Any]) -> None:
-    """torch.save to a temp file, fsync, rename; then the sidecar. A crash leaves the old pair or no valid pair."""
+def write_torch_file(path: Path, state: Any) -> str:
+    """torch.save to a temp file, fsync, rename (a reader never sees half a file); returns the SHA-256."""
     buffer = io.BytesIO()
     torch.save(state, buffer)
     payload = buffer.getvalue()
-    digest = hashlib.sha256(payload).hexdigest()
-    sidecar = _sidecar(path)
-    # Remove the old sidecar first: a checkpoint without a matching sidecar is never trusted.
-    sidecar.unlink(missing_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
     with open(tmp, "wb") as handle:
         handle.write(payload)
         handle.flush()
         os.fsync(handle.fileno())
     os.replace(tmp, path)
+    return hashlib.sha256(payload).hexdigest()
+
+
+def save_checkpoint(path: Path, state: dict[str, Any]) -> None:
+    """write_torch_file, then the sidecar. A crash leaves the old pair or no valid pair."""
+    sidecar = _sidecar(path)
+    # Remove the old sidecar first: a checkpoint without a matching sidecar is never trusted.
+    sidecar.unlink(missing_ok=True)
+    digest = write_torch_file(path, state)
     tmp_sidecar = sidecar.with_name(f".{sidecar.name}.tmp")
     tmp_sidecar.write_text(f"{digest}  {path.name}\n")
     os.replace(tmp_sidecar, sidecar)

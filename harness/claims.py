@@ -12,7 +12,9 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
 from harness.algorithms import ALGORITHMS
 from harness.hyperparameters import Hyperparameters
-from harness.tasks import CONDITION_NAME, PATH_COMPONENT, TASKS, task_slug
+from harness.tasks import (
+    CONDITION_NAME, PATH_COMPONENT, SNAPSHOT_FIT_SCALARS, SNAPSHOT_FIT_TABLES, TASKS, TableSpec, task_slug,
+)
 from harness.validation import FieldError
 from harness.verdict import RuleError, check_rule, statistic_vocabulary
 
@@ -78,9 +80,11 @@ class Compare(StrictModel):
 
 
 class Experiment(StrictModel):
-    kind: Literal["rl", "entropy_estimation"] = Field(
+    kind: Literal["rl", "entropy_estimation", "model_fit_on_runs"] = Field(
         description="What the runs are: `rl` = training runs scored by evaluation return; `entropy_estimation` = "
-        "sampler studies scored against a known entropy (harness/experiments/entropy.py)."
+        "sampler studies scored against a known entropy (harness/experiments/entropy.py); `model_fit_on_runs` = "
+        "dynamics models fit on the snapshots of the `data_condition`'s training runs "
+        "(harness/experiments/snapshot_models.py)."
     )
     tasks: list[str] = Field(min_length=1, max_length=64,
                              description="Task ids (gymnasium ids or study names), see harness/tasks.py.")
@@ -93,6 +97,10 @@ class Experiment(StrictModel):
     comparisons: list[Compare] = Field(
         default_factory=list, max_length=64,
         description="Pairs reported with a probability of improvement besides verdict.compare.",
+    )
+    data_condition: Optional[str] = Field(
+        None, description="model_fit_on_runs (required): the rl condition whose runs write the snapshots that "
+        "every other condition's runs fit models on (same task and seed); it is not one of the compared arms."
     )
 
 
@@ -129,6 +137,10 @@ class Budget(StrictModel):
     )
     checkpoint_every: Optional[int] = Field(
         None, ge=1, description="Env steps between checkpoints (taken at the next episode end); default steps/10."
+    )
+    snapshot_every: Optional[int] = Field(
+        None, ge=1, description="model_fit_on_runs (required): env steps between the data runs' snapshots "
+        "(policy, critics, temperature; the replay is saved once)."
     )
     overrides: dict[str, dict[str, Any]] = Field(
         default_factory=dict, description="condition -> hyperparameters replaced at this budget (say why in notes)."
@@ -176,6 +188,7 @@ class Claim(StrictModel):
         _check_conditions(self)
         for budget_name in BUDGET_NAMES:
             _check_budget(self, budget_name)
+        _check_data_condition(self)
         _check_verdict(self)
         return self
 
@@ -189,7 +202,26 @@ class Claim(StrictModel):
         return list(self.budget(budget_name).tasks or self.experiment.tasks)
 
     def conditions_for(self, budget_name: str) -> list[str]:
+        """Every condition that has runs at this budget (a model_fit_on_runs claim's data condition included)."""
         return list(self.budget(budget_name).conditions or self.experiment.conditions)
+
+    def compared_conditions(self, budget_name: str) -> list[str]:
+        """The arms the statistics compare: every condition with runs except the data condition."""
+        return [c for c in self.conditions_for(budget_name) if c != self.experiment.data_condition]
+
+    def scalars_of(self, condition: str, task: str) -> tuple[str, ...]:
+        """The per-run scalars a (condition, task) run reports."""
+        algorithm = ALGORITHMS[self.experiment.conditions[condition].algorithm]
+        if algorithm.kind == "model_fit_on_runs":
+            return SNAPSHOT_FIT_SCALARS
+        return TASKS[task].scalars
+
+    def tables_of(self, condition: str, task: str) -> tuple[TableSpec, ...]:
+        """The per-run tables a (condition, task) run writes."""
+        algorithm = ALGORITHMS[self.experiment.conditions[condition].algorithm]
+        if algorithm.kind == "model_fit_on_runs":
+            return SNAPSHOT_FIT_TABLES
+        return TASKS[task].tables
 
     def task_for_slug(self, slug: str) -> str:
         for task in self.experiment.tasks:
@@ -221,12 +253,13 @@ def _check_tasks(claim: Claim) -> None:
     for i, task in enumerate(claim.experiment.tasks):
         if task not in TASKS:
             raise FieldError(f"experiment.tasks[{i}]", f"unknown task {task!r} (known: {', '.join(sorted(TASKS))})")
-        if TASKS[task].kind != claim.experiment.kind:
-            raise FieldError(f"experiment.tasks[{i}]",
-                             f"{task!r} is a {TASKS[task].kind} task, not {claim.experiment.kind}")
-        if claim.metric.name not in TASKS[task].scalars:
+        task_kind = _task_kind(claim.experiment.kind)
+        if TASKS[task].kind != task_kind:
+            raise FieldError(f"experiment.tasks[{i}]", f"{task!r} is a {TASKS[task].kind} task, not {task_kind}")
+        scalars = SNAPSHOT_FIT_SCALARS if claim.experiment.kind == "model_fit_on_runs" else TASKS[task].scalars
+        if claim.metric.name not in scalars:
             raise FieldError("metric.name", f"{claim.metric.name!r} is not a scalar of task {task!r} "
-                             f"(it has: {', '.join(TASKS[task].scalars)})")
+                             f"(it has: {', '.join(scalars)})")
         slug = task_slug(task)
         if slug in slugs:
             raise FieldError(f"experiment.tasks[{i}]", f"{task!r} repeats {slugs[slug]!r} (same path component)")
@@ -246,10 +279,45 @@ def _check_tasks(claim: Claim) -> None:
                 raise FieldError(f"metric.normalize.{task}", "max must be greater than min")
 
 
+def _task_kind(experiment_kind: str) -> str:
+    """Models fit on training runs' data have the runs' (rl) tasks."""
+    return "rl" if experiment_kind == "model_fit_on_runs" else experiment_kind
+
+
+def _check_data_condition(claim: Claim) -> None:
+    data = claim.experiment.data_condition
+    if claim.experiment.kind != "model_fit_on_runs":
+        if data is not None:
+            raise FieldError("experiment.data_condition", "only model_fit_on_runs claims have one")
+        for name in BUDGET_NAMES:
+            if claim.budget(name).snapshot_every is not None:
+                raise FieldError(f"budgets.{name}.snapshot_every", "only model_fit_on_runs claims have it")
+        return
+    for name in BUDGET_NAMES:
+        budget = claim.budget(name)
+        if budget.snapshot_every is None:
+            raise FieldError(f"budgets.{name}.snapshot_every", "required field missing (model_fit_on_runs)")
+        if budget.conditions is not None and data not in budget.conditions:
+            raise FieldError(f"budgets.{name}.conditions", f"must include the data condition {data!r}")
+        for task in claim.tasks_for(name):
+            if getattr(claim.hyperparameters_for(data, name), "buffer_size", 0) < budget.steps_for(task):
+                raise FieldError(f"experiment.conditions.{data}.hyperparameters.buffer_size",
+                                 f"must hold every step of budget {name!r} (snapshots index the final replay)")
+
+
 def _check_conditions(claim: Claim) -> None:
+    data = claim.experiment.data_condition
+    if claim.experiment.kind == "model_fit_on_runs" and data not in claim.experiment.conditions:
+        raise FieldError("experiment.data_condition", "required field missing (a model_fit_on_runs claim needs it)"
+                         if data is None else f"{data!r} is not one of experiment.conditions")
+    if claim.experiment.kind == "model_fit_on_runs" and claim.experiment.conditions[data].algorithm != "sac":
+        raise FieldError(f"experiment.conditions.{data}.algorithm",
+                         "the data condition must run sac (its snapshots hold a soft actor-critic's networks)")
     for name, condition in claim.experiment.conditions.items():
         if not CONDITION_NAME.match(name) or len(name) > 64:
             raise FieldError(f"experiment.conditions.{name}", "condition names must match [a-z0-9][a-z0-9_-]*")
+        if claim.experiment.kind == "model_fit_on_runs" and name == data:
+            continue
         if ALGORITHMS[condition.algorithm].kind != claim.experiment.kind:
             raise FieldError(
                 f"experiment.conditions.{name}.algorithm",
@@ -299,7 +367,7 @@ def _check_budget(claim: Claim, name: str) -> None:
     _check_subset(f"{prefix}.conditions", budget.conditions, list(claim.experiment.conditions),
                   "experiment.conditions")
     tasks = claim.tasks_for(name)
-    if claim.experiment.kind == "rl":
+    if claim.experiment.kind in ("rl", "model_fit_on_runs"):  # the latter's data runs are rl runs
         _check_rl_budget(claim, name, budget, tasks)
     else:
         for field in ("steps", "eval_every", "eval_episodes"):
@@ -324,7 +392,7 @@ def _check_pair(field: str, pair: Compare, conditions: list[str]) -> None:
 
 
 def _check_verdict(claim: Claim) -> None:
-    conditions = list(claim.experiment.conditions)
+    conditions = [c for c in claim.experiment.conditions if c != claim.experiment.data_condition]
     for i, pair in enumerate(claim.experiment.comparisons):
         _check_pair(f"experiment.comparisons[{i}]", pair, conditions)
     if claim.verdict.compare is not None:
@@ -339,9 +407,11 @@ def _check_verdict(claim: Claim) -> None:
 
 def rule_vocabulary(claim: Claim) -> set[str]:
     compare = claim.verdict.compare
-    scalars = {task_slug(t): TASKS[t].scalars for t in claim.experiment.tasks if t in TASKS}
+    conditions = [c for c in claim.experiment.conditions if c != claim.experiment.data_condition]
+    scalars = {task_slug(t): (SNAPSHOT_FIT_SCALARS if claim.experiment.kind == "model_fit_on_runs"
+                              else TASKS[t].scalars) for t in claim.experiment.tasks if t in TASKS}
     return statistic_vocabulary(
-        list(claim.experiment.conditions), (compare.x, compare.y) if compare else None,
+        conditions, (compare.x, compare.y) if compare else None,
         [(p.x, p.y) for p in claim.experiment.comparisons], normalized=claim.metric.normalize is not None,
         scalars=scalars,
     )

@@ -22,6 +22,7 @@ def _list_to_tuple(value: Any) -> Any:
 # YAML has lists, not tuples; the items stay strictly typed.
 IntTuple = Annotated[tuple[int, ...], BeforeValidator(_list_to_tuple)]
 FloatPair = Annotated[tuple[float, float], BeforeValidator(_list_to_tuple)]
+FloatTriple = Annotated[tuple[float, float, float], BeforeValidator(_list_to_tuple)]
 
 
 class Hyperparameters(BaseModel):
@@ -263,4 +264,31 @@ class ModelFitHyperparameters(Hyperparameters):
     def _check_logvar(self) -> "ModelFitHyperparameters":
         if not self.min_logvar < self.max_logvar:
             raise FieldError("min_logvar", "must be below max_logvar")
+        return self
+
+
+class SnapshotFitHyperparameters(ModelFitHyperparameters):
+    """A model fit on one training-run snapshot's replay, scored under that snapshot's soft value (Sec. 5.2)."""
+
+    hidden_sizes: IntTuple = Field((32, 32), min_length=1, description=f"Model hidden layers (Swish). {VAML}: 32 x 32.")
+    init: Literal["orthogonal", "glorot", "default"] = Field(
+        "orthogonal", description=f"Model weight initialization. {VAML}: orthogonal (Sec. 5.2's models)."
+    )
+    patience: int = Field(10, ge=1, description=f"Epochs without a validation decrease before stopping. {VAML}: 10 (Sec. 5.2).")
+    split: FloatTriple = Field(
+        (0.7, 0.2, 0.1), description=f"Train / validation / test fractions of the snapshot's replay. {VAML}: 70/20/10."
+    )
+    value_actions: int = Field(
+        1, ge=1, le=1000, description="Policy samples per state in the soft value V(s) = E_pi[min Q_target - alpha "
+        "log pi] while training (the report does not say; one reparameterized sample is the unbiased minimum)."
+    )
+    eval_value_actions: int = Field(
+        10, ge=1, le=1000, description="Policy samples per state in V when scoring the value-aware error (not in the "
+        "report; more samples keep the policy's own noise out of the model's score)."
+    )
+
+    @model_validator(mode="after")
+    def _check_split(self) -> "SnapshotFitHyperparameters":
+        if any(f <= 0 for f in self.split) or abs(sum(self.split) - 1.0) > 1e-9:
+            raise FieldError("split", "three positive fractions summing to 1")
         return self

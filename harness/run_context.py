@@ -16,12 +16,19 @@ from typing import Any, Protocol
 import numpy as np
 import torch
 
-from harness.checkpoint import load_checkpoint, remove_checkpoint, save_checkpoint
+from harness.checkpoint import load_checkpoint, remove_checkpoint, save_checkpoint, write_torch_file
 from harness.evaluation import ActFunction, run_episodes
 from harness.progress import Progress, seconds_since_process_start
 from harness.results import CurvePoint, table_csv
 from harness.seeding import derive_seed
 from harness.tasks import make_env
+
+
+REPLAY_FILE = "replay.pt"
+
+
+def snapshot_name(step: int) -> str:
+    return f"snapshot-step{step:09d}.pt"
 
 
 class Policy(Protocol):
@@ -48,6 +55,7 @@ class RunContext:
         self, *, seed: int, env_id: str, env_kwargs: dict[str, Any], total_steps: int, eval_every: int,
         eval_episodes: int, checkpoint_every: int, checkpoint_path: Path, config_hash: str, device: str,
         log: logging.Logger, show_progress: bool | None = None, resumable: bool = True,
+        snapshot_every: int | None = None,
     ):
         self.seed = seed
         self.env_id = env_id
@@ -61,6 +69,7 @@ class RunContext:
         self.device = torch.device(device)
         self.log = log
         self.resumable = resumable
+        self.snapshot_every = snapshot_every
         self.curve: list[CurvePoint] = []
         self.timing: list[tuple[int, float]] = []
         self.resumed_from_step: int | None = None
@@ -135,6 +144,20 @@ class RunContext:
         self._last_checkpoint_step = step
         self.log.info("checkpoint at step %d (%.2f s)", step, time.perf_counter() - started)
 
+    # -- snapshots (kept in the finished run, for models fit on its data: harness/experiments/snapshot_models.py)
+    def snapshot_due(self, step: int) -> bool:
+        return self.snapshot_every is not None and step % self.snapshot_every == 0
+
+    def save_snapshot(self, step: int, networks: dict[str, Any]) -> None:
+        """The agent's networks at `step`; the replay is saved once at the end (its first `step` rows are the
+        data the agent had then: data runs never evict, harness/claims.py checks buffer_size)."""
+        write_torch_file(self.checkpoint_path.parent / snapshot_name(step), {"step": step, "networks": networks})
+        self.log.info("snapshot at step %d", step)
+
+    def save_replay(self, buffer_state: dict[str, Any]) -> None:
+        if self.snapshot_every is not None:
+            write_torch_file(self.checkpoint_path.parent / REPLAY_FILE, buffer_state)
+
     def restore(self) -> tuple[int, dict[str, Any]] | None:
         """(step, algorithm state) from the last valid checkpoint of this configuration, or None to start fresh."""
         if not self.resumable:
@@ -174,8 +197,11 @@ class RunContext:
 class StudyContext:
     """What a non-RL study gets from the runner: its seed and task, a folder for its tables, progress logging."""
 
-    def __init__(self, *, seed: int, task: str, out_dir: Path, log: logging.Logger, show_progress: bool | None = None):
+    def __init__(self, *, seed: int, task: str, out_dir: Path, log: logging.Logger, show_progress: bool | None = None,
+                 data: Any = None):
         self.seed = seed
+        self.data = data
+        """The finished data run (harness.results.RunRecord) a model-fitting study reads, else None."""
         self.task = task
         self.out_dir = out_dir
         self.log = log

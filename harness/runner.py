@@ -18,10 +18,13 @@ from harness.provenance import git_state, host_info, package_versions
 from harness.checkpoint import remove_checkpoint
 from harness.results import (
     CURVE_FILE, MANIFEST_FILE, SUMMARY_FILE, TIMING_FILE, CurvePoint, Manifest, MetricValue, RunOutputError,
-    Summary, curve_csv, dumps_json, read_summary, timing_csv, write_checksums, write_text_atomic,
+    RunRecord, Summary, curve_csv, dumps_json, read_run, read_summary, timing_csv, write_checksums,
+    write_text_atomic,
 )
 from harness.run_context import RunContext, StudyContext
-from harness.runspec import RunSpec, checkpoint_interval, config_hash, partial_dir, resolved_config, run_dir
+from harness.runspec import (
+    RunSpec, checkpoint_interval, config_hash, data_run, partial_dir, resolved_config, run_dir,
+)
 from harness.seeding import configure_torch, seed_everything
 from harness.tasks import task_info
 
@@ -68,14 +71,16 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
         outcome = _train_rl(entry, claim, spec, config, digest, hyperparameters, work, algorithm.resumable,
                             device, show_progress)
     else:
-        outcome = _run_study(entry, spec, hyperparameters, work, show_progress)
+        outcome = _run_study(entry, claim, spec, config, results, hyperparameters, work, show_progress)
     scalars = outcome.scalars
-    if claim.metric.name not in scalars:
-        raise RunError(f"{spec.label()}: the run reported no {claim.metric.name!r} (it has {sorted(scalars)})")
+    # A data condition's runs are training runs whatever the claim compares: their metric is the return.
+    metric_name = "final_return" if spec.condition == claim.experiment.data_condition else claim.metric.name
+    if metric_name not in scalars:
+        raise RunError(f"{spec.label()}: the run reported no {metric_name!r} (it has {sorted(scalars)})")
     summary = Summary(
         claim=spec.claim, condition=spec.condition, task=spec.task, seed=spec.seed, budget=spec.budget,
         config_hash=digest, steps=config["steps"], evaluations=len(outcome.curve),
-        metric=MetricValue(name=claim.metric.name, value=scalars[claim.metric.name]),
+        metric=MetricValue(name=metric_name, value=scalars[metric_name]),
         scalars=dict(sorted(scalars.items())),
     )
     manifest = Manifest(
@@ -99,6 +104,18 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     return final
 
 
+def _finished_data_run(path: Path, expected_hash: str) -> RunRecord:
+    """The data run a model-fitting run reads: complete, intact, and of the configuration the claim gives now."""
+    try:
+        record = read_run(path)
+    except RunOutputError as error:
+        raise RunError(f"the data run is not usable: {error}") from None
+    if record.summary.config_hash != expected_hash:
+        raise RunError(f"{path}: the data run has config {record.summary.config_hash}, the claim now gives "
+                       f"{expected_hash}; rerun it first")
+    return record
+
+
 @dataclass
 class Outcome:
     scalars: dict[str, float]
@@ -119,6 +136,7 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
         eval_every=budget.eval_every, eval_episodes=budget.eval_episodes,
         checkpoint_every=checkpoint_interval(claim, spec), checkpoint_path=work / CHECKPOINT_FILE,
         config_hash=digest, device=device, log=log, show_progress=show_progress, resumable=resumable,
+        snapshot_every=config.get("snapshot_every"),
     )
     try:
         policy = train(ctx, hyperparameters)
@@ -144,8 +162,12 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
                    ctx.resumed_from_step, ctx.startup_seconds)
 
 
-def _run_study(run, spec: RunSpec, hyperparameters, work: Path, show_progress: bool | None) -> Outcome:  # type: ignore[no-untyped-def]
+def _run_study(run, claim: Claim, spec: RunSpec, config: dict, results: Path | str, hyperparameters, work: Path,  # type: ignore[no-untyped-def]
+               show_progress: bool | None) -> Outcome:
     started = time.perf_counter()
-    ctx = StudyContext(seed=spec.seed, task=spec.task, out_dir=work, log=log, show_progress=show_progress)
+    source = data_run(claim, spec)
+    data = None if source is None else _finished_data_run(run_dir(results, source), config["data_config_hash"])
+    ctx = StudyContext(seed=spec.seed, task=spec.task, out_dir=work, log=log, show_progress=show_progress,
+                       data=data)
     scalars = run(ctx, hyperparameters)
     return Outcome(dict(scalars), wall_time_s=time.perf_counter() - started)

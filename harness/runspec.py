@@ -60,10 +60,28 @@ def claim_dir(results: Path | str, budget: str, claim_id: str) -> Path:
     return Path(results) / budget / "claims" / claim_id
 
 
+def data_run(claim: Claim, spec: RunSpec) -> RunSpec | None:
+    """The run whose snapshots a model-fitting run reads (same task, seed and budget), or None."""
+    data = claim.experiment.data_condition
+    if data is None or spec.condition == data:
+        return None
+    return RunSpec(spec.claim, data, spec.task, spec.seed, spec.budget)
+
+
 def resolved_config(claim: Claim, spec: RunSpec) -> dict[str, Any]:
     """Everything that determines a run's numbers except its seed (and the machine)."""
     condition = claim.experiment.conditions[spec.condition]
     budget = claim.budget(spec.budget)
+    config = _own_config(claim, spec, condition, budget)
+    if spec.condition == claim.experiment.data_condition:
+        config["snapshot_every"] = budget.snapshot_every
+    source = data_run(claim, spec)
+    if source is not None:  # a new data run means new fits
+        config["data_config_hash"] = config_hash(resolved_config(claim, source))
+    return config
+
+
+def _own_config(claim: Claim, spec: RunSpec, condition: Any, budget: Any) -> dict[str, Any]:
     return {
         "schema_version": RUN_SCHEMA_VERSION,
         "claim": claim.id,

@@ -168,6 +168,17 @@ _STUDIES = [
     ]
 ]
 
+SNAPSHOT_FIT_SCALARS = (
+    "value_aware_error_first", "value_aware_error_last", "value_aware_error_mean", "value_aware_error_max",
+    "log_error_growth", "nll_last", "mean_std_last",
+)
+"""What a model fit on a training run's snapshots reports (harness/experiments/snapshot_models.py): the test
+value-aware error at the first and last snapshot, its mean and max over snapshots, ln(last / first), and the
+last snapshot's test NLL and mean predicted std."""
+SNAPSHOT_FIT_TABLES = (
+    TableSpec("snapshot_fit", keys=("step",), values=("value_aware_error", "nll", "mean_std", "epochs")),
+)
+
 TASKS: dict[str, Union[TaskInfo, StudyInfo]] = {
     info.env_id: info for info in [*_MUJOCO_TASKS, *_MULTIGOAL_TASKS, *_STUDIES]
 }

@@ -12,13 +12,14 @@ from typing import Any, Mapping
 from harness.algorithms import get_algorithm
 from harness.claims import BUDGET_NAMES, Claim, ClaimError, load_claims
 from harness.runspec import (
-    RunSpec, claim_dir, config_hash, expand_runs, resolved_config, run_dir,
+    RunSpec, claim_dir, config_hash, data_run, expand_runs, resolved_config, run_dir,
 )
 from harness.tasks import PATH_COMPONENT, StudyInfo, task_info
 
 DEFAULT_BUDGET = "reduced"
 NAME_PATTERN = PATH_COMPONENT.pattern.strip("^$")
-EVAL_SECONDS_PER_STEP = 3e-4  # a policy forward pass + one MuJoCo step, generously
+EVAL_SECONDS_PER_STEP = 3e-4
+MODEL_FIT_MINUTES = 240  # every snapshot of a paper-budget run fit to convergence, VAML's value passes included  # a policy forward pass + one MuJoCo step, generously
 
 
 class WorkflowError(Exception):
@@ -85,6 +86,11 @@ class Pipeline:
         return RunSpec(claim.id, wildcards.condition, claim.task_for_slug(wildcards.task), int(wildcards.seed),
                        wildcards.budget)
 
+    def data_run_inputs(self, wildcards: Any) -> list[str]:
+        """A model-fitting run's input: the data run whose snapshots it reads (none for other runs)."""
+        source = data_run(self.claims[wildcards.claim], self.spec(wildcards))
+        return [] if source is None else [str(run_dir(self.results, source))]
+
     def config_hash(self, wildcards: Any) -> str:
         """A run's params: Snakemake reruns the run when the claim changes what the run would compute."""
         return config_hash(resolved_config(self.claims[wildcards.claim], self.spec(wildcards)))
@@ -95,6 +101,8 @@ class Pipeline:
         info = task_info(spec.task)
         if isinstance(info, StudyInfo):
             return 2048
+        if data_run(claim, spec) is not None:  # a model fit holds the data run's replay and a small model
+            return 2048
         steps = claim.budget(spec.budget).steps_for(spec.task)
         capacity = min(getattr(claim.hyperparameters_for(spec.condition, spec.budget), "buffer_size", steps), steps)
         buffer_bytes = capacity * (2 * info.obs_dim + info.act_dim + 2) * 4
@@ -103,7 +111,10 @@ class Pipeline:
 
     def run_device(self, wildcards: Any) -> str:
         """The torch device of one run: --config device for training runs; the (numpy-sized) studies stay on CPU."""
-        return "cpu" if isinstance(task_info(self.spec(wildcards).task), StudyInfo) else self.device
+        spec = self.spec(wildcards)
+        if isinstance(task_info(spec.task), StudyInfo) or data_run(self.claims[spec.claim], spec) is not None:
+            return "cpu"  # studies and model fits are small models on CPU tensors
+        return self.device
 
     def gpu(self, wildcards: Any) -> int:
         """GPUs a run asks the scheduler for (Snakemake's standard `gpu` resource; SLURM's --gpus)."""
@@ -116,6 +127,8 @@ class Pipeline:
         info = task_info(spec.task)
         if isinstance(info, StudyInfo):
             return info.minutes
+        if data_run(claim, spec) is not None:
+            return MODEL_FIT_MINUTES
         budget = claim.budget(spec.budget)
         steps = budget.steps_for(spec.task)
         algorithm = get_algorithm(claim.experiment.conditions[spec.condition].algorithm)

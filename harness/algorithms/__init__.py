@@ -8,7 +8,7 @@ from typing import Callable
 
 from harness.hyperparameters import (
     DLDHyperparameters, HMCHyperparameters, Hyperparameters, S2ACHyperparameters, SACHyperparameters,
-    SB3SACHyperparameters, SGLDHyperparameters, SVGDSamplerHyperparameters,
+    SB3SACHyperparameters, SGLDHyperparameters, SnapshotFitHyperparameters, SVGDSamplerHyperparameters,
 )
 
 
@@ -45,6 +45,11 @@ ALGORITHMS: dict[str, Algorithm] = {
         Algorithm(
             "s2ac", "rl", S2ACHyperparameters, "harness.algorithms.s2ac:train", True, 8.0,
             "Stein Soft Actor-Critic (Messaoud et al. 2024): an SVGD sampler on exp(Q) as the policy.",
+        ),
+        Algorithm(
+            "vaml_snapshot_fit", "model_fit_on_runs", SnapshotFitHyperparameters,
+            "harness.experiments.snapshot_models:run_study", False, 0.0,
+            "Dynamics models (MLE / VAML / mixed, Eq. 10) fit on the snapshots of a SAC run, scored under its soft value.",
         ),
         *(
             Algorithm(name, "entropy_estimation", model, "harness.experiments.entropy:run_study", False, 0.0, text)

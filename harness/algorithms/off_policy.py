@@ -50,6 +50,8 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
         if step >= hp.update_after and step % hp.update_every == 0:
             for _ in range(hp.gradient_steps):
                 agent.update(buffer.sample(hp.batch_size, rng))
+        if ctx.snapshot_due(step):
+            ctx.save_snapshot(step, agent.snapshot())
         if ctx.is_eval_step(step):
             ctx.evaluate(step, agent.act_deterministic)
         ctx.tick(step)
@@ -62,5 +64,6 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
                 })
             obs, _ = env.reset()
             obs = np.asarray(obs, dtype=np.float32)
+    ctx.save_replay(buffer.state_dict())
     env.close()
     return agent

@@ -91,6 +91,11 @@ class SACAgent:
 
         polyak_update(self.critic_target, self.critic, hp.tau)
 
+    def snapshot(self) -> dict[str, Any]:
+        """What a soft value V(s) = E_pi[min Q_target - alpha log pi] needs (harness/experiments/snapshot_models.py)."""
+        return {"actor": self.actor.state_dict(), "critic_target": self.critic_target.state_dict(),
+                "alpha": self.alpha().clone()}
+
     def state_dict(self) -> dict[str, Any]:
         state = {
             "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),

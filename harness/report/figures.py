@@ -339,10 +339,72 @@ def goal_shares(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                  f"Share of analysis episodes ending at each goal, mean over seeds with {_ci_percent(stats)}% CIs.")
 
 
+# -- models fit on training runs' snapshots (VAML Sec. 5.2) ---------------------------------------------------
+
+
+_SNAPSHOT_PANELS = (
+    ("value_aware_error", "test value-aware error", "log"),
+    ("nll", "test NLL (nats)", "linear"),
+    ("mean_std", "mean predicted std", "log"),
+)
+
+
+def snapshot_fits(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    tables = stats.get("tables", {}).get("snapshot_fit")
+    if not tables:
+        return None
+    tasks, conditions = list(tables), list(stats["conditions"])
+    colors = _palette(conditions)
+    fig, axes = plt.subplots(len(_SNAPSHOT_PANELS), len(tasks), figsize=(4.4 * len(tasks), 2.7 * len(_SNAPSHOT_PANELS)),
+                             squeeze=False, layout="constrained", sharex="col")
+    for col, task in enumerate(tasks):
+        for row, (value, ylabel, scale) in enumerate(_SNAPSHOT_PANELS):
+            ax = axes[row][col]
+            for c in conditions:
+                rows = tables[task][c]
+                steps = [int(r["step"]) for r in rows]
+                ax.plot(steps, [r[value]["point"] for r in rows], "o-", color=colors[c], label=_label(stats, c), lw=1.6)
+                ax.fill_between(steps, [r[value]["ci_low"] for r in rows], [r[value]["ci_high"] for r in rows],
+                                color=colors[c], alpha=0.2, lw=0)
+            ax.set_yscale(scale)
+            ax.grid(alpha=0.3)
+            if col == 0:
+                ax.set_ylabel(ylabel)
+            if row == 0:
+                ax.set_title(task)
+        _steps_axis(axes[-1][col])
+    axes[0][-1].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "snapshot_fits",
+                 "Models fit on each snapshot of the SAC runs (x: the snapshot's step; the data are the replay up to "
+                 "it), scored on held-out transitions under that snapshot's soft value: value-aware error (Eq. 8; the "
+                 "report's Fig. 2), NLL and mean predicted std. Mean over seeds with "
+                 f"{_ci_percent(stats)}% bootstrap CIs.")
+
+
+def data_run_curves(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    data = stats.get("data_condition")
+    if not data:
+        return None
+    tasks = list(data["curves"])
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.2), squeeze=False, layout="constrained")
+    for ax, task in zip(axes[0], tasks):
+        curve = data["curves"][task]
+        ax.plot(curve["steps"], curve["iqm"], color="#444444", lw=1.8, label=data["label"])
+        ax.fill_between(curve["steps"], curve["ci_low"], curve["ci_high"], color="#444444", alpha=0.2, lw=0)
+        ax.set_title(task)
+        _steps_axis(ax)
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("evaluation return")
+    return _save(fig, folder, "data_run_curves",
+                 f"The training runs whose snapshots the models are fit on ({data['label']}): evaluation return, "
+                 f"IQM over seeds with {_ci_percent(stats)}% CIs (the report's Fig. 4).")
+
+
 FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
     "rl": [learning_curves, sample_efficiency, interval_estimates, probability_of_improvement, performance_profile,
            goal_trajectories, goal_shares],
     "entropy_estimation": [entropy_estimates, svgd_estimators, scalar_intervals],
+    "model_fit_on_runs": [snapshot_fits, data_run_curves, scalar_intervals],
 }
 
 
