@@ -99,7 +99,7 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     remove_checkpoint(work / CHECKPOINT_FILE)
     write_checksums(work)
     os.rename(work, final)  # the atomic step: a run directory that exists is complete
-    log.info("finished %s in %.1f s: %s = %.4g", spec.label(), outcome.wall_time_s, claim.metric.name,
+    log.info("finished %s in %.1f s: %s = %.4g", spec.label(), outcome.wall_time_s, summary.metric.name,
              summary.metric.value)
     return final
 
