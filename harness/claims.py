@@ -78,9 +78,10 @@ class Compare(StrictModel):
 
 
 class Experiment(StrictModel):
-    kind: Literal["rl", "entropy_estimation"] = Field(
+    kind: Literal["rl", "entropy_estimation", "model_learning"] = Field(
         description="What the runs are: `rl` = training runs scored by evaluation return; `entropy_estimation` = "
-        "sampler studies scored against a known entropy (harness/experiments/entropy.py)."
+        "sampler studies scored against a known entropy (harness/experiments/entropy.py); `model_learning` = "
+        "dynamics models fit and scored on held-out transitions (harness/experiments/vaml_realizability.py)."
     )
     tasks: list[str] = Field(min_length=1, max_length=64,
                              description="Task ids (gymnasium ids or study names), see harness/tasks.py.")

@@ -264,3 +264,28 @@ class ModelFitHyperparameters(Hyperparameters):
         if not self.min_logvar < self.max_logvar:
             raise FieldError("min_logvar", "must be below max_logvar")
         return self
+
+
+class VAMLRealizabilityHyperparameters(ModelFitHyperparameters):
+    """One run of the realizable-vs-unrealizable study (harness/experiments/vaml_realizability.py)."""
+
+    train_transitions: int = Field(
+        50_000, ge=10, le=10_000_000, description=f"Transitions the models are fit on (holdout included). {VAML}: "
+        "App. C, 50,000."
+    )
+    test_transitions: int = Field(
+        1_000, ge=1, le=1_000_000, description=f"Transitions the fitted models are scored on. {VAML}: App. C, 1,000."
+    )
+    holdout_fraction: float = Field(
+        0.2, gt=0, lt=1, description=f"Share of the training transitions held out for early stopping. {VAML}: App. C, 20%."
+    )
+    horizon: int = Field(
+        200, ge=1, le=100_000, description=f"Steps per episode of the artificial environment. {VAML}: App. C, 200. "
+        "(Its random residual dynamics blow states up over 200 steps; a shorter horizon is the knob a claim would "
+        "turn, as a named deviation, to keep them bounded.)"
+    )
+    fixed_logvar_bounds: bool = Field(
+        True, description="Keep the log-variance bounds at [min_logvar, max_logvar] instead of learning them: the "
+        "authors' script for this experiment sets `fix_logvar_bounds = True` (its library then stores the bounds as "
+        "buffers); the bounds penalty is then a constant that moves no parameter."
+    )

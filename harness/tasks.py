@@ -168,8 +168,31 @@ _STUDIES = [
     ]
 ]
 
+VAML_WIDTHS = (32, 64, 128, 256, 512, 1024)
+"""h, the hidden width of the artificial environment's dynamics (VAML report Sec. 5.1; the authors' 2**5 .. 2**10)."""
+VAML_REALIZABILITY_SCALARS = (
+    *(f"{name}_{model}" for name in ("value_aware_error", "nll", "mean_std", "epochs")
+      for model in ("realizable", "unrealizable")),
+    "nll_gap", "value_aware_error_true", "nll_true", "mean_abs_state_last_step",
+)
+"""Per run (harness/experiments/vaml_realizability.py): each fitted model's test value-aware error (Eq. 8), NLL,
+mean predicted std and epochs; nll_gap = unrealizable - realizable NLL; the true dynamics' error and NLL (the floor);
+the mean |s| of the rollouts' last step (do the random dynamics blow states up?)."""
+# Cautious one-core minutes at the paper budget (1000-epoch limit), from the measured reduced run at h=512 scaled
+# by parameter count (harness/experiments/vaml_realizability.py logs the epochs each fit took).
+_VAML_MINUTES = {32: 60, 64: 90, 128: 120, 256: 240, 512: 480, 1024: 1200}
+_VAML_STUDIES = [
+    StudyInfo(
+        f"vaml-artificial-h{h}", "model_learning",
+        f"the VAML report's artificial environment with true dynamics of two hidden layers of {h} (Sec. 5.1)",
+        VAML_REALIZABILITY_SCALARS, paper_versions="the VAML report's artificial environment (Sec. 5.1, App. C)",
+        version_notes="harness/envs/artificial.py", minutes=_VAML_MINUTES[h],
+    )
+    for h in VAML_WIDTHS
+]
+
 TASKS: dict[str, Union[TaskInfo, StudyInfo]] = {
-    info.env_id: info for info in [*_MUJOCO_TASKS, *_MULTIGOAL_TASKS, *_STUDIES]
+    info.env_id: info for info in [*_MUJOCO_TASKS, *_MULTIGOAL_TASKS, *_STUDIES, *_VAML_STUDIES]
 }
 
 

@@ -8,7 +8,7 @@ from typing import Callable
 
 from harness.hyperparameters import (
     DLDHyperparameters, HMCHyperparameters, Hyperparameters, S2ACHyperparameters, SACHyperparameters,
-    SB3SACHyperparameters, SGLDHyperparameters, SVGDSamplerHyperparameters,
+    SB3SACHyperparameters, SGLDHyperparameters, SVGDSamplerHyperparameters, VAMLRealizabilityHyperparameters,
 )
 
 
@@ -54,6 +54,12 @@ ALGORITHMS: dict[str, Algorithm] = {
                 ("dld", DLDHyperparameters, "Deterministic Langevin dynamics (gradient ascent on log p)."),
                 ("hmc", HMCHyperparameters, "Hamiltonian Monte Carlo steps (fresh momentum, no accept/reject)."),
             ]
+        ),
+        Algorithm(
+            "vaml_model_fit", "model_learning", VAMLRealizabilityHyperparameters,
+            "harness.experiments.vaml_realizability:run_study", False, 0.0,
+            "Fit a realizable and an unrealizable Gaussian dynamics model by Eq. 10 (alpha x MLE + (1 - alpha) x VAML) "
+            "on the VAML report's artificial environment and score their test value-aware error (Sec. 5.1).",
         ),
     ]
 }

@@ -205,11 +205,13 @@ class FitResult:
 
 def fit_model(model: GaussianDynamicsModel, train: Transitions, validation: Transitions,
               value: Optional[ValueFunction], config: FitConfig, generator: torch.Generator,
-              optimizer: Optional[torch.optim.Optimizer] = None) -> FitResult:
+              optimizer: Optional[torch.optim.Optimizer] = None,
+              on_epoch: Optional[Callable[[int, float], None]] = None) -> FitResult:
     """Minimize Eq. 10 by Adam on shuffled minibatches; validate (the same loss) after every epoch.
 
     All randomness (shuffling, model samples) comes from `generator`, so a fit is reproducible. A caller that
     refits the same model repeatedly (the model-based actor-critic) passes its optimizer to keep Adam's state.
+    `on_epoch(epochs_done, validation_loss)` is called after every validation (progress logging).
     """
     if optimizer is None:
         optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
@@ -230,6 +232,8 @@ def fit_model(model: GaussianDynamicsModel, train: Transitions, validation: Tran
         result.epochs = epoch + 1
         val = validation_loss(model, value, validation, config, generator)
         result.validation_losses.append(val)
+        if on_epoch is not None:
+            on_epoch(result.epochs, val)
         if stopper.update(epoch, val):
             result.stopped_early = True
             break
