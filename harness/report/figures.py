@@ -338,11 +338,114 @@ def goal_shares(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     return _save(fig, folder, "goal_shares",
                  f"Share of analysis episodes ending at each goal, mean over seeds with {_ci_percent(stats)}% CIs.")
 
+# -- model learning (VAML) --------------------------------------------------------------------------------
+
+
+def _width_of_slug(slug: str) -> int:
+    """`vaml-artificial-h512` -> 512 (the x axis of the model-learning figures)."""
+    return int(slug.rsplit("-h", 1)[1])
+
+
+def _by_width(values: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(widths, point, ci_low, ci_high) of one condition's per-task intervals, sorted by width."""
+    slugs = sorted(values, key=_width_of_slug)
+    return (np.array([_width_of_slug(s) for s in slugs]), np.array([values[s]["point"] for s in slugs]),
+            np.array([values[s]["ci_low"] for s in slugs]), np.array([values[s]["ci_high"] for s in slugs]))
+
+
+def _width_lines(ax: plt.Axes, stats: dict[str, Any], scalar: str, colors: dict[str, Any],
+                 linestyle: str = "-", suffix: str = "") -> None:
+    for offset, c in enumerate(stats["conditions"]):
+        widths, point, low, high = _by_width(stats["scalars"][scalar][c])
+        # Conditions side by side at each width (x is log2), so overlapping bars stay readable.
+        x = widths * 2 ** ((offset - (len(stats["conditions"]) - 1) / 2) * 0.06)
+        ax.errorbar(x, point, yerr=[point - low, high - point], marker="o", ms=4, ls=linestyle, capsize=3,
+                    color=colors[c], label=_label(stats, c) + suffix)
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel("hidden width h of the true dynamics")
+    ax.grid(alpha=0.3)
+
+
+def value_aware_error_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    scalars = stats.get("scalars", {})
+    names = ["value_aware_error_realizable", "value_aware_error_unrealizable"]
+    if not all(n in scalars for n in names):
+        return None
+    colors = _palette(list(stats["conditions"]))
+    fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.6), sharey=True, squeeze=False, layout="constrained")
+    for ax, name, title in zip(axes[0], names, ("realizable", "unrealizable")):
+        _width_lines(ax, stats, name, colors)
+        if "value_aware_error_true" in scalars:
+            first = next(iter(stats["conditions"]))
+            widths, point, _, _ = _by_width(scalars["value_aware_error_true"][first])
+            ax.plot(widths, point, color="black", ls=":", marker="x", lw=1.2, label="true dynamics (noise floor)")
+        ax.set_title(title)
+        ax.set_yscale("log")
+    axes[0][0].set_ylabel("test value-aware error (Eq. 8)")
+    axes[0][1].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "value_aware_error_by_width",
+                 f"Test value-aware error against the true dynamics' width, one panel per realizability (the "
+                 f"report's Fig. 1): mean over seeds with {_ci_percent(stats)}% bootstrap CIs (bars), log axis. "
+                 "Look for a VAML line below MLE's with bands apart at every width (a clear, consistent advantage) "
+                 "versus overlapping bands; the dotted line is the true model's error, the floor no model can beat "
+                 "except by chance.")
+
+
+def nll_gap_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    scalars = stats.get("scalars", {})
+    if not all(n in scalars for n in ("nll_realizable", "nll_unrealizable")):
+        return None
+    conditions = list(stats["conditions"])
+    colors = _palette(conditions)
+    fig, axes = plt.subplots(1, len(conditions), figsize=(3.6 * len(conditions), 3.4), sharey=True, squeeze=False,
+                             layout="constrained")
+    for ax, c in zip(axes[0], conditions):
+        for name, style, text in (("nll_realizable", "-", "realizable"), ("nll_unrealizable", "--", "unrealizable")):
+            widths, point, low, high = _by_width(scalars[name][c])
+            ax.errorbar(widths, point, yerr=[point - low, high - point], marker="o", ms=4, ls=style, capsize=3,
+                        color=colors[c], label=text)
+        if "nll_true" in scalars:
+            widths, point, _, _ = _by_width(scalars["nll_true"][c])
+            ax.plot(widths, point, color="black", ls=":", marker="x", lw=1.2, label="true dynamics")
+        ax.set_xscale("log", base=2)
+        ax.set_yscale("symlog", linthresh=10)
+        ax.set_xlabel("hidden width h of the true dynamics")
+        ax.set_title(_label(stats, c), fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("test NLL (nats per transition)")
+    axes[0][0].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "nll_gap_by_width",
+                 f"Test NLL of the realizable (solid) and unrealizable (dashed) model per condition, mean over seeds "
+                 f"with {_ci_percent(stats)}% CIs, symmetric-log axis. The realizable/unrealizable split is real only "
+                 "where the dashed line sits above the solid one (nll_gap > 0); the dotted line is the true "
+                 "dynamics' NLL.")
+
+
+def predicted_std_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    scalars = stats.get("scalars", {})
+    names = ["mean_std_realizable", "mean_std_unrealizable"]
+    if not all(n in scalars for n in names):
+        return None
+    colors = _palette(list(stats["conditions"]))
+    fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.4), sharey=True, squeeze=False, layout="constrained")
+    for ax, name, title in zip(axes[0], names, ("realizable", "unrealizable")):
+        _width_lines(ax, stats, name, colors)
+        ax.set_yscale("log")
+        ax.set_title(title)
+    axes[0][0].set_ylabel("mean predicted std on test")
+    axes[0][1].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "predicted_std_by_width",
+                 f"The fitted models' mean predicted standard deviation on the test transitions, mean over seeds "
+                 f"with {_ci_percent(stats)}% CIs, log axis. The report's sub-claim is that VAML's variance "
+                 "collapses toward zero: look for the VAML line orders of magnitude below MLE's.")
+
 
 FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
     "rl": [learning_curves, sample_efficiency, interval_estimates, probability_of_improvement, performance_profile,
            goal_trajectories, goal_shares],
     "entropy_estimation": [entropy_estimates, svgd_estimators, scalar_intervals],
+    # No probability-of-improvement figure: it reads "higher is better", and these metrics are errors.
+    "model_learning": [value_aware_error_by_width, nll_gap_by_width, predicted_std_by_width],
 }
 
 
