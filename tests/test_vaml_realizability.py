@@ -1,0 +1,162 @@
+"""The VAML realizability study: its environment is a function of (seed, h), its models have the stated shapes, the
+true model scores the known floor, a run reports every scalar reproducibly, and the pre-registered rules decide
+as written. Nothing here tests the paper's conclusion."""
+
+from __future__ import annotations
+
+import logging
+import math
+from pathlib import Path
+
+import pytest
+import torch
+
+from harness.algorithms.dynamics_model import score_model
+from harness.claims import load_claim
+from harness.envs.artificial import (
+    ACT_DIM, HORIZON, OBS_DIM, collect, make_artificial_environment, rollout,
+)
+from harness.experiments.vaml_realizability import make_model, run_study, width_of
+from harness.hyperparameters import VAMLRealizabilityHyperparameters
+from harness.report.figures import FIGURES_BY_KIND, draw_claim_figures
+from harness.results import dumps_json
+from harness.run_context import StudyContext
+from harness.tasks import VAML_REALIZABILITY_SCALARS, VAML_WIDTHS, task_info
+from harness.verdict import decide
+from tests.conftest import REPO
+
+TINY = dict(train_transitions=600, test_transitions=100, max_epochs=2, eval_samples=10)
+
+
+def _shapes(module: torch.nn.Module) -> list[tuple[int, ...]]:
+    return [tuple(p.shape) for p in module.parameters()]
+
+
+def test_the_environment_and_its_data_are_a_function_of_seed_and_width() -> None:
+    a, b = make_artificial_environment(3, 32), make_artificial_environment(3, 32)
+    for x, y in zip(list(a.dynamics.parameters()) + list(a.value.parameters()),
+                    list(b.dynamics.parameters()) + list(b.value.parameters())):
+        assert torch.equal(x, y)
+    train_a, test_a, _ = collect(a, 500, 50)
+    train_b, test_b, _ = collect(b, 500, 50)
+    for x, y in zip((*train_a, *test_a), (*train_b, *test_b)):
+        assert torch.equal(x, y)
+    other = make_artificial_environment(4, 32)
+    assert not torch.equal(other.dynamics.layers[0].weight, a.dynamics.layers[0].weight)
+    assert not torch.equal(collect(other, 500, 50)[0].obs, train_a.obs)
+    # The global torch stream neither feeds nor is consumed by the environment.
+    torch.manual_seed(0)
+    before = torch.rand(1)
+    torch.manual_seed(0)
+    make_artificial_environment(3, 32)
+    assert torch.equal(torch.rand(1), before)
+
+
+def test_every_condition_starts_from_the_same_model_weights() -> None:
+    mle = VAMLRealizabilityHyperparameters(mle_coefficient=1.0)
+    vaml = VAMLRealizabilityHyperparameters(mle_coefficient=0.0)
+    for model in ("realizable", "unrealizable"):
+        for x, y in zip(make_model(0, 64, model, mle).parameters(), make_model(0, 64, model, vaml).parameters()):
+            assert torch.equal(x, y)
+
+
+def test_realizable_model_has_the_true_architecture_and_unrealizable_one_layer_fewer() -> None:
+    h, hp = 64, VAMLRealizabilityHyperparameters()
+    true = make_artificial_environment(0, h).dynamics
+    realizable, unrealizable = make_model(0, h, "realizable", hp), make_model(0, h, "unrealizable", hp)
+    assert _shapes(realizable) == _shapes(true)
+    assert [tuple(layer.weight.shape) for layer in true.layers] == [(h, OBS_DIM + ACT_DIM), (h, h), (2 * OBS_DIM, h)]
+    assert [tuple(layer.weight.shape) for layer in unrealizable.layers] == [(h, OBS_DIM + ACT_DIM), (2 * OBS_DIM, h)]
+    assert not torch.equal(realizable.layers[0].weight, true.layers[0].weight)  # a different init
+    # The authors' script keeps the log-variance bounds fixed.
+    assert not realizable.max_logvar.requires_grad and not realizable.min_logvar.requires_grad
+
+
+def test_true_model_scores_the_noise_floor_and_the_best_nll() -> None:
+    # Five steps from s0 ~ N(0, I): states stay of order 1, so the Monte-Carlo check is well conditioned.
+    env = make_artificial_environment(0, 32)
+    data, _ = rollout(env.dynamics, 400, torch.Generator().manual_seed(1), horizon=5)
+    samples = 100
+    scores = score_model(env.dynamics, env.value, data, samples, torch.Generator().manual_seed(2))
+    # E[(V(s') - mean_K V(s'_k))^2] = Var[V(s') | s, a] (1 + 1/K) for s', s'_k independent draws of P*.
+    with torch.no_grad():
+        draws = env.dynamics.sample(data.obs, data.act, 4000, torch.Generator().manual_seed(3))
+        variance = env.value(draws).var(dim=0).mean().item()
+    assert scores.value_aware_error == pytest.approx(variance * (1 + 1 / samples), rel=0.08)
+    # Expected NLL of the true Gaussian = its entropy, 0.5 sum(logvar + 1 + log 2 pi) per row.
+    with torch.no_grad():
+        _, logvar = env.dynamics(data.obs, data.act)
+    entropy = (0.5 * (logvar + 1 + math.log(2 * math.pi))).sum(-1).mean().item()
+    assert scores.nll == pytest.approx(entropy, abs=0.1)
+    # Any other model's expected NLL is higher by its KL from the truth; this one's (a fresh realizable model,
+    # about 0.3 nats here) is many paired standard errors (~0.02 over 2,000 rows) above the 0.1 margin.
+    other = make_model(0, 32, "realizable", VAMLRealizabilityHyperparameters())
+    assert score_model(other, env.value, data, samples, torch.Generator().manual_seed(2)).nll > scores.nll + 0.1
+
+
+def _run(tmp_path: Path, seed: int = 0, **overrides) -> dict[str, float]:
+    ctx = StudyContext(seed=seed, task="vaml-artificial-h32", out_dir=tmp_path, log=logging.getLogger("test"))
+    return run_study(ctx, VAMLRealizabilityHyperparameters(**{**TINY, **overrides}))
+
+
+def test_smoke_a_run_reports_every_scalar(tmp_path: Path) -> None:
+    scalars = _run(tmp_path, mle_coefficient=0.001)
+    assert set(scalars) == set(VAML_REALIZABILITY_SCALARS)
+    assert all(math.isfinite(v) for v in scalars.values())
+    assert scalars["nll_gap"] == scalars["nll_unrealizable"] - scalars["nll_realizable"]
+    assert 1 <= scalars["epochs_realizable"] <= TINY["max_epochs"]
+
+
+def test_same_seed_same_bytes_other_seed_other_numbers(tmp_path: Path) -> None:
+    first, second = _run(tmp_path / "a"), _run(tmp_path / "b")
+    assert dumps_json(first) == dumps_json(second)
+    assert _run(tmp_path / "c", seed=1)["value_aware_error_true"] != first["value_aware_error_true"]
+
+
+def test_tasks_name_their_width() -> None:
+    assert [width_of(f"vaml-artificial-h{h}") for h in VAML_WIDTHS] == list(VAML_WIDTHS)
+    assert all(task_info(f"vaml-artificial-h{h}").kind == "model_learning" for h in VAML_WIDTHS)
+    with pytest.raises(ValueError):
+        width_of("entropy-gaussian")
+    assert HORIZON == 200
+
+
+# -- the claim's pre-registered rules on hand-made statistics ---------------------------------------------
+
+_WIDTHS = (32, 128, 512)
+
+
+def _statistics(vaml: dict[str, tuple[float, float, float]], mle: tuple[float, float, float]) -> dict[str, float]:
+    """vaml[realizability] and mle: (ci_low, point, ci_high), the same at every judged width."""
+    stats = {}
+    for realizability in ("realizable", "unrealizable"):
+        for h in _WIDTHS:
+            for condition, interval in (("vaml", vaml[realizability]), ("mle", mle)):
+                for field, value in zip(("ci_low", "point", "ci_high"), interval):
+                    stats[f"value_aware_error_{realizability}.{condition}.vaml-artificial-h{h}.{field}"] = value
+    return stats
+
+
+@pytest.mark.parametrize("vaml,expected", [
+    ({"realizable": (0.01, 0.02, 0.03), "unrealizable": (0.05, 0.06, 0.07)}, "contradicted"),  # clearly lower
+    ({"realizable": (0.05, 0.06, 0.07), "unrealizable": (0.05, 0.06, 0.07)}, "supported"),  # VAML's CI above
+    ({"realizable": (0.035, 0.045, 0.055), "unrealizable": (0.05, 0.06, 0.07)}, "inconclusive"),  # overlap
+])
+def test_the_claims_rules_decide_as_written(vaml, expected) -> None:
+    claim = load_claim(REPO / "claims" / "vaml-realizability.yaml")
+    verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if,
+                     _statistics(vaml, mle=(0.04, 0.05, 0.06)), "reduced")
+    assert verdict.outcome == expected
+
+
+def test_model_learning_figures_are_drawn_from_stats_alone(tmp_path: Path) -> None:
+    conditions = {"mle": "MLE", "vaml": "VAML"}
+    interval = lambda p: {"point": p, "ci_low": p * 0.9, "ci_high": p * 1.1}  # noqa: E731
+    scalars = {name: {c: {f"vaml-artificial-h{h}": interval(0.05 + 0.001 * h) for h in _WIDTHS} for c in conditions}
+               for name in VAML_REALIZABILITY_SCALARS}
+    stats = {"kind": "model_learning", "confidence": 0.95, "scalars": scalars,
+             "conditions": {c: {"label": label} for c, label in conditions.items()}}
+    figures = draw_claim_figures(stats, tmp_path)
+    assert [f.name for f in figures] == ["value_aware_error_by_width", "nll_gap_by_width", "predicted_std_by_width"]
+    assert len(FIGURES_BY_KIND["model_learning"]) == 3
+    assert all((tmp_path / f"{f.name}.png").stat().st_size > 1000 for f in figures)
