@@ -63,7 +63,9 @@ budgets:
     seeds: 3
     notes: >-
       Three of the six widths (the smallest, a middle one and the second largest) at 3 seeds; the full data and
-      training settings of App. C.
+      training settings of App. C, not cut: single runs measured on one core took 20-45 s (h = 32: 24 s, h = 128:
+      20 s, h = 512: 25-45 s; every fit stopped early within 4-12 epochs), about 12 CPU-minutes for the 27 runs.
+      A fit that kept improving would run up to 1000 epochs (at h = 512, up to about an hour).
   paper:
     seeds: 5
     notes: "App. C and Sec. 5.1: all six widths, 5 repetitions (the authors' script ran 4)."

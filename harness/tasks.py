@@ -178,9 +178,10 @@ VAML_REALIZABILITY_SCALARS = (
 """Per run (harness/experiments/vaml_realizability.py): each fitted model's test value-aware error (Eq. 8), NLL,
 mean predicted std and epochs; nll_gap = unrealizable - realizable NLL; the true dynamics' error and NLL (the floor);
 the mean |s| of the rollouts' last step (do the random dynamics blow states up?)."""
-# Cautious one-core minutes at the paper budget (1000-epoch limit), from the measured reduced run at h=512 scaled
-# by parameter count (harness/experiments/vaml_realizability.py logs the epochs each fit took).
-_VAML_MINUTES = {32: 60, 64: 90, 128: 120, 256: 240, 512: 480, 1024: 1200}
+# Cautious one-core minutes: the worst case, both models running all 1000 epochs, at the seconds per epoch measured
+# on one core (40,000 training transitions: about 0.8 s at h = 32 and 3-6 s at h = 512, VAML and reg-VAML the
+# slower), h = 1024 scaled by parameter count, x 1.5. Measured fits stopped early within 4-12 epochs.
+_VAML_MINUTES = {32: 120, 64: 150, 128: 180, 256: 300, 512: 480, 1024: 1200}
 _VAML_STUDIES = [
     StudyInfo(
         f"vaml-artificial-h{h}", "model_learning",
