@@ -118,9 +118,9 @@ deviations:
     script (fix_logvar_bounds = True), not learned as the protocol's general model description says.
   - >-
     Finding, not a change: the random residual dynamics blow states up over the 200-step horizon under every
-    standard init (measured: PyTorch default, Glorot, orthogonal). With the default init the mean |s| is about 1
-    at reset, 10-350 at step 50 and 1e5-1e12 at step 200, depending on seed and h (`mean_abs_state_last_step`
-    records it per run). Nothing is clipped or rescaled. Two consequences seen in the smoke runs and one reduced
+    standard init (measured: PyTorch default, Glorot, orthogonal). With the default init, over 5 seeds and all six
+    widths, the mean |s| is about 0.8 at reset, 2.5-2.9 at step 10, 4-6 at step 20, 14-330 at step 50 and
+    2e4-1e12 at step 200 (`mean_abs_state_last_step` records it per run). Nothing is clipped or rescaled. Two consequences seen in the smoke runs and one reduced
     h = 512 run: the fitted models' test value-aware errors (1e4 and up) and NLLs are orders of magnitude above
     the report's 0.03-0.06, which is the size of the true model's noise floor (about 0.1-0.3 here; the value
     function is positively homogeneous, so the floor does not grow with |s|); and at |s| of 1e9 float32 cannot
