@@ -80,10 +80,11 @@ class Compare(StrictModel):
 
 
 class Experiment(StrictModel):
-    kind: Literal["rl", "entropy_estimation", "model_fit_on_runs"] = Field(
+    kind: Literal["rl", "entropy_estimation", "model_learning", "model_fit_on_runs"] = Field(
         description="What the runs are: `rl` = training runs scored by evaluation return; `entropy_estimation` = "
-        "sampler studies scored against a known entropy (harness/experiments/entropy.py); `model_fit_on_runs` = "
-        "dynamics models fit on the snapshots of the `data_condition`'s training runs "
+        "sampler studies scored against a known entropy (harness/experiments/entropy.py); `model_learning` = "
+        "dynamics models fit and scored on held-out transitions (harness/experiments/vaml_realizability.py); "
+        "`model_fit_on_runs` = dynamics models fit on the snapshots of the `data_condition`'s training runs "
         "(harness/experiments/snapshot_models.py)."
     )
     tasks: list[str] = Field(min_length=1, max_length=64,

@@ -72,6 +72,8 @@ def fit_snapshot(ctx: StudyContext, hp: SnapshotFitHyperparameters, replay: dict
     train, validation, test = split(data, hp.split, torch.Generator().manual_seed(derive_seed(ctx.seed, "split", step)))
     torch.manual_seed(derive_seed(ctx.seed, "model-init", step))
     model = GaussianDynamicsModel(obs_dim, act_dim, hp.hidden_sizes, hp.min_logvar, hp.max_logvar, hp.init)
+    if hp.fixed_logvar_bounds:
+        model.freeze_logvar_bounds()
     config = FitConfig(hp.mle_coefficient, hp.learning_rate, hp.weight_decay, hp.batch_size, hp.max_epochs,
                        patience=hp.patience, samples=hp.vaml_samples)
     fit = fit_model(model, train, validation, SoftValue(agent, hp.value_actions), config,
