@@ -288,8 +288,9 @@ class SnapshotFitHyperparameters(ModelFitHyperparameters):
         "log pi] while training (the report does not say; one reparameterized sample is the unbiased minimum)."
     )
     eval_value_actions: int = Field(
-        10, ge=1, le=1000, description="Policy samples per state in V when scoring the value-aware error (not in the "
-        "report; more samples keep the policy's own noise out of the model's score)."
+        10, ge=1, le=1000, description="Policy samples averaged in V(s') of the observed next state when scoring the "
+        "value-aware error (not in the report; the model's side averages its eval_samples draws, one policy sample "
+        "each, so the policy's own noise stays out of the model's score)."
     )
 
     @model_validator(mode="after")

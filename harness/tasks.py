@@ -170,13 +170,14 @@ _STUDIES = [
 
 SNAPSHOT_FIT_SCALARS = (
     "value_aware_error_first", "value_aware_error_last", "value_aware_error_mean", "value_aware_error_max",
-    "log_error_growth", "nll_last", "mean_std_last",
+    "log_error_growth", "nll_last", "mean_std_last", "fits_converged",
 )
 """What a model fit on a training run's snapshots reports (harness/experiments/snapshot_models.py): the test
-value-aware error at the first and last snapshot, its mean and max over snapshots, ln(last / first), and the
-last snapshot's test NLL and mean predicted std."""
+value-aware error at the first and last snapshot, its mean and max over snapshots, ln(last / first), the
+last snapshot's test NLL and mean predicted std, and the share of snapshot fits that early stopping ended (the
+others ran into the epoch limit: not converged)."""
 SNAPSHOT_FIT_TABLES = (
-    TableSpec("snapshot_fit", keys=("step",), values=("value_aware_error", "nll", "mean_std", "epochs")),
+    TableSpec("snapshot_fit", keys=("step",), values=("value_aware_error", "nll", "mean_std", "epochs", "converged")),
 )
 VAML_WIDTHS = (32, 64, 128, 256, 512, 1024)
 """h, the hidden width of the artificial environment's dynamics (VAML report Sec. 5.1; the authors' 2**5 .. 2**10)."""

@@ -135,7 +135,7 @@ def test_snapshots_and_fits_are_complete_and_reproducible(tmp_path: Path) -> Non
     replay = torch.load(data / REPLAY_FILE, weights_only=True)
     assert replay["size"] == 400
     rows = (fit / "snapshot_fit.csv").read_text().splitlines()
-    assert rows[0] == "step,value_aware_error,nll,mean_std,epochs" and [r.split(",")[0] for r in rows[1:]] == ["200", "400"]
+    assert rows[0] == "step,value_aware_error,nll,mean_std,epochs,converged" and [r.split(",")[0] for r in rows[1:]] == ["200", "400"]
     record = read_run(fit)  # sealed: snapshots and tables are checksummed like every run file
     assert set(record.summary.scalars) >= {"value_aware_error_first", "value_aware_error_last", "log_error_growth"}
     assert read_run(data).summary.metric.name == "final_return"

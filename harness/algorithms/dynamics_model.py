@@ -110,11 +110,16 @@ def mle_loss(model: GaussianDynamicsModel, batch: Transitions) -> torch.Tensor:
 
 
 def value_gaps(model: GaussianDynamicsModel, value: ValueFunction, batch: Transitions, samples: int,
-               generator: Optional[torch.Generator] = None) -> torch.Tensor:
-    """Per row: V(s') - (1/K) sum_k V(s'_k), s'_k ~ P_hat(s, a) reparameterized (the bracket of Eq. 8/9)."""
+               generator: Optional[torch.Generator] = None,
+               observed_value: Optional[ValueFunction] = None) -> torch.Tensor:
+    """Per row: V(s') - (1/K) sum_k V(s'_k), s'_k ~ P_hat(s, a) reparameterized (the bracket of Eq. 8/9).
+
+    `observed_value` (default `value`) scores the observed s': a stochastic V (a soft value by policy samples)
+    may average more samples there, where nothing else averages its noise.
+    """
     predicted = value(model.sample(batch.obs, batch.act, samples, generator)).mean(dim=0)
     with torch.no_grad():
-        observed = value(batch.next_obs)
+        observed = (observed_value or value)(batch.next_obs)
     return observed - predicted
 
 
@@ -152,7 +157,8 @@ class ModelScores:
 
 @torch.no_grad()
 def score_model(model: GaussianDynamicsModel, value: Optional[ValueFunction], data: Transitions, samples: int,
-                generator: Optional[torch.Generator] = None, chunk: int = 4096) -> ModelScores:
+                generator: Optional[torch.Generator] = None, chunk: int = 4096,
+                observed_value: Optional[ValueFunction] = None) -> ModelScores:
     squared, nll, std, n = 0.0, 0.0, 0.0, len(data)
     for start in range(0, n, chunk):
         part = data.subset(torch.arange(start, min(start + chunk, n)))
@@ -160,7 +166,7 @@ def score_model(model: GaussianDynamicsModel, value: Optional[ValueFunction], da
         nll += float(gaussian_nll(mean, logvar, part.next_obs).sum())
         std += float((0.5 * logvar).exp().mean(dim=-1).sum())
         if value is not None:
-            squared += float(value_gaps(model, value, part, samples, generator).pow(2).sum())
+            squared += float(value_gaps(model, value, part, samples, generator, observed_value).pow(2).sum())
     return ModelScores(squared / n if value is not None else float("nan"), nll / n, std / n)
 
 

@@ -10,6 +10,7 @@ the claim's measured result.
 from __future__ import annotations
 
 import math
+import time
 from pathlib import Path
 
 import torch
@@ -23,7 +24,7 @@ from harness.run_context import REPLAY_FILE, StudyContext
 from harness.seeding import derive_seed
 
 TABLE = "snapshot_fit"
-COLUMNS = ("step", "value_aware_error", "nll", "mean_std", "epochs")
+COLUMNS = ("step", "value_aware_error", "nll", "mean_std", "epochs", "converged")
 
 
 class SoftValue:
@@ -63,7 +64,7 @@ def load_agent(run_dir: Path, snapshot: dict, hyperparameters: dict, obs_dim: in
 
 
 def fit_snapshot(ctx: StudyContext, hp: SnapshotFitHyperparameters, replay: dict, snapshot: dict,
-                 hyperparameters: dict) -> tuple[float, float, float, int]:
+                 hyperparameters: dict) -> tuple[float, float, float, int, float]:
     step = int(snapshot["step"])
     data = Transitions(replay["obs"][:step], replay["act"][:step], replay["next_obs"][:step])
     obs_dim, act_dim = data.obs.shape[1], data.act.shape[1]
@@ -76,13 +77,24 @@ def fit_snapshot(ctx: StudyContext, hp: SnapshotFitHyperparameters, replay: dict
         model.freeze_logvar_bounds()
     config = FitConfig(hp.mle_coefficient, hp.learning_rate, hp.weight_decay, hp.batch_size, hp.max_epochs,
                        patience=hp.patience, samples=hp.vaml_samples)
+    started = time.perf_counter()
+
+    def progress(epochs: int, loss: float) -> None:
+        if epochs % 5 == 0:
+            ctx.log.info("step %d: epoch %d/%d, validation loss %.4g, %.1f s/epoch", step, epochs, hp.max_epochs,
+                         loss, (time.perf_counter() - started) / epochs)
+
     fit = fit_model(model, train, validation, SoftValue(agent, hp.value_actions), config,
-                    torch.Generator().manual_seed(derive_seed(ctx.seed, "fit", step)))
-    scores = score_model(model, SoftValue(agent, hp.eval_value_actions), test, hp.eval_samples,
-                         torch.Generator().manual_seed(derive_seed(ctx.seed, "score", step)), chunk=256)
+                    torch.Generator().manual_seed(derive_seed(ctx.seed, "fit", step)), on_epoch=progress)
+    # E over model samples of V needs one policy sample per model sample (the K draws average both); the
+    # observed V(s') averages eval_value_actions of them.
+    scores = score_model(model, SoftValue(agent, 1), test, hp.eval_samples,
+                         torch.Generator().manual_seed(derive_seed(ctx.seed, "score", step)), chunk=1024,
+                         observed_value=SoftValue(agent, hp.eval_value_actions))
     ctx.log.info("step %d: %d transitions, %d epochs (best %d), value-aware error %.4g, NLL %.4g, mean std %.3g",
                  step, len(data), fit.epochs, fit.best_epoch, scores.value_aware_error, scores.nll, scores.mean_std)
-    return scores.value_aware_error, scores.nll, scores.mean_std, fit.epochs
+    # Converged: early stopping ended the fit, not the epoch limit.
+    return scores.value_aware_error, scores.nll, scores.mean_std, fit.epochs, float(fit.stopped_early)
 
 
 def run_study(ctx: StudyContext, hp: SnapshotFitHyperparameters) -> dict[str, float]:
@@ -97,7 +109,7 @@ def run_study(ctx: StudyContext, hp: SnapshotFitHyperparameters) -> dict[str, fl
     for path in paths:
         snapshot = torch.load(path, weights_only=True)
         rows.append((int(snapshot["step"]), *fit_snapshot(ctx, hp, replay, snapshot, hyperparameters)))
-    ctx.write_table(TABLE, COLUMNS, [(step, e, nll, std, epochs) for step, e, nll, std, epochs in rows])
+    ctx.write_table(TABLE, COLUMNS, rows)
     errors = [row[1] for row in rows]
     return {
         "value_aware_error_first": errors[0],
@@ -107,4 +119,5 @@ def run_study(ctx: StudyContext, hp: SnapshotFitHyperparameters) -> dict[str, fl
         "log_error_growth": math.log(max(errors[-1], 1e-300) / max(errors[0], 1e-300)),
         "nll_last": rows[-1][2],
         "mean_std_last": rows[-1][3],
+        "fits_converged": sum(row[5] for row in rows) / len(rows),
     }
