@@ -3,7 +3,7 @@ checkpoints at episode ends (so that a resumed run starts a fresh episode and en
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any, Callable, Optional
 
 import numpy as np
 
@@ -12,9 +12,15 @@ from harness.run_context import RunContext, env_rng_state, restore_env_rng
 from harness.seeding import derive_seed
 
 
-def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], Any], rng_label: str) -> Any:
+StepHook = Callable[[Any, int, ReplayBuffer], None]
+"""(agent, env steps so far, replay) after each transition is stored, before that step's updates."""
+
+
+def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], Any], rng_label: str,
+                     on_step: Optional[StepHook] = None) -> Any:
     """`hp` has start_steps, update_after, update_every, gradient_steps, batch_size and buffer_size; the agent
-    has act, act_deterministic, update, state_dict and load_state_dict."""
+    has act, act_deterministic, update, state_dict and load_state_dict. `on_step` is for work on the whole
+    replay between updates (the model refits of mbac.py); whatever it changes must be in the agent's state."""
     env = ctx.make_env()
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
     agent = make_agent(obs_dim, act_dim)
@@ -47,6 +53,8 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
         obs = next_obs
         step += 1
 
+        if on_step is not None:
+            on_step(agent, step, buffer)
         if step >= hp.update_after and step % hp.update_every == 0:
             for _ in range(hp.gradient_steps):
                 agent.update(buffer.sample(hp.batch_size, rng))

@@ -60,15 +60,19 @@ class SACAgent:
             torch.as_tensor(obs, dtype=torch.float32, device=self.device).unsqueeze(0)
         )[0].cpu().numpy()
 
+    def critic_target_values(self, batch: Transitions, alpha: torch.Tensor) -> torch.Tensor:
+        """Clipped double-Q soft Bellman target (batch,) from the Polyak-averaged critics at the replay's s'.
+        The model-based actor-critic (mbac.py) replaces only this."""
+        next_action, next_log_prob = self.actor.sample(batch.next_obs)
+        next_q = torch.amin(self.critic_target(batch.next_obs, next_action), dim=0)
+        return soft_bellman_target(batch.reward, batch.terminated, next_q, next_log_prob, alpha, self.hp.gamma)
+
     def update(self, batch: Transitions) -> None:
         hp = self.hp
         alpha = self.alpha()
 
-        # Critics: clipped double-Q soft Bellman target from the Polyak-averaged critics.
         with torch.no_grad():
-            next_action, next_log_prob = self.actor.sample(batch.next_obs)
-            next_q = torch.amin(self.critic_target(batch.next_obs, next_action), dim=0)
-            target = soft_bellman_target(batch.reward, batch.terminated, next_q, next_log_prob, alpha, hp.gamma)
+            target = self.critic_target_values(batch, alpha)
         q = self.critic(batch.obs, batch.act)  # (2, batch)
         critic_loss = 0.5 * (q - target).pow(2).mean(dim=1).sum()
         self.critic_optimizer.zero_grad(set_to_none=True)
