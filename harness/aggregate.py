@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from harness.algorithms import get_algorithm
 from harness.claims import Claim
 from harness.results import RunOutputError, RunRecord, dumps_json, read_run, read_table, write_text_atomic
 from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config, run_dir
@@ -172,7 +173,8 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
                 _add(statistics, name, interval)
 
     scalars = _scalar_intervals(runs, conditions, tasks, reps, label, statistics)
-    tables = _tables(runs, conditions, tasks, reps, label)
+    algorithm_tables = {c: get_algorithm(claim.experiment.conditions[c].algorithm).tables for c in conditions}
+    tables = _tables(runs, conditions, tasks, reps, label, algorithm_tables)
     curves = sample_efficiency = profile = None
     if claim.experiment.kind == "rl":
         curves, sample_efficiency = _learning_curves(claim, runs, conditions, tasks, bounds, reps, label)
@@ -259,13 +261,13 @@ def _scalar_intervals(runs: dict[tuple[str, str], list[RunRecord]], conditions: 
 
 
 def _tables(runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str], reps: int,
-            label: str) -> dict[str, Any]:
-    """Each task's per-run tables: "grouped" ones pooled over seeds (mean and CI per key), "first_seed" ones
-    kept as seed 0 wrote them."""
+            label: str, algorithm_tables: dict[str, tuple[TableSpec, ...]] | None = None) -> dict[str, Any]:
+    """Each task's per-run tables and each condition's algorithm's (`{name: {task slug: {condition: rows}}}`):
+    "grouped" ones pooled over seeds (mean and CI per key), "first_seed" ones kept as seed 0 wrote them."""
     result: dict[str, dict[str, Any]] = {}
     for t in tasks:
-        for spec in task_info(t).tables:
-            for c in conditions:
+        for c in conditions:
+            for spec in task_info(t).tables + (algorithm_tables or {}).get(c, ()):
                 records = sorted(runs[(c, t)], key=lambda r: r.summary.seed)
                 tables = [read_table(r.path / f"{spec.name}.csv", spec.keys, spec.values) for r in records]
                 if spec.summary == "first_seed":

@@ -264,3 +264,75 @@ class ModelFitHyperparameters(Hyperparameters):
         if not self.min_logvar < self.max_logvar:
             raise FieldError("min_logvar", "must be below max_logvar")
         return self
+
+
+VAML_TABLE = "VAML report (shared/seeds/001_*), Table 1"
+VAML_APPB = "VAML report, App. B"
+
+
+class MBACHyperparameters(SACHyperparameters):
+    """The value-aware model-based actor-critic (VAML report, Algorithm 1): SAC whose critic target averages
+    over one-step model samples, with a dynamics model refit every `model_every` env steps.
+
+    Inherited SAC fields keep Haarnoja et al.'s defaults where the report's Table 1 agrees (learning rate, gamma,
+    tau = 1 - polyak 0.995, batch 256, 256x256 ReLU, initial alpha 1.0, target entropy -dim A, log std bounds
+    [-20, 2], one env step and one gradient step per iteration); the rest are overridden here with their source.
+    """
+
+    buffer_size: int = Field(100_000, ge=1, description=f"Replay capacity. {VAML_TABLE}: 1e5.")
+    start_steps: int = Field(10_000, ge=0, description=f"Uniform-random env steps first. {VAML_APPB}: 10000.")
+    update_after: int = Field(
+        10_000, ge=2, description=f"Env steps before the first model fit and the first actor-critic update: the "
+        f"critic target needs a model, first fit 'after the initial 10000 random uniform transitions'. {VAML_APPB}."
+    )
+    network_init: Literal["glorot", "default"] = Field(
+        "glorot", description=f"Actor and critic weights: Glorot-uniform with zero biases, 'for all networks'. "
+        f"{VAML_APPB}. ('default' keeps PyTorch's / SAC's init.)"
+    )
+    model_hidden_sizes: IntTuple = Field((128, 128), min_length=1, description=f"Model layers. {VAML_TABLE}.")
+    model_init: Literal["glorot", "orthogonal", "default"] = Field("glorot", description=f"Model init. {VAML_APPB}.")
+    model_min_logvar: float = Field(-20.0, description=f"Model min logvar (initial soft bound). {VAML_TABLE}.")
+    model_max_logvar: float = Field(2.0, description=f"Model max logvar (initial soft bound). {VAML_TABLE}.")
+    model_every: int = Field(200, ge=1, description=f"M: env steps between model refits. {VAML_TABLE}.")
+    model_samples: int = Field(
+        10, ge=1, le=1000, description=f"Model samples per transition in the critic target and in Eq. 9. {VAML_APPB} "
+        "(critic target: 'we sample 10 future states'); shared/protocols/vaml.md (Eq. 9: K = 10)."
+    )
+    model_holdout_fraction: float = Field(
+        0.2, gt=0, lt=1, description=f"Share of the replay held out at each refit for early stopping. {VAML_APPB}."
+    )
+    model_holdout_max: int = Field(5000, ge=1, description=f"At most this many held-out transitions. {VAML_APPB}.")
+    model_first_max_epochs: int = Field(1000, ge=1, le=100_000, description=f"Epoch limit of the first fit. {VAML_APPB}.")
+    model_max_epochs: int = Field(20, ge=1, le=100_000, description=f"Epoch limit of later refits. {VAML_APPB}.")
+    model_max_steps: int = Field(200, ge=1, description=f"Gradient-step limit of later refits. {VAML_APPB}.")
+    model_patience: int = Field(5, ge=1, description=f"Epochs without a validation decrease before stopping. {VAML_APPB}.")
+    model_batch_size: int = Field(
+        256, ge=1, description="Model minibatch. shared/protocols/vaml.md (B3: batch 256; Table 1's replay batch)."
+    )
+    model_learning_rate: float = Field(1e-4, gt=0, description=f"Model Adam step size. {VAML_TABLE}.")
+    model_weight_decay: float = Field(1e-5, ge=0, description=f"Model L2 penalty (Adam weight_decay). {VAML_TABLE}.")
+    mle_coefficient: float = Field(
+        1.0, ge=0, le=1, description="alpha of Eq. 10 after the warm-up: 1 = MLE arm, 0.001 = regularized VAML "
+        "(VAML report Sec. 5.3)."
+    )
+    mle_coefficient_schedule: Literal["constant", "linear_decay"] = Field(
+        "constant", description="'linear_decay': alpha falls linearly from `mle_coefficient` (first refit after "
+        "the warm-up) to 0 at the run's last step, as the report's reg-VAML arm ('0.001, linearly decaying "
+        "towards 0 throughout training', Sec. 5.3)."
+    )
+    warmup_mle_coefficient: float = Field(
+        1.0, ge=0, le=1, description="alpha of the first fit, on the random warm-up data before any critic "
+        "update (shared/protocols/vaml.md B3: 'alpha = 1 during warm-up'; the critic is still untrained)."
+    )
+    diagnostic_samples: int = Field(
+        10, ge=1, le=1000, description="Model samples per held-out transition for the logged value-aware error "
+        "(Eq. 8). The report does not say; 10 as in training keeps each refit's diagnostic cheap."
+    )
+
+    @model_validator(mode="after")
+    def _check_mbac(self) -> "MBACHyperparameters":
+        if not self.model_min_logvar < self.model_max_logvar:
+            raise FieldError("model_min_logvar", "must be below model_max_logvar")
+        if any(h < 1 for h in self.model_hidden_sizes):
+            raise FieldError("model_hidden_sizes", "every layer must have ≥ 1 unit")
+        return self

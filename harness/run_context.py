@@ -48,6 +48,7 @@ class RunContext:
         self, *, seed: int, env_id: str, env_kwargs: dict[str, Any], total_steps: int, eval_every: int,
         eval_episodes: int, checkpoint_every: int, checkpoint_path: Path, config_hash: str, device: str,
         log: logging.Logger, show_progress: bool | None = None, resumable: bool = True,
+        out_dir: Path | None = None,
     ):
         self.seed = seed
         self.env_id = env_id
@@ -61,6 +62,8 @@ class RunContext:
         self.device = torch.device(device)
         self.log = log
         self.resumable = resumable
+        # Where per-run tables go: the runner's partial directory, which holds the checkpoint too.
+        self.out_dir = out_dir if out_dir is not None else checkpoint_path.parent
         self.curve: list[CurvePoint] = []
         self.timing: list[tuple[int, float]] = []
         self.resumed_from_step: int | None = None
@@ -164,6 +167,14 @@ class RunContext:
         self.progress.restart_from(step)
         self.log.info("resuming from checkpoint at step %d", step)
         return step, state["algorithm"]
+
+    # -- per-run tables -----------------------------------------------------------------------------------
+    def write_table(self, name: str, columns: tuple[str, ...], rows: list[tuple[Any, ...]]) -> Path:
+        """`<name>.csv` in the run directory (harness/results.py::table_csv); rows an algorithm logs during
+        training must be in its checkpointed state, so a resumed run writes them all."""
+        path = self.out_dir / f"{name}.csv"
+        path.write_text(table_csv(columns, rows), encoding="utf-8")
+        return path
 
     def close(self) -> None:
         self.progress.close()

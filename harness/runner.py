@@ -67,6 +67,9 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     if algorithm.kind == "rl":
         outcome = _train_rl(entry, claim, spec, config, digest, hyperparameters, work, algorithm.resumable,
                             device, show_progress)
+        missing = [t.name for t in algorithm.tables if not (work / f"{t.name}.csv").is_file()]
+        if missing:
+            raise RunError(f"{spec.label()}: {condition.algorithm} wrote no {', '.join(missing)} table")
     else:
         outcome = _run_study(entry, spec, hyperparameters, work, show_progress)
     scalars = outcome.scalars
@@ -118,7 +121,7 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
         seed=spec.seed, env_id=spec.task, env_kwargs=dict(config["env_kwargs"]), total_steps=config["steps"],
         eval_every=budget.eval_every, eval_episodes=budget.eval_episodes,
         checkpoint_every=checkpoint_interval(claim, spec), checkpoint_path=work / CHECKPOINT_FILE,
-        config_hash=digest, device=device, log=log, show_progress=show_progress, resumable=resumable,
+        config_hash=digest, device=device, log=log, show_progress=show_progress, resumable=resumable, out_dir=work,
     )
     try:
         policy = train(ctx, hyperparameters)

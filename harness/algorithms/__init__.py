@@ -7,9 +7,10 @@ from dataclasses import dataclass
 from typing import Callable
 
 from harness.hyperparameters import (
-    DLDHyperparameters, HMCHyperparameters, Hyperparameters, S2ACHyperparameters, SACHyperparameters,
-    SB3SACHyperparameters, SGLDHyperparameters, SVGDSamplerHyperparameters,
+    DLDHyperparameters, HMCHyperparameters, Hyperparameters, MBACHyperparameters, S2ACHyperparameters,
+    SACHyperparameters, SB3SACHyperparameters, SGLDHyperparameters, SVGDSamplerHyperparameters,
 )
+from harness.tasks import TableSpec
 
 
 @dataclass(frozen=True)
@@ -25,11 +26,18 @@ class Algorithm:
     steps_per_second: float
     """A cautious one-core throughput (env steps/s, updates included) for Snakemake's `runtime` resource."""
     description: str
+    tables: tuple[TableSpec, ...] = ()
+    """Per-run tables the algorithm writes whatever the task (aggregated with the task's own)."""
 
     def load_train(self) -> Callable:
         module_name, function_name = self.entry_point.split(":")
         return getattr(importlib.import_module(module_name), function_name)
 
+
+MODEL_FITS_TABLE = TableSpec(
+    "model_fits", keys=("step",), values=("value_aware_error", "nll", "mean_std", "epochs", "mle_coefficient"),
+)
+"""mbac: one row per model refit, held-out scores under the agent's current soft value (the report's Fig. 3)."""
 
 ALGORITHMS: dict[str, Algorithm] = {
     a.name: a
@@ -45,6 +53,12 @@ ALGORITHMS: dict[str, Algorithm] = {
         Algorithm(
             "s2ac", "rl", S2ACHyperparameters, "harness.algorithms.s2ac:train", True, 8.0,
             "Stein Soft Actor-Critic (Messaoud et al. 2024): an SVGD sampler on exp(Q) as the policy.",
+        ),
+        Algorithm(
+            "mbac", "rl", MBACHyperparameters, "harness.algorithms.mbac:train", True, 10.0,
+            "Value-aware model-based actor-critic (VAML report, Algorithm 1): SAC with model-sampled critic "
+            "targets and an MLE / VAML dynamics model.",
+            tables=(MODEL_FITS_TABLE,),
         ),
         *(
             Algorithm(name, "entropy_estimation", model, "harness.experiments.entropy:run_study", False, 0.0, text)
