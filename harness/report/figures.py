@@ -339,9 +339,46 @@ def goal_shares(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                  f"Share of analysis episodes ending at each goal, mean over seeds with {_ci_percent(stats)}% CIs.")
 
 
+# -- Model-based actor-critic -------------------------------------------------------------------------------
+
+
+def model_diagnostics(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    """The VAML report's Fig. 3 (model panels): held-out value-aware error and NLL at each refit, per condition."""
+    tables = stats.get("tables", {}).get("model_fits")
+    if not tables:
+        return None
+    tasks, conditions = list(tables), list(stats["conditions"])
+    colors = _palette(conditions)
+    panels = (("value_aware_error", "value-aware error (Eq. 8)"), ("nll", "NLL (nats / transition)"))
+    fig, axes = plt.subplots(len(panels), len(tasks), figsize=(4.4 * len(tasks), 3.0 * len(panels)),
+                             squeeze=False, layout="constrained")
+    for col, task in enumerate(tasks):
+        for row, (column, ylabel) in enumerate(panels):
+            ax = axes[row][col]
+            for c in conditions:
+                rows = tables[task].get(c)
+                if not rows:
+                    continue
+                steps = [int(r["step"]) for r in rows]
+                point = [r[column]["point"] for r in rows]
+                ax.plot(steps, point, color=colors[c], label=_label(stats, c), lw=1.5)
+                ax.fill_between(steps, [r[column]["ci_low"] for r in rows], [r[column]["ci_high"] for r in rows],
+                                color=colors[c], alpha=0.2, lw=0)
+            if column == "value_aware_error":
+                ax.set_yscale("symlog", linthresh=1e-2)  # MLE's error can grow by orders of magnitude (Fig. 2)
+                ax.set_title(task)
+            ax.set_ylabel(ylabel)
+            _steps_axis(ax)
+            ax.grid(alpha=0.3)
+    axes[0][-1].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "model_diagnostics",
+                 "Dynamics model at each refit, on the refit's 20% holdout: value-aware error under the agent's "
+                 f"current soft value (top) and NLL (bottom); mean over seeds with {_ci_percent(stats)}% CIs.")
+
+
 FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
     "rl": [learning_curves, sample_efficiency, interval_estimates, probability_of_improvement, performance_profile,
-           goal_trajectories, goal_shares],
+           goal_trajectories, goal_shares, model_diagnostics],
     "entropy_estimation": [entropy_estimates, svgd_estimators, scalar_intervals],
 }
 
