@@ -202,3 +202,36 @@ def test_aggregating_a_large_claim_takes_under_30_seconds(tmp_path: Path, claim_
     elapsed = time.process_time() - started
     assert len(stats["curves"]["sac"]["Ant-v5"]["steps"]) == 200 and stats["bootstrap_reps"] == 2000
     assert elapsed < 30, f"aggregation took {elapsed:.1f} s of CPU"
+
+
+def test_an_algorithms_own_table_is_pooled_per_condition_and_drawn(tmp_path: Path) -> None:
+    # vaml-mbac's runs write model_fits.csv (an mbac table, whatever the task): mean over seeds per refit step.
+    from harness.algorithms import MODEL_FITS_TABLE
+    from harness.results import table_csv
+
+    claim = load_claim(Path(__file__).resolve().parent.parent / "claims" / "vaml-mbac.yaml")
+    results = tmp_path / "results"
+    fake_runs(claim, "smoke", results, lambda c, s: 1000.0 - s)
+    columns = MODEL_FITS_TABLE.keys + MODEL_FITS_TABLE.values
+    for spec in expand_runs(claim, "smoke"):
+        folder = run_dir(results, spec)
+        offset = 10.0 if spec.condition == "mle" else 0.0
+        rows = [(step, offset + spec.seed + step / 100, 2.0 * spec.seed, 0.5, 5, 1.0) for step in (300, 400)]
+        (folder / "model_fits.csv").write_text(table_csv(columns, rows))
+        write_checksums(folder)
+    stats = json.loads(aggregate_claim(claim, "smoke", results).read_text())
+    pooled = stats["tables"]["model_fits"]["invertedpendulum-v5"]
+    assert [row["step"] for row in pooled["mle"]] == ["300", "400"]
+    assert pooled["mle"][1]["value_aware_error"]["point"] == pytest.approx(10.0 + 0.5 + 4.0)  # seeds 0 and 1
+    assert pooled["reg-vaml"][0]["value_aware_error"]["point"] == pytest.approx(0.5 + 3.0)
+    assert pooled["reg-vaml"][0]["nll"]["point"] == pytest.approx(1.0)
+    assert set(stats["tables"]["model_fits"]) == {"invertedpendulum-v5", "pusher-v5"}
+    figures = json.loads((aggregate_claim(claim, "smoke", results).parent / "figures" / "index.json").read_text())
+    assert "model_diagnostics" in [f["name"] for f in figures]
+
+
+def test_a_claim_without_algorithm_tables_gets_no_model_figure(claim, tmp_path: Path) -> None:
+    fake_runs(claim, "smoke", tmp_path / "results", lambda c, s: 500.0)
+    path = aggregate_claim(claim, "smoke", tmp_path / "results")
+    assert "model_fits" not in json.loads(path.read_text())["tables"]
+    assert "model_diagnostics" not in [f["name"] for f in json.loads((path.parent / "figures" / "index.json").read_text())]
