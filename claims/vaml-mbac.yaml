@@ -104,4 +104,5 @@ deviations:
   - "The soft value V(s) = E_pi[min Qbar - alpha log pi] in the VAML loss and the logged value-aware error uses the target critics and one policy sample per state; the report does not say how many."
   - "The value-aware error and NLL are logged at each refit on that refit's 20% holdout (the paper does not say which data its Fig. 3 errors are on)."
   - "Actor and critic biases start at zero under Glorot init (App. B says 'Glorot initialization with default parameters'; PyTorch's xavier_uniform_ initializes weights only)."
+  - "Table 1's 'actor max/min logvar 2/-20' is read as SAC's usual clamp of the policy's log std to [-20, 2] (softlearning, SB3); read literally as a log-variance clamp it would be log std in [-10, 1]."
   - "reduced budget: InvertedPendulum only and 3 of the paper's 4 runs per arm."

@@ -277,6 +277,7 @@ class MBACHyperparameters(SACHyperparameters):
     Inherited SAC fields keep Haarnoja et al.'s defaults where the report's Table 1 agrees (learning rate, gamma,
     tau = 1 - polyak 0.995, batch 256, 256x256 ReLU, initial alpha 1.0, target entropy -dim A, log std bounds
     [-20, 2], one env step and one gradient step per iteration); the rest are overridden here with their source.
+    Table 1's "actor max/min logvar 2/-20" is read as SAC's log-std clamp (an interpretation, listed in the claim).
     """
 
     buffer_size: int = Field(100_000, ge=1, description=f"Replay capacity. {VAML_TABLE}: 1e5.")
@@ -302,10 +303,14 @@ class MBACHyperparameters(SACHyperparameters):
         0.2, gt=0, lt=1, description=f"Share of the replay held out at each refit for early stopping. {VAML_APPB}."
     )
     model_holdout_max: int = Field(5000, ge=1, description=f"At most this many held-out transitions. {VAML_APPB}.")
-    model_first_max_epochs: int = Field(1000, ge=1, le=100_000, description=f"Epoch limit of the first fit. {VAML_APPB}.")
+    model_first_max_epochs: int = Field(
+        1000, ge=1, le=100_000, description=f"Epoch limit of the first fit. {VAML_APPB}."
+    )
     model_max_epochs: int = Field(20, ge=1, le=100_000, description=f"Epoch limit of later refits. {VAML_APPB}.")
     model_max_steps: int = Field(200, ge=1, description=f"Gradient-step limit of later refits. {VAML_APPB}.")
-    model_patience: int = Field(5, ge=1, description=f"Epochs without a validation decrease before stopping. {VAML_APPB}.")
+    model_patience: int = Field(
+        5, ge=1, description=f"Epochs without a validation decrease before stopping. {VAML_APPB}."
+    )
     model_batch_size: int = Field(
         256, ge=1, description="Model minibatch. shared/protocols/vaml.md (B3: batch 256; Table 1's replay batch)."
     )

@@ -234,4 +234,5 @@ def test_a_claim_without_algorithm_tables_gets_no_model_figure(claim, tmp_path: 
     fake_runs(claim, "smoke", tmp_path / "results", lambda c, s: 500.0)
     path = aggregate_claim(claim, "smoke", tmp_path / "results")
     assert "model_fits" not in json.loads(path.read_text())["tables"]
-    assert "model_diagnostics" not in [f["name"] for f in json.loads((path.parent / "figures" / "index.json").read_text())]
+    figures = json.loads((path.parent / "figures" / "index.json").read_text())
+    assert "model_diagnostics" not in [f["name"] for f in figures]

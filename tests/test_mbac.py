@@ -62,7 +62,7 @@ class _ReplayNextState(torch.nn.Module):
         super().__init__()
         self.next_obs = next_obs
 
-    def sample(self, obs: torch.Tensor, act: torch.Tensor, n: int, generator=None) -> torch.Tensor:  # type: ignore[no-untyped-def]
+    def sample(self, obs: torch.Tensor, act: torch.Tensor, n: int, generator: object = None) -> torch.Tensor:
         return self.next_obs.expand(n, *self.next_obs.shape)
 
 

@@ -217,7 +217,7 @@ def fit_model(model: GaussianDynamicsModel, train: Transitions, validation: Tran
     result = FitResult(epochs=0, steps=0, best_epoch=-1, stopped_early=False)
     n = len(train)
     for epoch in range(config.max_epochs):
-        order = torch.randperm(n, generator=generator)
+        order = torch.randperm(n, generator=generator, device=generator.device)
         for start in range(0, n, config.batch_size):
             batch = train.subset(order[start:start + config.batch_size])
             loss = model_loss(model, value, batch, config.mle_coefficient, config.samples, generator)
@@ -251,7 +251,7 @@ def validation_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction]
 
 def split(data: Transitions, fractions: tuple[float, ...], generator: torch.Generator) -> list[Transitions]:
     """Shuffle once and cut into consecutive parts of the given fractions (the last part takes the rest)."""
-    order = torch.randperm(len(data), generator=generator)
+    order = torch.randperm(len(data), generator=generator, device=generator.device)
     parts, start = [], 0
     for i, fraction in enumerate(fractions):
         end = len(data) if i == len(fractions) - 1 else start + int(round(fraction * len(data)))

@@ -92,7 +92,7 @@ class MBACAgent(SACAgent):
         self.model_optimizer = torch.optim.Adam(self.model.parameters(), lr=hp.model_learning_rate,
                                                 weight_decay=hp.model_weight_decay)
         # Holdout splits, fit shuffling and model samples in the fit: one stream of their own.
-        self.model_generator = torch.Generator().manual_seed(derive_seed(seed, "mbac-model"))
+        self.model_generator = torch.Generator(device=device).manual_seed(derive_seed(seed, "mbac-model"))
         self.model_fits: list[tuple[int, float, float, float, int, float]] = []
 
     def soft_value(self, obs: torch.Tensor) -> torch.Tensor:
@@ -124,9 +124,9 @@ class MBACAgent(SACAgent):
         stopping, then log the held-out value-aware error (Eq. 8) under the current V, NLL and mean std."""
         hp = self.hp
         n = buffer.size
-        data = ModelData(buffer.obs[:n], buffer.act[:n], buffer.next_obs[:n])
+        data = ModelData(*(t[:n].to(self.device) for t in (buffer.obs, buffer.act, buffer.next_obs)))
         holdout_size = min(max(1, round(hp.model_holdout_fraction * n)), hp.model_holdout_max, n - 1)
-        order = torch.randperm(n, generator=self.model_generator)
+        order = torch.randperm(n, generator=self.model_generator, device=self.device)
         holdout, train_part = data.subset(order[:holdout_size]), data.subset(order[holdout_size:])
         coefficient = mle_coefficient(hp, step, self.total_steps)
         first = step == hp.update_after

@@ -1,0 +1,57 @@
+"""MBAC learns: the MLE arm, seeded, balances InvertedPendulum-v5 (mean evaluation return >= 900) within 30k steps."""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import pytest
+
+from harness.hyperparameters import MBACHyperparameters
+from harness.run_context import RunContext
+from harness.seeding import configure_torch, seed_everything
+
+pytestmark = pytest.mark.slow
+
+
+class TargetReached(Exception):
+    def __init__(self, step: int, mean_return: float):
+        self.step, self.mean_return = step, mean_return
+
+
+class StopAtTarget(RunContext):
+    """The runner's context, except that it ends training at the first evaluation at or above `target`."""
+
+    target = 900.0
+
+    def evaluate(self, step, act):  # type: ignore[no-untyped-def]
+        point = super().evaluate(step, act)
+        self.log.warning("mbac learning test: step %d, mean return %.1f, %.0f s", step, point.return_mean,
+                         self.elapsed())
+        if point.return_mean >= self.target:
+            raise TargetReached(step, point.return_mean)
+        return point
+
+
+def test_mbac_mle_balances_the_inverted_pendulum_within_30k_steps(tmp_path) -> None:
+    # Why passing is not luck: a uniform-random policy scores 5.1 here (`harness random-score`), and each
+    # evaluation is the mean of 10 deterministic episodes from 10 random initial states, so >= 900 needs most
+    # of them to balance for (nearly) all 1000 steps: only a learned policy does that. The report's Fig. 3 has
+    # both arms at ~1000 by 30k steps; this is the reduced budget of claims/vaml-mbac.yaml with the paper's
+    # hyperparameters unchanged (10k random steps, so at most 20k updates).
+    from harness.algorithms.mbac import train
+
+    configure_torch(1)
+    seed_everything(0)
+    ctx = StopAtTarget(
+        seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=30_000, eval_every=2000, eval_episodes=10,
+        checkpoint_every=10**9, checkpoint_path=tmp_path / "checkpoint.pt", config_hash="learning-test",
+        device="cpu", log=logging.getLogger("test"), show_progress=False,
+    )
+    started = time.perf_counter()
+    with pytest.raises(TargetReached) as reached:
+        train(ctx, MBACHyperparameters(mle_coefficient=1.0))
+    logging.getLogger("test").warning("mbac learning test: %.1f at step %d after %.0f s", reached.value.mean_return,
+                                      reached.value.step, time.perf_counter() - started)
+    assert reached.value.mean_return >= 900.0
+    assert reached.value.step <= 30_000
