@@ -70,9 +70,11 @@ budgets:
     eval_every: 2000
     eval_episodes: 10
     notes: >-
-      InvertedPendulum at the paper's 30k steps and settings, 3 of its 4 runs per arm. Pusher (60k steps per
-      run, a reg-VAML refit costing ~15x an MLE refit through the actor and critics) does not fit two cores
-      in a few hours alongside it, so the reduced verdict rests on InvertedPendulum, where the paper saw no
+      InvertedPendulum at the paper's 30k steps and settings, 3 of its 4 runs per arm. Measured on one shared
+      core: an MLE run ~10 min (33 env steps/s with updates), a reg-VAML run ~25-30 min (14 steps/s: a later
+      refit costs 11.5 s against MLE's 0.9 s, the VAML loss and its validation running through the actor and
+      target critics), so ~2 CPU-hours, ~1 h on 2 cores. Pusher (60k steps, 250 refits per run) would add
+      ~5.5 CPU-hours at 3 seeds, so the reduced verdict rests on InvertedPendulum, where the paper saw no
       difference; the Pusher half of the claim (MLE better) needs the paper budget.
   paper:
     seeds: 4

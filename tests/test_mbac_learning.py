@@ -38,7 +38,9 @@ def test_mbac_mle_balances_the_inverted_pendulum_within_30k_steps(tmp_path) -> N
     # evaluation is the mean of 10 deterministic episodes from 10 random initial states, so >= 900 needs most
     # of them to balance for (nearly) all 1000 steps: only a learned policy does that. The report's Fig. 3 has
     # both arms at ~1000 by 30k steps; this is the reduced budget of claims/vaml-mbac.yaml with the paper's
-    # hyperparameters unchanged (10k random steps, so at most 20k updates).
+    # hyperparameters unchanged (10k random steps, so at most 20k updates). Seed 0 scores 27-135 up to 24k
+    # steps and 1000.0 (every episode balanced to the time limit) at 26k, after 490 s on one shared core
+    # (~33 env steps/s with updates); 28k and 30k are the only slack left for platform float differences.
     from harness.algorithms.mbac import train
 
     configure_torch(1)
