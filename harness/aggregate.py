@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from harness.algorithms import get_algorithm
 from harness.claims import Claim
 from harness.results import RunOutputError, RunRecord, dumps_json, read_run, read_table, write_text_atomic
 from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config, run_dir

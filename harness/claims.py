@@ -222,7 +222,7 @@ class Claim(StrictModel):
         algorithm = ALGORITHMS[self.experiment.conditions[condition].algorithm]
         if algorithm.kind == "model_fit_on_runs":
             return SNAPSHOT_FIT_TABLES
-        return TASKS[task].tables
+        return TASKS[task].tables + algorithm.tables
 
     def task_for_slug(self, slug: str) -> str:
         for task in self.experiment.tasks:
