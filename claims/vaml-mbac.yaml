@@ -55,6 +55,7 @@ metric:
         max: the MLE arm at 60k steps on Pusher-v2, Fig. 3 (read off the plot, shared/protocols/vaml.md)
 budgets:
   smoke:
+    tasks: [InvertedPendulum-v5]
     seeds: 2
     steps: 600
     eval_every: 200
@@ -62,7 +63,7 @@ budgets:
     overrides:
       mle: {start_steps: 300, update_after: 300, model_every: 100, model_first_max_epochs: 20}
       reg-vaml: {start_steps: 300, update_after: 300, model_every: 100, model_first_max_epochs: 20}
-    notes: Plumbing only; 300 random steps, 300 updates and 4 model refits per run, both tasks.
+    notes: Plumbing only; 300 random steps, 300 updates and 4 model refits per run (InvertedPendulum: Pusher's reward code is tested in tests/test_mbac.py).
   reduced:
     tasks: [InvertedPendulum-v5]
     seeds: 3
