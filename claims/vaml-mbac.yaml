@@ -63,7 +63,7 @@ budgets:
     overrides:
       mle: {start_steps: 300, update_after: 300, model_every: 100, model_first_max_epochs: 20}
       reg-vaml: {start_steps: 300, update_after: 300, model_every: 100, model_first_max_epochs: 20}
-    notes: Plumbing only; 300 random steps, 300 updates and 4 model refits per run (InvertedPendulum: Pusher's reward code is tested in tests/test_mbac.py).
+    notes: "Plumbing only; 300 random steps, 300 updates and 4 model refits per run, InvertedPendulum only (Pusher's reward code is tested in tests/test_mbac.py)."
   reduced:
     tasks: [InvertedPendulum-v5]
     seeds: 3
