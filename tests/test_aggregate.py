@@ -225,7 +225,7 @@ def test_an_algorithms_own_table_is_pooled_per_condition_and_drawn(tmp_path: Pat
     assert pooled["mle"][1]["value_aware_error"]["point"] == pytest.approx(10.0 + 0.5 + 4.0)  # seeds 0 and 1
     assert pooled["reg-vaml"][0]["value_aware_error"]["point"] == pytest.approx(0.5 + 3.0)
     assert pooled["reg-vaml"][0]["nll"]["point"] == pytest.approx(1.0)
-    assert set(stats["tables"]["model_fits"]) == {"invertedpendulum-v5", "pusher-v5"}
+    assert set(stats["tables"]["model_fits"]) == {t.lower() for t in claim.tasks_for("smoke")}  # every task has it
     figures = json.loads((aggregate_claim(claim, "smoke", results).parent / "figures" / "index.json").read_text())
     assert "model_diagnostics" in [f["name"] for f in figures]
 
