@@ -95,14 +95,6 @@ class MBACAgent(SACAgent):
         self.model_generator = torch.Generator(device=device).manual_seed(derive_seed(seed, "mbac-model"))
         self.model_fits: list[tuple[int, float, float, float, int, float]] = []
 
-    def soft_value(self, obs: torch.Tensor) -> torch.Tensor:
-        """V(s) = E_{a~pi}[min_i Qbar_i(s, a) - alpha log pi(a|s)], one action per state: (..., obs_dim) -> (...).
-        Differentiable in `obs` (pathwise through the policy's sample too); Qbar's parameters never need grads."""
-        flat = obs.reshape(-1, obs.shape[-1])
-        action, log_prob = self.actor.sample(flat)
-        q = torch.amin(self.critic_target(flat, action), dim=0)
-        return (q - self.alpha() * log_prob).reshape(obs.shape[:-1])
-
     def critic_target_values(self, batch: Transitions, alpha: torch.Tensor) -> torch.Tensor:
         """Eq. 7 with K model samples: mean_k [r(s, a, s'_k) + gamma (1 - done(s'_k)) (min_i Qbar_i(s'_k, a'_k)
         - alpha log pi(a'_k|s'_k))], s'_k ~ P_hat(s, a), a'_k ~ pi(s'_k) (App. B: the average of the clipped

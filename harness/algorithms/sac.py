@@ -95,6 +95,16 @@ class SACAgent:
 
         polyak_update(self.critic_target, self.critic, hp.tau)
 
+    def soft_value(self, obs: torch.Tensor, actions: int = 1) -> torch.Tensor:
+        """V(s) = E_{a~pi}[min_i Qbar_i(s, a) - alpha log pi(a|s)], the mean over `actions` reparameterized
+        samples per state: (..., obs_dim) -> (...). Differentiable in `obs` (through the policy's sample too);
+        the target critics' parameters never get gradients."""
+        flat = obs.reshape(-1, obs.shape[-1])
+        repeated = flat.repeat(actions, 1) if actions > 1 else flat  # (actions * n, obs_dim)
+        action, log_prob = self.actor.sample(repeated)
+        soft_q = torch.amin(self.critic_target(repeated, action, detach_params=True), dim=0) - self.alpha() * log_prob
+        return soft_q.reshape(actions, -1).mean(dim=0).reshape(obs.shape[:-1])
+
     def snapshot(self) -> dict[str, Any]:
         """What a soft value V(s) = E_pi[min Q_target - alpha log pi] needs (harness/experiments/snapshot_models.py)."""
         return {"actor": self.actor.state_dict(), "critic_target": self.critic_target.state_dict(),

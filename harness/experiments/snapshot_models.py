@@ -28,21 +28,14 @@ COLUMNS = ("step", "value_aware_error", "nll", "mean_std", "epochs", "converged"
 
 
 class SoftValue:
-    """V(s) = mean over `actions` reparameterized a ~ pi(.|s) of min_i Qbar_i(s, a) - alpha log pi(a|s).
-
-    The networks are frozen; V stays differentiable in s (the VAML loss's pathwise gradient goes through it).
-    """
+    """A frozen snapshot's soft value (SACAgent.soft_value) averaged over `actions` policy samples per state."""
 
     def __init__(self, agent: SACAgent, actions: int):
-        self.actor, self.critic, self.alpha, self.actions = agent.actor, agent.critic_target, agent.alpha(), actions
-        self.actor.requires_grad_(False)
+        self.agent, self.actions = agent, actions
+        agent.actor.requires_grad_(False)
 
     def __call__(self, states: torch.Tensor) -> torch.Tensor:
-        flat = states.reshape(-1, states.shape[-1])
-        repeated = flat.repeat(self.actions, 1)  # (actions * n, obs_dim)
-        action, log_prob = self.actor.sample(repeated)
-        soft_q = torch.amin(self.critic(repeated, action, detach_params=True), dim=0) - self.alpha * log_prob
-        return soft_q.reshape(self.actions, -1).mean(dim=0).reshape(states.shape[:-1])
+        return self.agent.soft_value(states, self.actions)
 
 
 def snapshot_paths(run_dir: Path) -> list[Path]:
