@@ -61,6 +61,16 @@ def _steps_axis(ax: plt.Axes) -> None:
     ax.set_xlabel("environment steps")
 
 
+INTERVAL_KEYS = ("point", "ci_low", "ci_high")
+
+
+def _band(ax: plt.Axes, x: list[Any], point: list[float], low: list[float], high: list[float], color: Any,
+          label: str, marker: Optional[str] = None) -> None:
+    """A point estimate as a line over its confidence band."""
+    ax.plot(x, point, color=color, label=label, lw=1.8, marker=marker)
+    ax.fill_between(x, low, high, color=color, alpha=0.2, lw=0)
+
+
 def _ci_percent(stats: dict[str, Any]) -> int:
     return int(round(stats["confidence"] * 100))
 
@@ -76,8 +86,7 @@ def learning_curves(stats: dict[str, Any], folder: Path) -> Figure:
     for ax, task in zip(axes[0], tasks):
         for c in conditions:
             curve = stats["curves"][c][task]
-            ax.plot(curve["steps"], curve["iqm"], color=colors[c], label=_label(stats, c), lw=1.8)
-            ax.fill_between(curve["steps"], curve["ci_low"], curve["ci_high"], color=colors[c], alpha=0.2, lw=0)
+            _band(ax, curve["steps"], curve["iqm"], curve["ci_low"], curve["ci_high"], colors[c], _label(stats, c))
         ax.set_title(task)
         _steps_axis(ax)
         ax.grid(alpha=0.3)
@@ -96,8 +105,7 @@ def sample_efficiency(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     fig, ax = plt.subplots(figsize=(5.2, 3.4), layout="constrained")
     for c in conditions:
         curve = curves[c]
-        ax.plot(curve["steps"], curve["iqm"], color=colors[c], label=_label(stats, c), lw=1.8)
-        ax.fill_between(curve["steps"], curve["ci_low"], curve["ci_high"], color=colors[c], alpha=0.2, lw=0)
+        _band(ax, curve["steps"], curve["iqm"], curve["ci_low"], curve["ci_high"], colors[c], _label(stats, c))
     _steps_axis(ax)
     ax.set_ylabel(f"IQM {_score_axis(stats)}")
     ax.grid(alpha=0.3)
@@ -443,31 +451,29 @@ def predicted_std_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figu
 # -- models fit on training runs' snapshots (VAML Sec. 5.2) ---------------------------------------------------
 
 
-_SNAPSHOT_PANELS = (
-    ("value_aware_error", "test value-aware error", "log"),
-    ("nll", "test NLL (nats)", "linear"),
-    ("mean_std", "mean predicted std", "log"),
-)
-
-
-def snapshot_fits(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    tables = stats.get("tables", {}).get("snapshot_fit")
+def _per_step_table(stats: dict[str, Any], folder: Path, table: str, panels: tuple[tuple[str, str, str], ...],
+                    name: str, caption: str) -> Optional[Figure]:
+    """A per-run table keyed by env step, pooled over seeds: one row of panels per value column (its label and
+    y scale), one column per task, a line with its CI band per condition."""
+    tables = stats.get("tables", {}).get(table)
     if not tables:
         return None
     tasks, conditions = list(tables), list(stats["conditions"])
     colors = _palette(conditions)
-    fig, axes = plt.subplots(len(_SNAPSHOT_PANELS), len(tasks), figsize=(4.4 * len(tasks), 2.7 * len(_SNAPSHOT_PANELS)),
+    fig, axes = plt.subplots(len(panels), len(tasks), figsize=(4.4 * len(tasks), 2.8 * len(panels)),
                              squeeze=False, layout="constrained", sharex="col")
     for col, task in enumerate(tasks):
-        for row, (value, ylabel, scale) in enumerate(_SNAPSHOT_PANELS):
+        for row, (value, ylabel, scale) in enumerate(panels):
             ax = axes[row][col]
             for c in conditions:
-                rows = tables[task][c]
-                steps = [int(r["step"]) for r in rows]
-                ax.plot(steps, [r[value]["point"] for r in rows], "o-", color=colors[c], label=_label(stats, c), lw=1.6)
-                ax.fill_between(steps, [r[value]["ci_low"] for r in rows], [r[value]["ci_high"] for r in rows],
-                                color=colors[c], alpha=0.2, lw=0)
-            ax.set_yscale(scale)
+                rows = tables[task].get(c)
+                if rows:
+                    _band(ax, [int(r["step"]) for r in rows], *([r[value][k] for r in rows] for k in INTERVAL_KEYS),
+                          colors[c], _label(stats, c), marker="o" if len(rows) < 10 else None)
+            if scale == "symlog":
+                ax.set_yscale("symlog", linthresh=1e-2)  # errors can grow by orders of magnitude (Fig. 2)
+            else:
+                ax.set_yscale(scale)
             ax.grid(alpha=0.3)
             if col == 0:
                 ax.set_ylabel(ylabel)
@@ -475,11 +481,19 @@ def snapshot_fits(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                 ax.set_title(task)
         _steps_axis(axes[-1][col])
     axes[0][-1].legend(loc="best", fontsize=8)
-    return _save(fig, folder, "snapshot_fits",
-                 "Models fit on each snapshot of the SAC runs (x: the snapshot's step; the data are the replay up to "
-                 "it), scored on held-out transitions under that snapshot's soft value: value-aware error (Eq. 8; the "
-                 "report's Fig. 2), NLL and mean predicted std. Mean over seeds with "
-                 f"{_ci_percent(stats)}% bootstrap CIs.")
+    return _save(fig, folder, name, caption)
+
+
+def snapshot_fits(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    return _per_step_table(
+        stats, folder, "snapshot_fit",
+        (("value_aware_error", "test value-aware error", "log"), ("nll", "test NLL (nats)", "linear"),
+         ("mean_std", "mean predicted std", "log")),
+        "snapshot_fits",
+        "Models fit on each snapshot of the SAC runs (x: the snapshot's step; the data are the replay up to it), "
+        "scored on held-out transitions under that snapshot's soft value: value-aware error (Eq. 8; the report's "
+        f"Fig. 2), NLL and mean predicted std. Mean over seeds with {_ci_percent(stats)}% bootstrap CIs.",
+    )
 
 
 def data_run_curves(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
@@ -490,8 +504,7 @@ def data_run_curves(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.2), squeeze=False, layout="constrained")
     for ax, task in zip(axes[0], tasks):
         curve = data["curves"][task]
-        ax.plot(curve["steps"], curve["iqm"], color="#444444", lw=1.8, label=data["label"])
-        ax.fill_between(curve["steps"], curve["ci_low"], curve["ci_high"], color="#444444", alpha=0.2, lw=0)
+        _band(ax, curve["steps"], curve["iqm"], curve["ci_low"], curve["ci_high"], "#444444", data["label"])
         ax.set_title(task)
         _steps_axis(ax)
         ax.grid(alpha=0.3)
@@ -506,36 +519,13 @@ def data_run_curves(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
 
 def model_diagnostics(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     """The VAML report's Fig. 3 (model panels): held-out value-aware error and NLL at each refit, per condition."""
-    tables = stats.get("tables", {}).get("model_fits")
-    if not tables:
-        return None
-    tasks, conditions = list(tables), list(stats["conditions"])
-    colors = _palette(conditions)
-    panels = (("value_aware_error", "value-aware error (Eq. 8)"), ("nll", "NLL (nats / transition)"))
-    fig, axes = plt.subplots(len(panels), len(tasks), figsize=(4.4 * len(tasks), 3.0 * len(panels)),
-                             squeeze=False, layout="constrained")
-    for col, task in enumerate(tasks):
-        for row, (column, ylabel) in enumerate(panels):
-            ax = axes[row][col]
-            for c in conditions:
-                rows = tables[task].get(c)
-                if not rows:
-                    continue
-                steps = [int(r["step"]) for r in rows]
-                point = [r[column]["point"] for r in rows]
-                ax.plot(steps, point, color=colors[c], label=_label(stats, c), lw=1.5)
-                ax.fill_between(steps, [r[column]["ci_low"] for r in rows], [r[column]["ci_high"] for r in rows],
-                                color=colors[c], alpha=0.2, lw=0)
-            if column == "value_aware_error":
-                ax.set_yscale("symlog", linthresh=1e-2)  # MLE's error can grow by orders of magnitude (Fig. 2)
-                ax.set_title(task)
-            ax.set_ylabel(ylabel)
-            _steps_axis(ax)
-            ax.grid(alpha=0.3)
-    axes[0][-1].legend(loc="best", fontsize=8)
-    return _save(fig, folder, "model_diagnostics",
-                 "Dynamics model at each refit, on the refit's 20% holdout: value-aware error under the agent's "
-                 f"current soft value (top) and NLL (bottom); mean over seeds with {_ci_percent(stats)}% CIs.")
+    return _per_step_table(
+        stats, folder, "model_fits",
+        (("value_aware_error", "value-aware error (Eq. 8)", "symlog"), ("nll", "NLL (nats / transition)", "linear")),
+        "model_diagnostics",
+        "Dynamics model at each refit, on the refit's 20% holdout: value-aware error under the agent's current "
+        f"soft value (top) and NLL (bottom); mean over seeds with {_ci_percent(stats)}% CIs.",
+    )
 
 
 FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
