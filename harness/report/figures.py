@@ -487,7 +487,7 @@ def _per_step_table(stats: dict[str, Any], folder: Path, table: str, panels: tup
 def snapshot_fits(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     return _per_step_table(
         stats, folder, "snapshot_fit",
-        (("value_aware_error", "test value-aware error", "log"), ("nll", "test NLL (nats)", "linear"),
+        (("value_aware_error", "test value-aware error", "log"), ("nll", "test NLL (nats, symmetric log)", "symlog"),
          ("mean_std", "mean predicted std", "log")),
         "snapshot_fits",
         "Models fit on each snapshot of the SAC runs (x: the snapshot's step; the data are the replay up to it), "
