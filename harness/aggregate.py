@@ -267,7 +267,7 @@ def _scalar_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
 def _tables(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str],
             reps: int, label: str) -> dict[str, Any]:
     """Each run's tables: "grouped" ones pooled over seeds (mean and CI per key), "first_seed" ones kept as
-    seed 0 wrote them."""
+    seed 0 wrote them, "per_seed" ones kept whole with a `seed` column."""
     result: dict[str, dict[str, Any]] = {}
     for t in tasks:
         for c in conditions:
@@ -276,6 +276,8 @@ def _tables(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditio
                 tables = [read_table(r.path / f"{spec.name}.csv", spec.keys, spec.values) for r in records]
                 if spec.summary == "first_seed":
                     rows = tables[0]
+                elif spec.summary == "per_seed":
+                    rows = [dict(row, seed=r.summary.seed) for r, table in zip(records, tables) for row in table]
                 else:
                     rows = _grouped_rows(spec, tables, reps, f"{label}/table/{spec.name}/{c}/{t}",
                                          [r.path for r in records])

@@ -101,7 +101,9 @@ class Experiment(StrictModel):
     )
     data_condition: Optional[str] = Field(
         None, description="model_fit_on_runs (required): the rl condition whose runs write the snapshots that "
-        "every other condition's runs fit models on (same task and seed); it is not one of the compared arms."
+        "every other condition's runs fit models on (same task and seed). rl (optional): the condition that "
+        "pretrains what other conditions build on (an lsp policy continued, stacked on or used as a behaviour "
+        "policy; its runs keep their final agent and replay). Either way it is not one of the compared arms."
     )
 
 
@@ -139,6 +141,10 @@ class Budget(StrictModel):
     checkpoint_every: Optional[int] = Field(
         None, ge=1, description="Env steps between checkpoints (taken at the next episode end); default steps/10."
     )
+    data_steps: Union[int, dict[str, int], None] = Field(
+        None, description="rl claims with a data condition: env steps of its (pretraining) runs, or a mapping "
+        "task -> steps (default: `steps`)."
+    )
     snapshot_every: Optional[int] = Field(
         None, ge=1, description="model_fit_on_runs (required): env steps between the data runs' snapshots "
         "(policy, critics, temperature; the replay is saved once)."
@@ -156,6 +162,12 @@ class Budget(StrictModel):
         if self.steps is None:
             return 0
         return self.steps if isinstance(self.steps, int) else self.steps[task]
+
+    def data_steps_for(self, task: str) -> int:
+        """Env steps of a data condition's run."""
+        if self.data_steps is None:
+            return self.steps_for(task)
+        return self.data_steps if isinstance(self.data_steps, int) else self.data_steps[task]
 
 
 class Budgets(StrictModel):
@@ -288,11 +300,13 @@ def _task_kind(experiment_kind: str) -> str:
 def _check_data_condition(claim: Claim) -> None:
     data = claim.experiment.data_condition
     if claim.experiment.kind != "model_fit_on_runs":
-        if data is not None:
-            raise FieldError("experiment.data_condition", "only model_fit_on_runs claims have one")
         for name in BUDGET_NAMES:
             if claim.budget(name).snapshot_every is not None:
                 raise FieldError(f"budgets.{name}.snapshot_every", "only model_fit_on_runs claims have it")
+        if claim.experiment.kind == "rl":
+            _check_pretraining(claim)
+        elif data is not None:
+            raise FieldError("experiment.data_condition", "only rl and model_fit_on_runs claims have one")
         return
     for name in BUDGET_NAMES:
         budget = claim.budget(name)
@@ -304,6 +318,62 @@ def _check_data_condition(claim: Claim) -> None:
             if getattr(claim.hyperparameters_for(data, name), "buffer_size", 0) < budget.steps_for(task):
                 raise FieldError(f"experiment.conditions.{data}.hyperparameters.buffer_size",
                                  f"must hold every step of budget {name!r} (snapshots index the final replay)")
+
+
+def reads_data_run(claim: Claim, condition: str, budget: str) -> bool:
+    """Whether a condition's runs read the data condition's runs (same task, seed and budget)."""
+    data = claim.experiment.data_condition
+    if data is None or condition == data:
+        return False
+    if claim.experiment.kind == "model_fit_on_runs":
+        return True
+    return bool(getattr(claim.hyperparameters_for(condition, budget), "reads_pretrained", False))
+
+
+def _check_pretraining(claim: Claim) -> None:
+    """An rl claim's data condition pretrains an LSP that the conditions reading it continue or build on."""
+    data = claim.experiment.data_condition
+    for name in BUDGET_NAMES:
+        budget = claim.budget(name)
+        readers = [c for c in claim.conditions_for(name) if reads_data_run(claim, c, name)]
+        if data is None:
+            if readers:
+                raise FieldError(f"experiment.conditions.{readers[0]}.hyperparameters",
+                                 "reads a pretrained policy: the claim needs experiment.data_condition")
+            if budget.data_steps is not None:
+                raise FieldError(f"budgets.{name}.data_steps", "only claims with a data condition have it")
+            continue
+        if readers and data not in claim.conditions_for(name):
+            raise FieldError(f"budgets.{name}.conditions", f"must include the data condition {data!r}")
+        _check_steps(f"budgets.{name}.data_steps", budget.data_steps, claim.tasks_for(name))
+        for task in claim.tasks_for(name):
+            if budget.eval_every is not None and budget.eval_every > budget.data_steps_for(task):
+                raise FieldError(f"budgets.{name}.data_steps", f"is below eval_every for {task!r}")
+    if data is None:
+        return
+    if data not in claim.experiment.conditions:
+        raise FieldError("experiment.data_condition", f"{data!r} is not one of experiment.conditions")
+    condition = claim.experiment.conditions[data]
+    if condition.algorithm != "lsp" or condition.hyperparameters.reads_pretrained:
+        raise FieldError(f"experiment.conditions.{data}",
+                         "an rl claim's data condition must be a fresh lsp policy (it is what the others build on)")
+
+
+def _check_steps(field: str, steps: Union[int, dict[str, int], None], tasks: list[str]) -> None:
+    if steps is None:
+        return
+    if isinstance(steps, int):
+        if steps < 1:
+            raise FieldError(field, "must be ≥ 1")
+        return
+    for task, value in steps.items():
+        if task not in tasks:
+            raise FieldError(f"{field}.{task}", "not one of this budget's tasks")
+        if value < 1:
+            raise FieldError(f"{field}.{task}", "must be ≥ 1")
+    missing = [t for t in tasks if t not in steps]
+    if missing:
+        raise FieldError(field, f"missing task {missing[0]!r}")
 
 
 def _check_conditions(claim: Claim) -> None:

@@ -11,7 +11,7 @@ import random
 import time
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Callable, Protocol
 
 import numpy as np
 import torch
@@ -25,6 +25,8 @@ from harness.tasks import make_env
 
 
 REPLAY_FILE = "replay.pt"
+FINAL_STATE_FILE = "final_state.pt"
+"""A data run's last agent and replay, which the runs that build on it read (harness/algorithms/lsp.py)."""
 
 
 def snapshot_name(step: int) -> str:
@@ -57,6 +59,8 @@ class RunContext:
         log: logging.Logger, show_progress: bool | None = None, resumable: bool = True,
         snapshot_every: int | None = None,
         out_dir: Path | None = None,
+        keep_final_state: bool = False,
+        source: Any = None,
     ):
         self.seed = seed
         self.env_id = env_id
@@ -71,6 +75,11 @@ class RunContext:
         self.log = log
         self.resumable = resumable
         self.snapshot_every = snapshot_every
+        self.keep_final_state = keep_final_state
+        self.source = source
+        """The finished data run (harness.results.RunRecord) this run builds on, else None."""
+        self.wrap_env: Callable[[Any], Any] | None = None
+        """Set by a training loop before it makes envs: wraps training and evaluation envs alike (stacking)."""
         # Where per-run tables go: the runner's partial directory, which holds the checkpoint too.
         self.out_dir = out_dir if out_dir is not None else checkpoint_path.parent
         self.curve: list[CurvePoint] = []
@@ -86,7 +95,8 @@ class RunContext:
 
     # -- environments -------------------------------------------------------------------------------------
     def make_env(self):  # type: ignore[no-untyped-def]
-        return make_env(self.env_id, self.env_kwargs)
+        env = make_env(self.env_id, self.env_kwargs)
+        return env if self.wrap_env is None else self.wrap_env(env)
 
     @property
     def train_env_seed(self) -> int:
@@ -160,6 +170,10 @@ class RunContext:
     def save_replay(self, buffer_state: dict[str, Any]) -> None:
         if self.snapshot_every is not None:
             write_torch_file(self.checkpoint_path.parent / REPLAY_FILE, buffer_state)
+
+    def save_final_state(self, state: dict[str, Any]) -> None:
+        if self.keep_final_state:
+            write_torch_file(self.checkpoint_path.parent / FINAL_STATE_FILE, state)
 
     def restore(self) -> tuple[int, dict[str, Any]] | None:
         """(step, algorithm state) from the last valid checkpoint of this configuration, or None to start fresh."""

@@ -69,7 +69,7 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     log.info("run %s: %s, config %s", spec.label(), condition.algorithm, digest)
     if algorithm.kind == "rl":
         outcome = _train_rl(entry, claim, spec, config, digest, hyperparameters, work, algorithm.resumable,
-                            device, show_progress)
+                            device, show_progress, results)
         missing = [t.name for t in algorithm.tables if not (work / f"{t.name}.csv").is_file()]
         if missing:
             raise RunError(f"{spec.label()}: {condition.algorithm} wrote no {', '.join(missing)} table")
@@ -130,16 +130,19 @@ class Outcome:
     startup_seconds: Optional[float] = None
 
 
-def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyperparameters, work: Path,
-              resumable: bool, device: str, show_progress: bool | None) -> Outcome:  # type: ignore[no-untyped-def]
+def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyperparameters, work: Path,  # type: ignore[no-untyped-def]
+              resumable: bool, device: str, show_progress: bool | None, results: Path | str) -> Outcome:
     budget = claim.budget(spec.budget)
+    source = data_run(claim, spec)
+    data = None if source is None else _finished_data_run(run_dir(results, source), config["data_config_hash"])
     started = time.perf_counter()
     ctx = RunContext(
         seed=spec.seed, env_id=spec.task, env_kwargs=dict(config["env_kwargs"]), total_steps=config["steps"],
         eval_every=budget.eval_every, eval_episodes=budget.eval_episodes,
         checkpoint_every=checkpoint_interval(claim, spec), checkpoint_path=work / CHECKPOINT_FILE,
         config_hash=digest, device=device, log=log, show_progress=show_progress, resumable=resumable, out_dir=work,
-        snapshot_every=config.get("snapshot_every"),
+        snapshot_every=config.get("snapshot_every"), keep_final_state=config.get("keep_final_state", False),
+        source=data,
     )
     try:
         policy = train(ctx, hyperparameters)
@@ -159,7 +162,7 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
         module_name, function_name = analysis.entry_point.split(":")
         analyze = getattr(importlib.import_module(module_name), function_name)
         log.info("analysis %s: %d episodes with the stochastic policy", analysis.name, budget.analysis_episodes)
-        scalars.update(analyze(ctx.make_env, policy.act, budget.analysis_episodes, spec.seed, work))
+        scalars.update(analyze(ctx.make_env, policy, budget.analysis_episodes, spec.seed, work))
     steps_run = ctx.total_steps - (ctx.resumed_from_step or 0)
     return Outcome(scalars, ctx.curve, ctx.timing, ctx.elapsed(), steps_run / wall if wall > 0 else 0.0,
                    ctx.resumed_from_step, ctx.startup_seconds)

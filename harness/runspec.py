@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from harness.claims import Claim
+from harness.claims import Claim, reads_data_run
 from harness.results import RUN_SCHEMA_VERSION
 from harness.tasks import task_slug
 
@@ -61,11 +61,19 @@ def claim_dir(results: Path | str, budget: str, claim_id: str) -> Path:
 
 
 def data_run(claim: Claim, spec: RunSpec) -> RunSpec | None:
-    """The run whose snapshots a model-fitting run reads (same task, seed and budget), or None."""
-    data = claim.experiment.data_condition
-    if data is None or spec.condition == data:
+    """The run a run reads (same task, seed and budget): the snapshots a model fit reads, the pretrained policy
+    an lsp run continues or builds on; None for runs that read nothing."""
+    if not reads_data_run(claim, spec.condition, spec.budget):
         return None
-    return RunSpec(spec.claim, data, spec.task, spec.seed, spec.budget)
+    return RunSpec(spec.claim, claim.experiment.data_condition, spec.task, spec.seed, spec.budget)
+
+
+def run_steps(claim: Claim, spec: RunSpec) -> int:
+    """Env steps of an rl run (a data condition's may differ: budgets.<name>.data_steps)."""
+    budget = claim.budget(spec.budget)
+    if spec.condition == claim.experiment.data_condition:
+        return budget.data_steps_for(spec.task)
+    return budget.steps_for(spec.task)
 
 
 def resolved_config(claim: Claim, spec: RunSpec) -> dict[str, Any]:
@@ -74,7 +82,10 @@ def resolved_config(claim: Claim, spec: RunSpec) -> dict[str, Any]:
     budget = claim.budget(spec.budget)
     config = _own_config(claim, spec, condition, budget)
     if spec.condition == claim.experiment.data_condition:
-        config["snapshot_every"] = budget.snapshot_every
+        if claim.experiment.kind == "model_fit_on_runs":
+            config["snapshot_every"] = budget.snapshot_every
+        else:
+            config["keep_final_state"] = True
     source = data_run(claim, spec)
     if source is not None:  # a new data run means new fits
         config["data_config_hash"] = config_hash(resolved_config(claim, source))
@@ -90,7 +101,7 @@ def _own_config(claim: Claim, spec: RunSpec, condition: Any, budget: Any) -> dic
         "hyperparameters": claim.hyperparameters_for(spec.condition, spec.budget).model_dump(mode="json"),
         "task": spec.task,
         "env_kwargs": claim.experiment.env_kwargs.get(spec.task, {}),
-        "steps": budget.steps_for(spec.task),
+        "steps": run_steps(claim, spec),
         "eval_every": budget.eval_every,
         "eval_episodes": budget.eval_episodes,
         "metric": claim.metric.model_dump(mode="json", exclude={"normalize"}),
@@ -104,4 +115,4 @@ def config_hash(config: dict[str, Any]) -> str:
 
 def checkpoint_interval(claim: Claim, spec: RunSpec) -> int:
     budget = claim.budget(spec.budget)
-    return budget.checkpoint_every or max(1, budget.steps_for(spec.task) // 10)
+    return budget.checkpoint_every or max(1, run_steps(claim, spec) // 10)

@@ -21,7 +21,8 @@ class TableSpec:
     """A per-run table (`<name>.csv` in the run directory) and how aggregation summarizes it.
 
     "grouped": rows with equal `keys` are pooled over seeds into a mean with a bootstrap CI per value column;
-    "first_seed": the rows of seed 0 are kept as they are (example trajectories for a figure).
+    "first_seed": the rows of seed 0 are kept as they are (example trajectories for a figure);
+    "per_seed": every seed's rows are kept, each with its seed (a figure panel per training seed).
     """
 
     name: str
@@ -36,7 +37,8 @@ class Analysis:
 
     name: str
     entry_point: str
-    """`module:function(env_factory, act, episodes, seed, out_dir) -> dict[str, float]`."""
+    """`module:function(env_factory, policy, episodes, seed, out_dir) -> dict[str, float]`, `policy` the
+    trained agent (harness.run_context.Policy: `act`, `act_deterministic`, and what else the analysis needs)."""
     scalars: tuple[str, ...]
     tables: tuple[TableSpec, ...] = ()
 
@@ -153,6 +155,26 @@ _MULTIGOAL_TASKS = [
     ),
 ]
 
+HEADING_MODES = ("resampled", "fixed", "deterministic")
+HEADING_STATISTICS = ("mean_resultant_length", "rayleigh_p", "sector_entropy", "weighted_resultant_length",
+                      "circular_std", "moved_fraction", "mean_distance", "mean_heading", "concentrated")
+_HEADING_DIVERSITY = Analysis(
+    "heading_diversity", "harness.envs.ant_directions:heading_diversity",
+    scalars=tuple(f"{name}_{mode}" for mode in HEADING_MODES for name in HEADING_STATISTICS),
+    tables=(TableSpec("headings", keys=("mode", "episode"), values=("dx", "dy"), summary="per_seed"),),
+)
+"""Where the rollouts of a trained policy go, per latent sampling mode (harness/envs/ant_directions.py)."""
+
+_ANT_TASKS = [
+    TaskInfo(
+        "AntAnyDirection-v5", 107, 8, 1000, "the LSP authors' multi-direction ant (rllab Ant)",
+        f"{_V5}; harness/envs/ant_directions.py: Ant-v5 with the xy speed as the progress reward and the "
+        "authors' weights (survive 0.05, control 0.005, contact 5e-4); torso x, y kept in the observation as in "
+        "rllab's; v5's contact forces and joint layout differ from rllab's ant.",
+        analysis=_HEADING_DIVERSITY,
+    ),
+]
+
 _ENTROPY_TABLE = (
     TableSpec("entropy", keys=("setting", "estimator"), values=("estimate", "truth", "error", "headline")),
 )
@@ -204,7 +226,7 @@ _VAML_STUDIES = [
 ]
 
 TASKS: dict[str, Union[TaskInfo, StudyInfo]] = {
-    info.env_id: info for info in [*_MUJOCO_TASKS, *_MULTIGOAL_TASKS, *_STUDIES, *_VAML_STUDIES]
+    info.env_id: info for info in [*_MUJOCO_TASKS, *_ANT_TASKS, *_MULTIGOAL_TASKS, *_STUDIES, *_VAML_STUDIES]
 }
 
 

@@ -12,14 +12,14 @@ from typing import Any, Mapping
 from harness.algorithms import get_algorithm
 from harness.claims import BUDGET_NAMES, Claim, ClaimError, load_claims
 from harness.runspec import (
-    RunSpec, claim_dir, config_hash, data_run, expand_runs, resolved_config, run_dir,
+    RunSpec, claim_dir, config_hash, data_run, expand_runs, resolved_config, run_dir, run_steps,
 )
 from harness.tasks import PATH_COMPONENT, StudyInfo, task_info
 
 DEFAULT_BUDGET = "reduced"
 NAME_PATTERN = PATH_COMPONENT.pattern.strip("^$")
-EVAL_SECONDS_PER_STEP = 3e-4
-MODEL_FIT_MINUTES = 240  # every snapshot of a paper-budget run fit to convergence, VAML's value passes included  # a policy forward pass + one MuJoCo step, generously
+EVAL_SECONDS_PER_STEP = 3e-4  # a policy forward pass + one MuJoCo step, generously
+MODEL_FIT_MINUTES = 240  # every snapshot of a paper-budget run fit to convergence, VAML's value passes included
 
 
 class WorkflowError(Exception):
@@ -101,9 +101,11 @@ class Pipeline:
         info = task_info(spec.task)
         if isinstance(info, StudyInfo):
             return 2048
-        if data_run(claim, spec) is not None:  # a model fit holds the data run's replay and a small model
+        source = data_run(claim, spec)
+        if self._is_model_fit(claim, spec):  # a model fit holds the data run's replay and a small model
             return 2048
-        steps = claim.budget(spec.budget).steps_for(spec.task)
+        # A continued run holds its data run's replay too.
+        steps = run_steps(claim, spec) + (0 if source is None else run_steps(claim, source))
         capacity = min(getattr(claim.hyperparameters_for(spec.condition, spec.budget), "buffer_size", steps), steps)
         buffer_bytes = capacity * (2 * info.obs_dim + info.act_dim + 2) * 4
         # Buffer, its copy in a checkpoint and the serialized checkpoint, on top of torch + MuJoCo (~1 GB).
@@ -112,9 +114,13 @@ class Pipeline:
     def run_device(self, wildcards: Any) -> str:
         """The torch device of one run: --config device for training runs; the (numpy-sized) studies stay on CPU."""
         spec = self.spec(wildcards)
-        if isinstance(task_info(spec.task), StudyInfo) or data_run(self.claims[spec.claim], spec) is not None:
+        if isinstance(task_info(spec.task), StudyInfo) or self._is_model_fit(self.claims[spec.claim], spec):
             return "cpu"  # studies and model fits are small models on CPU tensors
         return self.device
+
+    @staticmethod
+    def _is_model_fit(claim: Claim, spec: RunSpec) -> bool:
+        return claim.experiment.kind == "model_fit_on_runs" and data_run(claim, spec) is not None
 
     def gpu(self, wildcards: Any) -> int:
         """GPUs a run asks the scheduler for (Snakemake's standard `gpu` resource; SLURM's --gpus)."""
@@ -127,10 +133,10 @@ class Pipeline:
         info = task_info(spec.task)
         if isinstance(info, StudyInfo):
             return info.minutes
-        if data_run(claim, spec) is not None:
+        if self._is_model_fit(claim, spec):
             return MODEL_FIT_MINUTES
         budget = claim.budget(spec.budget)
-        steps = budget.steps_for(spec.task)
+        steps = run_steps(claim, spec)
         algorithm = get_algorithm(claim.experiment.conditions[spec.condition].algorithm)
         evaluations = -(-steps // budget.eval_every)
         eval_seconds = evaluations * budget.eval_episodes * task_info(spec.task).max_episode_steps * EVAL_SECONDS_PER_STEP

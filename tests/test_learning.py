@@ -10,25 +10,9 @@ import pytest
 from harness.hyperparameters import SACHyperparameters
 from harness.run_context import RunContext
 from harness.seeding import configure_torch, seed_everything
+from tests.stop_at_target import StopAtTarget, TargetReached
 
 pytestmark = pytest.mark.slow
-
-
-class TargetReached(Exception):
-    def __init__(self, step: int, mean_return: float):
-        self.step, self.mean_return = step, mean_return
-
-
-class StopAtTarget(RunContext):
-    """The runner's context, except that it ends training at the first evaluation at or above `target`."""
-
-    target = 950.0
-
-    def evaluate(self, step, act):  # type: ignore[no-untyped-def]
-        point = super().evaluate(step, act)
-        if point.return_mean >= self.target:
-            raise TargetReached(step, point.return_mean)
-        return point
 
 
 def test_sac_balances_the_inverted_pendulum_within_20k_steps(tmp_path) -> None:
@@ -41,6 +25,7 @@ def test_sac_balances_the_inverted_pendulum_within_20k_steps(tmp_path) -> None:
     configure_torch(1)
     seed_everything(0)
     ctx = StopAtTarget(
+        target=950.0,
         seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=20_000, eval_every=1000, eval_episodes=5,
         checkpoint_every=10**9, checkpoint_path=tmp_path / "checkpoint.pt", config_hash="learning-test",
         device="cpu", log=logging.getLogger("test"), show_progress=False,

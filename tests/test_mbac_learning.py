@@ -8,29 +8,10 @@ import time
 import pytest
 
 from harness.hyperparameters import MBACHyperparameters
-from harness.run_context import RunContext
 from harness.seeding import configure_torch, seed_everything
+from tests.stop_at_target import StopAtTarget, TargetReached
 
 pytestmark = pytest.mark.slow
-
-
-class TargetReached(Exception):
-    def __init__(self, step: int, mean_return: float):
-        self.step, self.mean_return = step, mean_return
-
-
-class StopAtTarget(RunContext):
-    """The runner's context, except that it ends training at the first evaluation at or above `target`."""
-
-    target = 900.0
-
-    def evaluate(self, step, act):  # type: ignore[no-untyped-def]
-        point = super().evaluate(step, act)
-        self.log.warning("mbac learning test: step %d, mean return %.1f, %.0f s", step, point.return_mean,
-                         self.elapsed())
-        if point.return_mean >= self.target:
-            raise TargetReached(step, point.return_mean)
-        return point
 
 
 def test_mbac_mle_balances_the_inverted_pendulum_within_30k_steps(tmp_path) -> None:
@@ -46,6 +27,7 @@ def test_mbac_mle_balances_the_inverted_pendulum_within_30k_steps(tmp_path) -> N
     configure_torch(1)
     seed_everything(0)
     ctx = StopAtTarget(
+        target=900.0,
         seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=30_000, eval_every=2000, eval_episodes=10,
         checkpoint_every=10**9, checkpoint_path=tmp_path / "checkpoint.pt", config_hash="learning-test",
         device="cpu", log=logging.getLogger("test"), show_progress=False,

@@ -40,8 +40,16 @@ def test_positions_are_clipped_and_episodes_truncate_after_30_steps() -> None:
     np.testing.assert_allclose(obs, [7.0, 7.0])
 
 
+class Scripted:
+    """A policy object (what an analysis gets) around an action function."""
+
+    def __init__(self, act):  # type: ignore[no-untyped-def]
+        self.act = act
+
+
 def test_goal_coverage_of_scripted_policies(tmp_path: Path) -> None:
-    right = goal_coverage(lambda: make_env("MultiGoal-v0"), lambda obs: np.array([1.0, 0.0]), 20, 0, tmp_path)
+    right = goal_coverage(lambda: make_env("MultiGoal-v0"), Scripted(lambda obs: np.array([1.0, 0.0])), 20, 0,
+                          tmp_path)
     assert right["reached_fraction"] == 1.0 and right["goal_share_0"] == 1.0
     assert right["goals_covered"] == 1.0 and right["goal_entropy"] == 0.0 and right["left_share"] == 0.0
     rng = np.random.default_rng(0)
@@ -53,10 +61,10 @@ def test_goal_coverage_of_scripted_policies(tmp_path: Path) -> None:
             state["direction"] = directions[rng.integers(4)]
         return state["direction"]
 
-    even = goal_coverage(lambda: make_env("MultiGoal-v0"), four_ways, 400, 0, tmp_path)
+    even = goal_coverage(lambda: make_env("MultiGoal-v0"), Scripted(four_ways), 400, 0, tmp_path)
     assert even["goals_covered"] == 4.0
     assert even["goal_entropy"] == pytest.approx(np.log(4), abs=0.02)
     assert (tmp_path / "trajectories.csv").read_text().startswith("episode,t,x,y\n")
-    left = goal_coverage(lambda: make_env("MultiGoalAsymmetric-v0"), lambda obs: np.array([-0.8, 0.6]), 5, 0,
-                         tmp_path)
+    left = goal_coverage(lambda: make_env("MultiGoalAsymmetric-v0"), Scripted(lambda obs: np.array([-0.8, 0.6])), 5,
+                         0, tmp_path)
     assert left["goal_share_1"] == 1.0 and left["left_share"] == 1.0

@@ -7,7 +7,8 @@ from dataclasses import dataclass
 from typing import Callable
 
 from harness.hyperparameters import (
-    DLDHyperparameters, HMCHyperparameters, Hyperparameters, MBACHyperparameters, S2ACHyperparameters,
+    DLDHyperparameters, HMCHyperparameters, Hyperparameters, LSPHyperparameters, MBACHyperparameters,
+    S2ACHyperparameters, StackedLSPHyperparameters,
     SACHyperparameters, SB3SACHyperparameters, SGLDHyperparameters, SnapshotFitHyperparameters,
     SVGDSamplerHyperparameters, VAMLRealizabilityHyperparameters,
 )
@@ -60,6 +61,16 @@ ALGORITHMS: dict[str, Algorithm] = {
             "Value-aware model-based actor-critic (VAML report, Algorithm 1): SAC with model-sampled critic "
             "targets and an MLE / VAML dynamics model.",
             tables=(MODEL_FITS_TABLE,),
+        ),
+        Algorithm(
+            "lsp", "rl", LSPHyperparameters, "harness.algorithms.lsp:train", True, 60.0,
+            "Latent space policy (Haarnoja et al. 2018a): a = tanh(RealNVP(h; s)), h ~ N(0, I), trained with SAC; "
+            "fresh, continued from the claim's pretrained run, or with that run as behaviour policy.",
+        ),
+        Algorithm(
+            "lsp_stacked", "rl", StackedLSPHyperparameters, "harness.algorithms.lsp:train_stacked", True, 50.0,
+            "A new LSP level on the env with the claim's pretrained LSP frozen inside it (its latent is the "
+            "action): the LSP report's stacked two-level policy.",
         ),
         Algorithm(
             "vaml_snapshot_fit", "model_fit_on_runs", SnapshotFitHyperparameters,

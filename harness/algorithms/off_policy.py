@@ -3,6 +3,7 @@ checkpoints at episode ends (so that a resumed run starts a fresh episode and en
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Callable, Optional
 
 import numpy as np
@@ -16,33 +17,60 @@ StepHook = Callable[[Any, int, ReplayBuffer], None]
 """(agent, env steps so far, replay) after each transition is stored, before that step's updates."""
 
 
+@dataclass(frozen=True)
+class Behaviour:
+    """A behaviour policy for the first `steps` env steps: each episode acts with it with `probability`, else
+    with the agent (the LSP report's Sec. 4.2 baseline). Both kinds of episode fill the replay."""
+
+    act: Callable[[np.ndarray], np.ndarray]
+    probability: float
+    steps: int
+
+
 def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], Any], rng_label: str,
-                     on_step: Optional[StepHook] = None) -> Any:
+                     on_step: Optional[StepHook] = None, initial_state: Optional[dict[str, Any]] = None,
+                     behaviour: Optional[Behaviour] = None) -> Any:
     """`hp` has start_steps, update_after, update_every, gradient_steps, batch_size and buffer_size; the agent
     has act, act_deterministic, update, state_dict and load_state_dict. `on_step` is for work on the whole
-    replay between updates (the model refits of mbac.py); whatever it changes must be in the agent's state."""
+    replay between updates (the model refits of mbac.py); whatever it changes must be in the agent's state.
+
+    `initial_state` ({"agent", "buffer"}, another run's final state) continues that run: no random phase, no
+    update delay. With a `behaviour` policy its episodes replace the random phase."""
     env = ctx.make_env()
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
     agent = make_agent(obs_dim, act_dim)
     # Capacity beyond the run's length is never used; allocating only what is reachable saves memory.
-    buffer = ReplayBuffer(obs_dim, act_dim, min(hp.buffer_size, ctx.total_steps), ctx.device)
+    inherited = 0 if initial_state is None else int(initial_state["buffer"]["size"])
+    buffer = ReplayBuffer(obs_dim, act_dim, min(hp.buffer_size, inherited + ctx.total_steps), ctx.device)
     rng = np.random.default_rng(derive_seed(ctx.seed, rng_label))  # random-phase actions and minibatch indices
+    behaviour_rng = np.random.default_rng(derive_seed(ctx.seed, f"{rng_label}-behaviour"))
+    fresh = initial_state is None and behaviour is None
+    random_steps = hp.start_steps if fresh else 0
+    update_after = hp.update_after if initial_state is None else 0
 
     restored = ctx.restore()
     if restored is None:
         step = 0
+        if initial_state is not None:
+            agent.load_state_dict(initial_state["agent"])
+            buffer.extend_from(initial_state["buffer"])
         obs, _ = env.reset(seed=ctx.train_env_seed)
     else:
         step, state = restored
         agent.load_state_dict(state["agent"])
         buffer.load_state_dict(state["buffer"])
         rng.bit_generator.state = state["rng"]
+        if "behaviour_rng" in state:  # checkpoints written before behaviour policies existed lack it
+            behaviour_rng.bit_generator.state = state["behaviour_rng"]
         restore_env_rng(env, state["env_rng"])
         obs, _ = env.reset()  # checkpoints are taken at episode ends, so a resumed run starts a fresh episode
     obs = np.asarray(obs, dtype=np.float32)
+    by_behaviour = behaviour is not None and step < behaviour.steps and behaviour_rng.random() < behaviour.probability
 
     while step < ctx.total_steps:
-        if step < hp.start_steps:
+        if by_behaviour:
+            action = np.asarray(behaviour.act(obs), dtype=np.float32)  # type: ignore[union-attr]
+        elif step < random_steps:
             action = rng.uniform(-1.0, 1.0, act_dim).astype(np.float32)
         else:
             action = agent.act(obs)
@@ -55,7 +83,7 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
 
         if on_step is not None:
             on_step(agent, step, buffer)
-        if step >= hp.update_after and step % hp.update_every == 0:
+        if step >= update_after and step % hp.update_every == 0:
             for _ in range(hp.gradient_steps):
                 agent.update(buffer.sample(hp.batch_size, rng))
         if ctx.snapshot_due(step):
@@ -68,10 +96,14 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
             if ctx.checkpoint_due(step):
                 ctx.save_checkpoint(step, {
                     "agent": agent.state_dict(), "buffer": buffer.state_dict(),
-                    "rng": rng.bit_generator.state, "env_rng": env_rng_state(env),
+                    "rng": rng.bit_generator.state, "behaviour_rng": behaviour_rng.bit_generator.state,
+                    "env_rng": env_rng_state(env),
                 })
             obs, _ = env.reset()
             obs = np.asarray(obs, dtype=np.float32)
+            by_behaviour = (behaviour is not None and step < behaviour.steps
+                            and behaviour_rng.random() < behaviour.probability)
     ctx.save_replay(buffer.state_dict())
+    ctx.save_final_state({"agent": agent.state_dict(), "buffer": buffer.state_dict()})
     env.close()
     return agent

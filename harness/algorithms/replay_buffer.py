@@ -65,3 +65,14 @@ class ReplayBuffer:
         for name in ("obs", "act", "reward", "next_obs", "terminated"):
             getattr(self, name)[:n] = state[name]
         self.position, self.size = int(state["position"]), n  # type: ignore[arg-type]
+
+    def extend_from(self, state: dict[str, object]) -> None:
+        """Start from another run's replay (a continued run's buffer is larger: the old rows, then room)."""
+        n = int(state["size"])  # type: ignore[arg-type]
+        if n > self.capacity:
+            raise ValueError(f"replay of {n} transitions does not fit a capacity of {self.capacity}")
+        # A replay that wrapped around is stored oldest-first from `position`: unroll it so FIFO order holds.
+        shift = int(state["position"]) if n == int(state["capacity"]) else 0  # type: ignore[arg-type]
+        for name in ("obs", "act", "reward", "next_obs", "terminated"):
+            getattr(self, name)[:n] = torch.roll(state[name], -shift, dims=0)  # type: ignore[arg-type]
+        self.position, self.size = n % self.capacity, n

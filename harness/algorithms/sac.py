@@ -32,7 +32,7 @@ class SACAgent:
     def __init__(self, obs_dim: int, act_dim: int, hp: SACHyperparameters, device: torch.device):
         self.hp = hp
         self.device = device
-        self.actor = TanhGaussianActor(obs_dim, act_dim, hp.hidden_sizes, hp.activation, hp.log_std_bounds).to(device)
+        self.actor = self.make_actor(obs_dim, act_dim).to(device)
         self.critic = EnsembleQ(obs_dim, act_dim, hp.hidden_sizes, hp.activation, n_members=2).to(device)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.actor_optimizer = make_adam(self.actor.parameters(), hp.learning_rate, device)
@@ -45,6 +45,12 @@ class SACAgent:
             self.target_entropy = float(-act_dim if hp.target_entropy == "auto" else hp.target_entropy)
         else:
             self.fixed_alpha = torch.tensor(float(hp.alpha), device=device)
+
+    def make_actor(self, obs_dim: int, act_dim: int) -> torch.nn.Module:
+        """The policy network: anything with `sample(obs) -> (action, log_prob)` and `deterministic(obs)`
+        (the latent space policy, lsp.py, replaces only this)."""
+        hp = self.hp
+        return TanhGaussianActor(obs_dim, act_dim, hp.hidden_sizes, hp.activation, hp.log_std_bounds)
 
     def alpha(self) -> torch.Tensor:
         return self.log_alpha.detach().exp() if self.learn_alpha else self.fixed_alpha

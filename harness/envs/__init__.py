@@ -11,3 +11,7 @@ for _env_id, (_entry_point, _kwargs) in _ENVIRONMENTS.items():
     if _env_id not in registry:
         # 30 steps: the S2AC authors' Multi-goal episode length (shared/protocols/s2ac.md).
         register(id=_env_id, entry_point=_entry_point, kwargs=_kwargs, max_episode_steps=30)
+
+if "AntAnyDirection-v5" not in registry:
+    # Ant-v5 inside keeps its own 1000-step time limit (harness/envs/ant_directions.py).
+    register(id="AntAnyDirection-v5", entry_point="harness.envs.ant_directions:make_ant_any_direction")

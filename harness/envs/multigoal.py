@@ -58,8 +58,8 @@ class MultiGoalEnv(gym.Env):
         return self.position.astype(np.float32), reward, terminated, False, {"goal": goal if terminated else -1}
 
 
-def goal_coverage(make_env: Callable[[], gym.Env], act: Callable[[np.ndarray], np.ndarray], episodes: int,
-                  seed: int, out_dir: Path) -> dict[str, float]:
+def goal_coverage(make_env: Callable[[], gym.Env], policy: Any, episodes: int, seed: int,
+                  out_dir: Path) -> dict[str, float]:
     """Roll out the stochastic policy: which goals do its episodes end at, and how evenly?
 
     Writes goal_hits.csv (share of episodes ending at each goal) and trajectories.csv (the first
@@ -76,7 +76,7 @@ def goal_coverage(make_env: Callable[[], gym.Env], act: Callable[[np.ndarray], n
         path = [obs]
         done, info = False, {"goal": -1}
         while not done:
-            obs, _, terminated, truncated, info = env.step(act(obs))
+            obs, _, terminated, truncated, info = env.step(policy.act(obs))
             path.append(obs)
             done = terminated or truncated
         if info["goal"] >= 0:

@@ -528,9 +528,80 @@ def model_diagnostics(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     )
 
 
+# -- Latent space policies ----------------------------------------------------------------------------------
+
+
+def pretrained_then_arms(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    """The LSP report's Fig. 8: the pretraining run, then each arm's curve from where the pretraining ended."""
+    data = stats.get("data_condition")
+    if not data or stats.get("curves") is None:
+        return None
+    tasks, conditions = stats["tasks"], list(stats["conditions"])
+    colors = _palette(conditions)
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.6 * len(tasks), 3.4), squeeze=False, layout="constrained")
+    for ax, task in zip(axes[0], tasks):
+        pre = data["curves"][task]
+        _band(ax, pre["steps"], pre["iqm"], pre["ci_low"], pre["ci_high"], "#444444", data["label"])
+        offset = pre["steps"][-1]
+        for c in conditions:
+            curve = stats["curves"][c][task]
+            _band(ax, [offset + s for s in curve["steps"]], curve["iqm"], curve["ci_low"], curve["ci_high"],
+                  colors[c], _label(stats, c))
+        ax.axvline(offset, color="#444444", lw=0.8, ls=":")
+        ax.set_title(task)
+        _steps_axis(ax)
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("evaluation return")
+    axes[0][-1].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "pretrained_then_arms",
+                 f"The pretraining run ({data['label']}, grey), then each arm from the step it ended (dotted): the "
+                 f"arms' total budgets are equal. IQM over seeds with {_ci_percent(stats)}% CIs (the report's Fig. 8).")
+
+
+HEADING_MODE_TITLES = {"resampled": "h redrawn every step", "fixed": "h fixed per episode",
+                       "deterministic": "evaluation action"}
+
+
+def heading_polar(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    """Where the rollouts go: one polar panel per (training seed, sampling mode), a dot per rollout at its
+    heading and distance (the LSP report's Fig. 4 as numbers)."""
+    tables = stats.get("tables", {}).get("headings")
+    if not tables:
+        return None
+    task = next(iter(tables))
+    condition = next(iter(tables[task]))
+    from harness.circular_stats import mean_resultant_length
+    from harness.envs.ant_directions import MIN_DISTANCE
+
+    rows = tables[task][condition]
+    seeds = sorted({int(r["seed"]) for r in rows})
+    modes = [m for m in HEADING_MODE_TITLES if any(r["mode"] == m for r in rows)]
+    fig, axes = plt.subplots(len(modes), len(seeds), figsize=(2.3 * len(seeds), 2.5 * len(modes)),
+                             subplot_kw={"projection": "polar"}, squeeze=False, layout="constrained")
+    scalars = stats.get("scalars", {})
+    for i, mode in enumerate(modes):
+        for j, seed in enumerate(seeds):
+            ax = axes[i][j]
+            points = [r for r in rows if r["mode"] == mode and int(r["seed"]) == seed]
+            dx, dy = np.array([p["dx"] for p in points]), np.array([p["dy"] for p in points])
+            ax.scatter(np.arctan2(dy, dx), np.hypot(dx, dy), s=8, color="#1f77b4", alpha=0.7)
+            ax.set_yticklabels([])
+            ax.tick_params(labelsize=6)
+            moved = np.hypot(dx, dy) >= MIN_DISTANCE
+            r = mean_resultant_length(np.arctan2(dy[moved], dx[moved]))
+            ax.set_title(f"seed {seed}: {HEADING_MODE_TITLES[mode]}\nR-bar {r:.2f}, {moved.mean():.0%} moved",
+                         fontsize=7)
+    r_bar = scalars.get("mean_resultant_length_fixed", {}).get(condition, {}).get(task)
+    note = f" Mean R-bar (h fixed) over seeds: {r_bar['point']:.2f}." if r_bar else ""
+    return _save(fig, folder, "heading_polar",
+                 "Headings of final - initial torso position, one dot per rollout (radius: distance travelled), per "
+                 "training seed (columns) and latent sampling mode (rows); R-bar over the rollouts that moved 1 m."
+                 f"{note}")
+
+
 FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
     "rl": [learning_curves, sample_efficiency, interval_estimates, probability_of_improvement, performance_profile,
-           goal_trajectories, goal_shares, model_diagnostics],
+           goal_trajectories, goal_shares, model_diagnostics, pretrained_then_arms, heading_polar],
     "entropy_estimation": [entropy_estimates, svgd_estimators, scalar_intervals],
     "model_fit_on_runs": [snapshot_fits, data_run_curves, scalar_intervals],
     # No probability-of-improvement figure: it reads "higher is better", and these metrics are errors.

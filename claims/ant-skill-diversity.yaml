@@ -1,0 +1,76 @@
+# LSP claim D (shared/protocols/lsp.md; the LSP report's Sec. 4.1, Figs. 4-5): a one-level latent space policy
+# trained on an Ant rewarded for speed in any direction learns to run, but always the same way. Each trained
+# policy is rolled out in three latent sampling modes; circular statistics of the headings decide.
+schema_version: 1
+id: ant-skill-diversity
+title: The low-level LSP skill on the any-direction Ant moves in one fixed direction
+source:
+  document: 002_919fce176658d398.txt
+  reference: The LSP report (shared/seeds/002_*), Sec. 4.1, Figs. 4-5
+  statement: >-
+    "We find that the agent has successfully learned to attain high velocites. However, it only moves in a
+    certain fixed direction. On repeated rollouts of the policy with varying random seed, the agent
+    consistently proceeds to move in the left or bottom-left direction. This shows that low-level policies are
+    not learning diverse behaviors as we would have expected." Tested here: for each trained policy, rollouts
+    with the latent fixed per episode (the behaviours a higher level can choose between) share one heading.
+paper_result:
+  summary: >-
+    Figures only: Fig. 4 shows rollouts that all head left / bottom-left; Fig. 5 a training curve reaching
+    high speed. One trained policy is shown; the number of rollouts and seeds is not stated.
+experiment:
+  kind: rl
+  tasks: [AntAnyDirection-v5]
+  conditions:
+    lsp:
+      algorithm: lsp
+      label: LSP (one level)
+      notes: The authors' low-level LSP with the harness's SAC (see deviations).
+metric:
+  name: final_return
+  last_evals: 3
+budgets:
+  smoke:
+    seeds: 1
+    steps: 600
+    eval_every: 200
+    eval_episodes: 1
+    analysis_episodes: 2
+    overrides:
+      lsp: {start_steps: 200, update_after: 200}
+    notes: "Plumbing only: 600 steps, 2 rollouts per sampling mode."
+  reduced:
+    seeds: 5
+    steps: 100000
+    eval_every: 10000
+    eval_episodes: 5
+    analysis_episodes: 30
+    notes: >-
+      The protocol's 5 training seeds and 30 rollouts per mode, each trained for 100k steps (the code: 1M):
+      about 12 min per run on one core. A policy that has not learned to move makes the verdict inconclusive
+      (the rules require most rollouts to travel 1 m).
+  paper:
+    seeds: 5
+    steps: 1000000
+    eval_every: 10000
+    eval_episodes: 10
+    analysis_episodes: 50
+    notes: "1M steps: the code's multi-direction ant (1001 epochs of 1000 steps); 5 seeds and 50 rollouts per mode."
+verdict:
+  supported_if: concentrated_fixed.lsp.antanydirection-v5.point >= 0.8
+  contradicted_if: >-
+    mean_resultant_length_fixed.lsp.antanydirection-v5.point <= 0.3
+    and moved_fraction_fixed.lsp.antanydirection-v5.point >= 0.5
+  rationale: >-
+    The protocol's pre-registered rule. Per training seed, "one fixed direction" means the fixed-latent
+    rollouts' mean resultant length R-bar >= 0.9 with Rayleigh p < 1e-3 and at least half of them moving 1 m
+    (concentrated_fixed = 1); supported when at least 4 of 5 seeds are (the mean of that indicator >= 0.8).
+    Contradicted (diverse skills) when the seeds' mean R-bar is at most 0.3 while the ant does move (uniform
+    headings give about 0.16 at N = 30); otherwise inconclusive. The fixed-latent mode decides because a higher
+    level commands the low level through h: the report's concern is that the low level offers it no diverse
+    behaviours. The other two modes (h redrawn every step, the evaluation action) are reported. The direction
+    itself is not part of the rule. Written before any run of this claim.
+deviations:
+  - "Gymnasium Ant-v5 with the authors' multi-direction reward (speed in any direction, survive 0.05, control 0.005, contact 5e-4) and the torso's x, y observed, not rllab's multi-direction ant (harness/envs/ant_directions.py)."
+  - "The LSP is trained with the harness's SAC (twin clipped critics, learned temperature); the code used SAC v1 with reward scale 10 (a temperature of 0.1)."
+  - "Headings are of final minus initial torso xy over full 1000-step rollouts on separately seeded envs; rollouts that moved under 1 m are dropped from the angles (their share is reported); the report shows rollouts as pictures."
+  - "reduced budget: 100k training steps (10% of the code's 1M)."

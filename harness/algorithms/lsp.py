@@ -1,0 +1,178 @@
+"""Latent space policies (Haarnoja et al. 2018a, "Latent Space Policies for Hierarchical Reinforcement Learning").
+
+a = tanh(f(h; s)), h ~ N(0, I), with f a conditional RealNVP (realnvp.py) whose couplings are conditioned on an
+embedding of s. The change of variables gives log pi(a|s) exactly (the LSP report's Eq. 8):
+
+    log pi(a|s) = log N(h; 0, I) - log|det df/dh| - sum_i log(1 - a_i^2).
+
+Training is SAC's (sac.py): only the actor changes. A higher level is the same policy on an env whose action is
+the frozen lower level's latent (harness/envs/latent_action.py); its max-ent objective is relative to the latents'
+normal prior, so its `log_prob` is log pi(h'|s) - log N(h'), the integrand of KL(pi || prior).
+
+The three one-level ways to train (fresh, continued from a pretrained run, with a pretrained behaviour policy) and
+the stacked level are the arms of the report's Sec. 4.2; hyperparameters and sources: LSPHyperparameters.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+import torch
+from torch import nn
+
+from harness.algorithms.off_policy import Behaviour, train_off_policy
+from harness.algorithms.realnvp import ConditionalRealNVP
+from harness.algorithms.sac import SACAgent
+from harness.algorithms.tanh_gaussian import tanh_log_det_jacobian
+from harness.hyperparameters import LSPHyperparameters, StackedLSPHyperparameters
+from harness.run_context import FINAL_STATE_FILE, RunContext
+
+_LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
+
+
+def standard_normal_log_prob(x: torch.Tensor) -> torch.Tensor:
+    return (-0.5 * x.pow(2) - _LOG_SQRT_2PI).sum(-1)
+
+
+class LatentSpaceActor(nn.Module):
+    def __init__(self, obs_dim: int, act_dim: int, hp: LSPHyperparameters):
+        super().__init__()
+        layers: list[nn.Module] = []
+        fan_in = obs_dim
+        for width in (*hp.embedding_sizes, 2 * act_dim):  # ReLU after every layer, the output included (the code)
+            layers += [nn.Linear(fan_in, width), nn.ReLU()]
+            fan_in = width
+        self.embedding = nn.Sequential(*layers)
+        self.flow = ConditionalRealNVP(act_dim, 2 * act_dim, hp.coupling_layers,
+                                       tuple(hp.coupling_hidden_sizes or (act_dim,)), hp.identity_init)
+        self.act_dim = act_dim
+        self.squash = hp.squash
+        self.normal_prior = hp.action_prior == "normal"
+
+    def transform(self, obs: torch.Tensor, latent: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The action for each latent and log|det da/dh| (flow and squashing together)."""
+        x, log_det = self.flow(latent, self.embedding(obs))
+        if not self.squash:
+            return x, log_det
+        return torch.tanh(x), log_det + tanh_log_det_jacobian(x)
+
+    def _log_prob(self, latent: torch.Tensor, action: torch.Tensor, log_det: torch.Tensor) -> torch.Tensor:
+        log_prob = standard_normal_log_prob(latent) - log_det
+        return log_prob - standard_normal_log_prob(action) if self.normal_prior else log_prob
+
+    def sample(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Reparameterized actions (batch, act_dim) and their log-probability (relative to the prior)."""
+        latent = torch.randn(*obs.shape[:-1], self.act_dim, dtype=obs.dtype, device=obs.device)
+        action, log_det = self.transform(obs, latent)
+        return action, self._log_prob(latent, action, log_det)
+
+    def action_for_latent(self, obs: torch.Tensor, latent: torch.Tensor) -> torch.Tensor:
+        return self.transform(obs, latent)[0]
+
+    def log_prob(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """log pi(a|s) of given actions, by inverting the flow (for checks; training never needs it)."""
+        x = torch.atanh(action) if self.squash else action
+        latent = self.flow.inverse(x, self.embedding(obs))
+        _, log_det = self.transform(obs, latent)
+        return self._log_prob(latent, action, log_det)
+
+    def deterministic(self, obs: torch.Tensor) -> torch.Tensor:
+        """The prior's mode mapped through the flow (the agent evaluates with its critics instead)."""
+        return self.action_for_latent(obs, torch.zeros(*obs.shape[:-1], self.act_dim, dtype=obs.dtype,
+                                                       device=obs.device))
+
+
+class LSPAgent(SACAgent):
+    hp: LSPHyperparameters
+
+    def make_actor(self, obs_dim: int, act_dim: int) -> nn.Module:
+        return LatentSpaceActor(obs_dim, act_dim, self.hp)
+
+    @torch.inference_mode()
+    def act_deterministic(self, obs: np.ndarray) -> np.ndarray:
+        """Of `deterministic_candidates` sampled actions, the one the (clipped twin) critics rate highest."""
+        state = torch.as_tensor(obs, dtype=torch.float32, device=self.device).unsqueeze(0)
+        states = state.expand(self.hp.deterministic_candidates, -1)
+        actions, _ = self.actor.sample(states)
+        q = torch.amin(self.critic(states, actions), dim=0)
+        return actions[int(torch.argmax(q))].cpu().numpy()
+
+    @torch.inference_mode()
+    def act_with_latent(self, obs: np.ndarray, latent: np.ndarray) -> np.ndarray:
+        """The action for a given latent (the skill-diversity analysis holds h fixed for an episode)."""
+        state = torch.as_tensor(obs, dtype=torch.float32, device=self.device).unsqueeze(0)
+        h = torch.as_tensor(latent, dtype=torch.float32, device=self.device).unsqueeze(0)
+        return self.actor.action_for_latent(state, h)[0].cpu().numpy()
+
+
+# Fields that fix the networks' shapes: a run that loads a pretrained agent must agree on all of them.
+ARCHITECTURE_FIELDS = ("hidden_sizes", "activation", "embedding_sizes", "coupling_layers", "coupling_hidden_sizes",
+                       "squash", "action_prior")
+
+
+@dataclass
+class Pretrained:
+    """The claim's data run: its hyperparameters and final state (agent and replay)."""
+
+    hp: LSPHyperparameters
+    state: dict[str, Any]
+
+    def frozen_actor(self, obs_dim: int, act_dim: int) -> LatentSpaceActor:
+        actor = LatentSpaceActor(obs_dim, act_dim, self.hp)
+        actor.load_state_dict(self.state["agent"]["actor"])
+        return actor.eval().requires_grad_(False)
+
+
+def load_pretrained(ctx: RunContext) -> Pretrained:
+    if ctx.source is None:
+        raise ValueError("this LSP run reads a pretrained policy: its claim needs a data condition")
+    hp = LSPHyperparameters.model_validate(ctx.source.manifest.hyperparameters, strict=False)
+    path = ctx.source.path / FINAL_STATE_FILE
+    state = torch.load(path, map_location="cpu", weights_only=False)
+    return Pretrained(hp, state)
+
+
+def _check_same_architecture(hp: LSPHyperparameters, pretrained: LSPHyperparameters) -> None:
+    for name in ARCHITECTURE_FIELDS:
+        if getattr(hp, name) != getattr(pretrained, name):
+            raise ValueError(f"hyperparameters.{name} = {getattr(hp, name)!r} differs from the pretrained run's "
+                             f"{getattr(pretrained, name)!r}: a continued policy keeps its networks")
+
+
+def _stochastic_policy(actor: LatentSpaceActor) -> Callable[[np.ndarray], np.ndarray]:
+    @torch.inference_mode()
+    def act(obs: np.ndarray) -> np.ndarray:
+        action, _ = actor.sample(torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0))
+        return action[0].numpy()
+    return act
+
+
+def train(ctx: RunContext, hp: LSPHyperparameters) -> LSPAgent:
+    initial_state = behaviour = None
+    if hp.reads_pretrained:
+        pretrained = load_pretrained(ctx)
+        if hp.initialize_from_pretrained:
+            _check_same_architecture(hp, pretrained.hp)
+            initial_state = pretrained.state
+        else:
+            info_env = ctx.make_env()
+            actor = pretrained.frozen_actor(info_env.observation_space.shape[0], info_env.action_space.shape[0])
+            info_env.close()
+            behaviour = Behaviour(_stochastic_policy(actor), hp.behaviour_probability, hp.behaviour_steps)
+    return train_off_policy(ctx, hp, lambda obs_dim, act_dim: LSPAgent(obs_dim, act_dim, hp, ctx.device), "lsp",
+                            initial_state=initial_state, behaviour=behaviour)
+
+
+def train_stacked(ctx: RunContext, hp: StackedLSPHyperparameters) -> LSPAgent:
+    from harness.envs.latent_action import LatentActionWrapper
+
+    pretrained = load_pretrained(ctx)
+    base = ctx.make_env()
+    low_level = pretrained.frozen_actor(base.observation_space.shape[0], base.action_space.shape[0])
+    base.close()
+    ctx.wrap_env = lambda env: LatentActionWrapper(env, low_level)
+    return train_off_policy(ctx, hp, lambda obs_dim, act_dim: LSPAgent(obs_dim, act_dim, hp, ctx.device),
+                            "lsp-stacked")
