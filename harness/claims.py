@@ -80,12 +80,13 @@ class Compare(StrictModel):
 
 
 class Experiment(StrictModel):
-    kind: Literal["rl", "entropy_estimation", "model_learning", "model_fit_on_runs"] = Field(
+    kind: Literal["rl", "entropy_estimation", "model_learning", "model_fit_on_runs", "tabular"] = Field(
         description="What the runs are: `rl` = training runs scored by evaluation return; `entropy_estimation` = "
         "sampler studies scored against a known entropy (harness/experiments/entropy.py); `model_learning` = "
         "dynamics models fit and scored on held-out transitions (harness/experiments/vaml_realizability.py); "
         "`model_fit_on_runs` = dynamics models fit on the snapshots of the `data_condition`'s training runs "
-        "(harness/experiments/snapshot_models.py)."
+        "(harness/experiments/snapshot_models.py); `tabular` = exact and simulated studies of Monte-Carlo "
+        "Q-learning on small random deterministic MDPs (harness/experiments/tabular_lemma.py)."
     )
     tasks: list[str] = Field(min_length=1, max_length=64,
                              description="Task ids (gymnasium ids or study names), see harness/tasks.py.")

@@ -203,8 +203,48 @@ _VAML_STUDIES = [
     for h in VAML_WIDTHS
 ]
 
+TABULAR_LEMMA_SCALARS = (
+    "stated_bound_violation_rate", "stated_reachable_bound_violation_rate", "corrected_bound_violation_rate",
+    "max_stated_bound_excess", "max_stated_reachable_bound_excess", "stated_bound_above_one_rate",
+    "corrected_bound_slack", "visit_count_above_one_share", "max_visit_count", "reachable_fraction",
+    "all_states_reachable_share", "exact_success", "empirical_success", "max_empirical_error",
+    "empirical_mismatch_rate",
+)
+"""Per run (harness/experiments/tabular_lemma.py), over its (random MDP, D) cells: the share of cells where the exact
+success probability is below the lemma's bound as stated (Eq. 13's p over all N states, against success on all N),
+below Eq. 13's p over the reachable states, and below the corrected union bound (visit probabilities, reachable
+states); the largest excess of each stated bound over the exact probability; the share of cells where the stated
+bound is above 1; the mean gap exact - corrected bound; the share of MDPs with an Eq. 13 p(s) > 1 and the mean of
+max_s p(s); the mean share of states pi* reaches (and of MDPs where it reaches all); the mean exact and empirical
+success; max |empirical - exact| and the share of cells beyond 4 standard errors (is the algorithm what the exact
+formula assumes?)."""
+TABULAR_LEMMA_TABLES = (
+    TableSpec("tabular_bounds", keys=("episodes",), values=(
+        "exact_success", "empirical_success", "exact_success_all_states", "empirical_success_all_states",
+        "stated_bound", "stated_bound_reachable", "corrected_bound", "stated_violation_share",
+        "stated_reachable_violation_share", "corrected_violation_share",
+    )),
+)
+_LSP_LEMMA = "the latent-space-policy report's tabular setting (Sec. 3.5): random instances, none given"
+_TABULAR_STUDIES = [
+    StudyInfo(
+        "tabular-random-mdp", "tabular",
+        "random deterministic MDPs (every (s, a) to a uniform random state): pi*'s paths end in cycles, so Eq. 13's "
+        "p(s) exceeds 1 on revisited states (LSP report Sec. 3.5, Lemma 1)",
+        TABULAR_LEMMA_SCALARS, TABULAR_LEMMA_TABLES, paper_versions=_LSP_LEMMA,
+        version_notes="harness/experiments/tabular_lemma.py", minutes=10,
+    ),
+    StudyInfo(
+        "tabular-time-indexed", "tabular",
+        "random deterministic MDPs whose states carry the time step (layer t to layer t + 1): no state is revisited "
+        "within an episode, so Eq. 13's p(s) is the visit probability (LSP report Sec. 3.5, Lemma 1)",
+        TABULAR_LEMMA_SCALARS, TABULAR_LEMMA_TABLES, paper_versions=_LSP_LEMMA,
+        version_notes="harness/experiments/tabular_lemma.py", minutes=10,
+    ),
+]
+
 TASKS: dict[str, Union[TaskInfo, StudyInfo]] = {
-    info.env_id: info for info in [*_MUJOCO_TASKS, *_MULTIGOAL_TASKS, *_STUDIES, *_VAML_STUDIES]
+    info.env_id: info for info in [*_MUJOCO_TASKS, *_MULTIGOAL_TASKS, *_STUDIES, *_VAML_STUDIES, *_TABULAR_STUDIES]
 }
 
 

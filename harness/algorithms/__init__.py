@@ -9,7 +9,7 @@ from typing import Callable
 from harness.hyperparameters import (
     DLDHyperparameters, HMCHyperparameters, Hyperparameters, MBACHyperparameters, S2ACHyperparameters,
     SACHyperparameters, SB3SACHyperparameters, SGLDHyperparameters, SnapshotFitHyperparameters,
-    SVGDSamplerHyperparameters, VAMLRealizabilityHyperparameters,
+    SVGDSamplerHyperparameters, TabularLemmaHyperparameters, VAMLRealizabilityHyperparameters,
 )
 from harness.tasks import TableSpec
 
@@ -80,6 +80,13 @@ ALGORITHMS: dict[str, Algorithm] = {
             "harness.experiments.vaml_realizability:run_study", False, 0.0,
             "Fit a realizable and an unrealizable Gaussian dynamics model by Eq. 10 (alpha x MLE + (1 - alpha) x VAML) "
             "on the VAML report's artificial environment and score their test value-aware error (Sec. 5.1).",
+        ),
+        Algorithm(
+            "mc_q_learning", "tabular", TabularLemmaHyperparameters,
+            "harness.experiments.tabular_lemma:run_study", False, 0.0,
+            "First-visit Monte-Carlo Q-learning with pessimistic init from D episodes of the optimal policy, on random "
+            "deterministic tabular MDPs, against the exact success probability and Lemma 1's bound (LSP report "
+            "Sec. 3.5).",
         ),
     ]
 }
