@@ -507,6 +507,8 @@ class StackedLSPHyperparameters(LSPHyperparameters):
     def _check_stacked(self) -> "StackedLSPHyperparameters":
         if self.initialize_from_pretrained or self.behaviour_steps > 0:
             raise FieldError("initialize_from_pretrained", "a stacked level is always fresh and acts itself")
+        return self
+
 
 LSP_LEMMA = "the latent-space-policy report (shared/seeds/002_*), Sec. 3.5, Lemma 1"
 

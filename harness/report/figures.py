@@ -598,6 +598,7 @@ def heading_polar(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                  "training seed (columns) and latent sampling mode (rows); R-bar over the rollouts that moved 1 m."
                  f"{note}")
 
+
 # -- The tabular lemma (LSP report Sec. 3.5) ------------------------------------------------------------------
 
 _TABULAR_LINES = (
