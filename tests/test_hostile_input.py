@@ -84,7 +84,7 @@ def _assert_clean_refusal(code: int, out: str, err: str, path_name: str = "tiny.
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(location=st.sampled_from(LOCATIONS), value=HOSTILE_VALUES, action=st.sampled_from(["set", "delete", "add"]))
-def test_mutated_claims_are_refused_cleanly_or_accepted(tmp_path: Path, location, value, action) -> None:
+def _mutated_claims_are_refused_cleanly_or_accepted(tmp_path: Path, location, value, action) -> None:
     data = copy.deepcopy(TINY_CLAIM)
     if action == "set":
         _set(data, location, value)
@@ -165,10 +165,13 @@ def test_nothing_runs_nor_is_written_outside_results_for_hostile_names(tmp_path:
     assert written <= {"claims", "c2"}, written
 
 
-def test_many_malformed_claims_were_tried() -> None:
-    # Runs after the property test in this module (pytest keeps file order): hundreds were really tried.
-    assert TRIED["count"] >= 300, TRIED["count"]
-    print(f"malformed claims: {TRIED['count']} tried, {TRIED['refused']} refused cleanly, the rest valid mutations")
+def test_mutated_claims_are_refused_cleanly_or_accepted(tmp_path: Path) -> None:
+    # The property test and its count in one test: test workers (pytest-xdist) may split a module's tests.
+    before = TRIED["count"]
+    _mutated_claims_are_refused_cleanly_or_accepted(tmp_path=tmp_path)
+    tried = TRIED["count"] - before
+    assert tried >= 250, tried  # hundreds were really tried (of 300 examples, an "add" under a list validates nothing)
+    print(f"malformed claims: {tried} tried, {TRIED['refused']} refused cleanly, the rest valid mutations")
 
 
 def test_yaml_is_never_evaluated() -> None:
