@@ -336,7 +336,8 @@ def _check_pretraining(claim: Claim) -> None:
     data = claim.experiment.data_condition
     for name in BUDGET_NAMES:
         budget = claim.budget(name)
-        readers = [c for c in claim.conditions_for(name) if reads_data_run(claim, c, name)]
+        readers = [c for c in claim.conditions_for(name) if c != data
+                   and getattr(claim.hyperparameters_for(c, name), "reads_pretrained", False)]
         if data is None:
             if readers:
                 raise FieldError(f"experiment.conditions.{readers[0]}.hyperparameters",

@@ -104,9 +104,11 @@ class Pipeline:
         source = data_run(claim, spec)
         if self._is_model_fit(claim, spec):  # a model fit holds the data run's replay and a small model
             return 2048
-        # A continued run holds its data run's replay too.
-        steps = run_steps(claim, spec) + (0 if source is None else run_steps(claim, source))
-        capacity = min(getattr(claim.hyperparameters_for(spec.condition, spec.budget), "buffer_size", steps), steps)
+        hyperparameters = claim.hyperparameters_for(spec.condition, spec.budget)
+        steps = run_steps(claim, spec)
+        if source is not None and getattr(hyperparameters, "initialize_from_pretrained", False):
+            steps += run_steps(claim, source)  # a continued run holds its data run's replay too
+        capacity = min(getattr(hyperparameters, "buffer_size", steps), steps)
         buffer_bytes = capacity * (2 * info.obs_dim + info.act_dim + 2) * 4
         # Buffer, its copy in a checkpoint and the serialized checkpoint, on top of torch + MuJoCo (~1 GB).
         return int(1024 + 3 * buffer_bytes / 2**20)

@@ -80,9 +80,10 @@ def test_malformed_snapshot_claims_name_the_field(tmp_path: Path, edit, field: s
         _claim(tmp_path, data)
 
 
-def test_only_model_fit_claims_have_a_data_condition(tmp_path: Path, claim_data: dict[str, Any]) -> None:
+def test_an_rl_claims_data_condition_is_a_fresh_lsp(tmp_path: Path, claim_data: dict[str, Any]) -> None:
+    # rl claims may pretrain what others build on (tests/test_lsp_claims.py), but only latent space policies.
     claim_data["experiment"]["data_condition"] = "sac"
-    with pytest.raises(ClaimError, match=r"experiment\.data_condition: only model_fit_on_runs"):
+    with pytest.raises(ClaimError, match=r"experiment\.conditions\.sac: an rl claim's data condition"):
         _claim(tmp_path, claim_data)
 
 
