@@ -20,15 +20,13 @@ from harness.run_context import REPLAY_FILE
 from harness.runner import RunError, run_one
 from harness.runspec import RunSpec, config_hash, resolved_config, run_dir
 from harness.workflow import Pipeline
-from tests.conftest import write_claim
+from tests.conftest import TINY_CLAIM, write_claim
 
 FIT = {"max_epochs": 2, "eval_samples": 5, "hidden_sizes": [16, 16]}
 SNAPSHOT_CLAIM: dict[str, Any] = {
-    "schema_version": 1,
+    **copy.deepcopy(TINY_CLAIM),
     "id": "snap",
     "title": "Models on SAC snapshots",
-    "source": {"document": None, "reference": "tests", "statement": "n/a"},
-    "paper_result": {"summary": "n/a"},
     "experiment": {
         "kind": "model_fit_on_runs",
         "tasks": ["InvertedPendulum-v5"],

@@ -361,17 +361,26 @@ def _by_width(values: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarra
             np.array([values[s]["ci_low"] for s in slugs]), np.array([values[s]["ci_high"] for s in slugs]))
 
 
-def _width_lines(ax: plt.Axes, stats: dict[str, Any], scalar: str, colors: dict[str, Any],
-                 linestyle: str = "-", suffix: str = "") -> None:
-    for offset, c in enumerate(stats["conditions"]):
-        widths, point, low, high = _by_width(stats["scalars"][scalar][c])
-        # Conditions side by side at each width (x is log2), so overlapping bars stay readable.
-        x = widths * 2 ** ((offset - (len(stats["conditions"]) - 1) / 2) * 0.06)
-        ax.errorbar(x, point, yerr=[point - low, high - point], marker="o", ms=4, ls=linestyle, capsize=3,
-                    color=colors[c], label=_label(stats, c) + suffix)
+def _width_errorbars(ax: plt.Axes, values: dict[str, Any], color: Any, label: str, linestyle: str = "-",
+                     shift: float = 0.0) -> None:
+    """One condition's per-width intervals as error bars; `shift` moves them sideways (x is log2)."""
+    widths, point, low, high = _by_width(values)
+    ax.errorbar(widths * 2 ** shift, point, yerr=[point - low, high - point], marker="o", ms=4, ls=linestyle,
+                capsize=3, color=color, label=label)
+
+
+def _width_axis(ax: plt.Axes) -> None:
     ax.set_xscale("log", base=2)
     ax.set_xlabel("hidden width h of the true dynamics")
     ax.grid(alpha=0.3)
+
+
+def _width_lines(ax: plt.Axes, stats: dict[str, Any], scalar: str, colors: dict[str, Any]) -> None:
+    for offset, c in enumerate(stats["conditions"]):
+        # Conditions side by side at each width, so overlapping bars stay readable.
+        _width_errorbars(ax, stats["scalars"][scalar][c], colors[c], _label(stats, c),
+                         shift=(offset - (len(stats["conditions"]) - 1) / 2) * 0.06)
+    _width_axis(ax)
 
 
 def value_aware_error_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
@@ -409,17 +418,13 @@ def nll_gap_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                              layout="constrained")
     for ax, c in zip(axes[0], conditions):
         for name, style, text in (("nll_realizable", "-", "realizable"), ("nll_unrealizable", "--", "unrealizable")):
-            widths, point, low, high = _by_width(scalars[name][c])
-            ax.errorbar(widths, point, yerr=[point - low, high - point], marker="o", ms=4, ls=style, capsize=3,
-                        color=colors[c], label=text)
+            _width_errorbars(ax, scalars[name][c], colors[c], text, linestyle=style)
         if "nll_true" in scalars:
             widths, point, _, _ = _by_width(scalars["nll_true"][c])
             ax.plot(widths, point, color="black", ls=":", marker="x", lw=1.2, label="true dynamics")
-        ax.set_xscale("log", base=2)
+        _width_axis(ax)
         ax.set_yscale("symlog", linthresh=10)
-        ax.set_xlabel("hidden width h of the true dynamics")
         ax.set_title(_label(stats, c), fontsize=9)
-        ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("test NLL (nats per transition)")
     axes[0][0].legend(loc="best", fontsize=8)
     return _save(fig, folder, "nll_gap_by_width",
