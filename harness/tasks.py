@@ -249,20 +249,15 @@ TABULAR_LEMMA_TABLES = (
 )
 _LSP_LEMMA = "the latent-space-policy report's tabular setting (Sec. 3.5): random instances, none given"
 _TABULAR_STUDIES = [
-    StudyInfo(
-        "tabular-random-mdp", "tabular",
-        "random deterministic MDPs (every (s, a) to a uniform random state): pi*'s paths end in cycles, so Eq. 13's "
-        "p(s) exceeds 1 on revisited states (LSP report Sec. 3.5, Lemma 1)",
-        TABULAR_LEMMA_SCALARS, TABULAR_LEMMA_TABLES, paper_versions=_LSP_LEMMA,
-        version_notes="harness/experiments/tabular_lemma.py", minutes=10,
-    ),
-    StudyInfo(
-        "tabular-time-indexed", "tabular",
-        "random deterministic MDPs whose states carry the time step (layer t to layer t + 1): no state is revisited "
-        "within an episode, so Eq. 13's p(s) is the visit probability (LSP report Sec. 3.5, Lemma 1)",
-        TABULAR_LEMMA_SCALARS, TABULAR_LEMMA_TABLES, paper_versions=_LSP_LEMMA,
-        version_notes="harness/experiments/tabular_lemma.py", minutes=10,
-    ),
+    StudyInfo(task_id, "tabular", f"{description} (LSP report Sec. 3.5, Lemma 1)", TABULAR_LEMMA_SCALARS,
+              TABULAR_LEMMA_TABLES, paper_versions=_LSP_LEMMA, version_notes="harness/experiments/tabular_lemma.py",
+              minutes=10)
+    for task_id, description in [
+        ("tabular-random-mdp", "random deterministic MDPs (every (s, a) to a uniform random state): pi*'s paths end "
+         "in cycles, so Eq. 13's p(s) exceeds 1 on revisited states"),
+        ("tabular-time-indexed", "random deterministic MDPs whose states carry the time step (layer t to layer "
+         "t + 1): no state is revisited within an episode, so Eq. 13's p(s) is the visit probability"),
+    ]
 ]
 
 TASKS: dict[str, Union[TaskInfo, StudyInfo]] = {

@@ -79,21 +79,35 @@ def _score_axis(stats: dict[str, Any]) -> str:
     return "normalized score" if stats["normalized"] else stats["metric"].replace("_", " ")
 
 
-def learning_curves(stats: dict[str, Any], folder: Path) -> Figure:
+def _return_curves(stats: dict[str, Any], folder: Path, name: str, caption: str,
+                   pretraining: Optional[dict[str, Any]] = None) -> Figure:
+    """Evaluation return per task and condition; with `pretraining` (the data condition's curves) drawn first
+    and every arm shifted to start where it ended."""
     tasks, conditions = stats["tasks"], list(stats["conditions"])
     colors = _palette(conditions)
-    fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.4), squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.4 * len(tasks), 3.4), squeeze=False, layout="constrained")
     for ax, task in zip(axes[0], tasks):
+        offset = 0
+        if pretraining is not None:
+            pre = pretraining["curves"][task]
+            _band(ax, pre["steps"], pre["iqm"], pre["ci_low"], pre["ci_high"], "#444444", pretraining["label"])
+            offset = pre["steps"][-1]
+            ax.axvline(offset, color="#444444", lw=0.8, ls=":")
         for c in conditions:
             curve = stats["curves"][c][task]
-            _band(ax, curve["steps"], curve["iqm"], curve["ci_low"], curve["ci_high"], colors[c], _label(stats, c))
+            _band(ax, [offset + s for s in curve["steps"]], curve["iqm"], curve["ci_low"], curve["ci_high"],
+                  colors[c], _label(stats, c))
         ax.set_title(task)
         _steps_axis(ax)
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("evaluation return")
     axes[0][-1].legend(loc="best", fontsize=8)
-    return _save(fig, folder, "learning_curves",
-                 f"Evaluation return per task: IQM over seeds with {_ci_percent(stats)}% stratified bootstrap CIs.")
+    return _save(fig, folder, name, caption)
+
+
+def learning_curves(stats: dict[str, Any], folder: Path) -> Figure:
+    return _return_curves(stats, folder, "learning_curves", "Evaluation return per task: IQM over seeds with "
+                          f"{_ci_percent(stats)}% stratified bootstrap CIs.")
 
 
 def sample_efficiency(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
@@ -541,26 +555,10 @@ def pretrained_then_arms(stats: dict[str, Any], folder: Path) -> Optional[Figure
     data = stats.get("data_condition")
     if not data or stats.get("curves") is None:
         return None
-    tasks, conditions = stats["tasks"], list(stats["conditions"])
-    colors = _palette(conditions)
-    fig, axes = plt.subplots(1, len(tasks), figsize=(4.6 * len(tasks), 3.4), squeeze=False, layout="constrained")
-    for ax, task in zip(axes[0], tasks):
-        pre = data["curves"][task]
-        _band(ax, pre["steps"], pre["iqm"], pre["ci_low"], pre["ci_high"], "#444444", data["label"])
-        offset = pre["steps"][-1]
-        for c in conditions:
-            curve = stats["curves"][c][task]
-            _band(ax, [offset + s for s in curve["steps"]], curve["iqm"], curve["ci_low"], curve["ci_high"],
-                  colors[c], _label(stats, c))
-        ax.axvline(offset, color="#444444", lw=0.8, ls=":")
-        ax.set_title(task)
-        _steps_axis(ax)
-        ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("evaluation return")
-    axes[0][-1].legend(loc="best", fontsize=8)
-    return _save(fig, folder, "pretrained_then_arms",
-                 f"The pretraining run ({data['label']}, grey), then each arm from the step it ended (dotted): the "
-                 f"arms' total budgets are equal. IQM over seeds with {_ci_percent(stats)}% CIs (the report's Fig. 8).")
+    return _return_curves(
+        stats, folder, "pretrained_then_arms",
+        f"The pretraining run ({data['label']}, grey), then each arm from the step it ended (dotted): the arms' "
+        f"total budgets are equal. IQM over seeds with {_ci_percent(stats)}% CIs (the report's Fig. 8).", data)
 
 
 HEADING_MODE_TITLES = {"resampled": "h redrawn every step", "fixed": "h fixed per episode",
