@@ -5,6 +5,7 @@
 #   snakemake --cores 2 --config claims=sac-reference    # one claim (comma-separated list for several)
 #   snakemake --profile profiles/slurm --config budget=paper   # on a SLURM cluster
 #   snakemake --cores 8 --resources gpu=1 --config device=cuda   # training runs on a GPU
+#   snakemake --cores 2 --config matmul_precision=medium         # bf16 matmuls (recorded; README: Benchmark)
 #
 # The logic lives in harness/workflow.py (unit-tested); this file only names rules, files and resources.
 
@@ -47,6 +48,7 @@ rule run:
     params:
         config_hash=pipeline.config_hash,
         device=pipeline.run_device,
+        matmul_precision=pipeline.matmul_precision,
     threads: 1
     # Transient failures (a node lost, an OOM-killed neighbour): the rerun resumes from the run's checkpoint.
     retries: 2
@@ -59,7 +61,7 @@ rule run:
     shell:
         "python -m harness run --claim {wildcards.claim} --condition {wildcards.condition} --task {wildcards.task}"
         " --seed {wildcards.seed} --budget {wildcards.budget} --threads {threads} --device {params.device}"
-        " > {log} 2>&1"
+        " --matmul-precision {params.matmul_precision} > {log} 2>&1"
 
 
 rule aggregate:

@@ -329,6 +329,7 @@ def compute_provenance(runs: dict[tuple[str, str], list[RunRecord]]) -> dict[str
         "hosts": sorted({str(r.manifest.host.get("hostname")) for r in records}),
         "cpus": sorted({str(r.manifest.host.get("cpu")) for r in records}),
         "threads": sorted({r.manifest.threads for r in records}),
+        "matmul_precisions": sorted({r.manifest.matmul_precision for r in records}),
         "runs": len(records),
         "wall_time_s_total": sum(r.manifest.wall_time_s for r in records),
         "wall_time_s_by_condition": {

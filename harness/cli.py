@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Sequence
 
 from harness.claims import BUDGET_NAMES, Claim, ClaimError, claim_paths, load_claim
+from harness.seeding import MATMUL_PRECISIONS
 from harness.tasks import PATH_COMPONENT
 
 BAD_INPUT = 2
@@ -89,7 +90,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise ClaimError(f"{args.claims}/{args.claim}.yaml", problems)
     spec = RunSpec(claim.id, args.condition, task, args.seed, args.budget)
     try:
-        run_one(claim, spec, args.results, threads=args.threads, device=args.device)
+        run_one(claim, spec, args.results, threads=args.threads, device=args.device,
+                matmul_precision=args.matmul_precision)
     except RunError as error:
         print(f"error: {error}", file=sys.stderr)
         return BAD_INPUT
@@ -161,6 +163,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
     p.add_argument("--threads", type=int, default=1, help="torch intra-op threads (default 1)")
     p.add_argument("--device", default="cpu", help="torch device (default cpu)")
+    p.add_argument("--matmul-precision", default="highest", choices=MATMUL_PRECISIONS,
+                   help="float32 matmul precision: highest = fp32 (default); medium allows bf16, faster where the "
+                        "CPU has bf16 units, recorded in the run's manifest (README: Benchmark)")
     p.add_argument("--verbose", action="store_true")
     common(p)
     p.set_defaults(func=cmd_run)

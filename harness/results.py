@@ -86,6 +86,7 @@ class Manifest(_Strict):
     host: dict[str, Any]
     threads: int
     device: str
+    matmul_precision: str = "highest"  # harness.seeding.MATMUL_PRECISIONS; older manifests had only fp32
     started_at: str
     finished_at: str
     wall_time_s: float = Field(ge=0)

@@ -41,7 +41,7 @@ def _now() -> str:
 
 
 def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 1, device: str = "cpu",
-            show_progress: bool | None = None) -> Path:
+            show_progress: bool | None = None, matmul_precision: str = "highest") -> Path:
     """Train one run and return its finished directory (returned at once if it is already complete)."""
     final = run_dir(results, spec)
     config = resolved_config(claim, spec)
@@ -62,7 +62,7 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     work = partial_dir(final)
     work.mkdir(parents=True, exist_ok=True)
 
-    configure_torch(threads, device)
+    configure_torch(threads, device, matmul_precision)
     seed_everything(spec.seed)
     entry = algorithm.load_train()
     started_at = _now()
@@ -90,7 +90,8 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
         claim=spec.claim, condition=spec.condition, algorithm=condition.algorithm, task=spec.task,
         env_kwargs=config["env_kwargs"], seed=spec.seed, budget=spec.budget, config_hash=digest, config=config,
         hyperparameters=hyperparameters.model_dump(mode="json"), **git_state(), versions=package_versions(),
-        host=host_info(), threads=threads, device=device, started_at=started_at, finished_at=_now(),
+        host=host_info(), threads=threads, device=device, matmul_precision=matmul_precision,
+        started_at=started_at, finished_at=_now(),
         wall_time_s=outcome.wall_time_s, steps_per_second=outcome.steps_per_second,
         resumed_from_step=outcome.resumed_from_step, startup_seconds=outcome.startup_seconds, command=sys.argv,
     )

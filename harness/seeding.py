@@ -27,11 +27,17 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(derive_seed(seed, "torch"))
 
 
-def configure_torch(threads: int, device: str = "cpu") -> None:
+MATMUL_PRECISIONS = ("highest", "high", "medium")
+"""torch.set_float32_matmul_precision: 'highest' is full fp32 (the default); 'high' allows TF32 on GPUs; 'medium'
+allows bf16 (on CPUs with AMX / AVX512-BF16): faster, less exact, a recorded run option, never a default."""
+
+
+def configure_torch(threads: int, device: str = "cpu", matmul_precision: str = "highest") -> None:
     """One intra-op thread per run by default: two one-thread jobs side by side beat one two-thread job."""
     import torch
 
     torch.set_num_threads(threads)
+    torch.set_float32_matmul_precision(matmul_precision)
     if device != "cpu":
         # GPU kernels (scatter/index_add backward, ...) are nondeterministic unless asked; this makes the ones that
         # can be deterministic so, and warns about the rest. Not on CPU: its kernels are deterministic already (the

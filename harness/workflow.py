@@ -14,6 +14,7 @@ from harness.claims import BUDGET_NAMES, Claim, ClaimError, load_claims
 from harness.runspec import (
     RunSpec, claim_dir, config_hash, data_run, expand_runs, resolved_config, run_dir, run_steps,
 )
+from harness.seeding import MATMUL_PRECISIONS
 from harness.tasks import PATH_COMPONENT, StudyInfo, task_info
 
 DEFAULT_BUDGET = "reduced"
@@ -41,15 +42,19 @@ class Pipeline:
 
     def __init__(self, config: Mapping[str, Any], claims_dir: str | Path = "claims", results: str | Path = "results",
                  report: str | Path = "report"):
-        unknown = sorted(set(config) - {"budget", "claims", "device"})
+        unknown = sorted(set(config) - {"budget", "claims", "device", "matmul_precision"})
         if unknown:
-            raise WorkflowError(f"--config: unknown key {unknown[0]!r} (known: budget, claims, device)")
+            raise WorkflowError(f"--config: unknown key {unknown[0]!r} (known: budget, claims, device, matmul_precision)")
         self.budget = str(config.get("budget", DEFAULT_BUDGET))
         if self.budget not in BUDGET_NAMES:
             raise WorkflowError(f"--config budget={self.budget}: must be one of {', '.join(BUDGET_NAMES)}")
         self.device = str(config.get("device", "cpu"))
         if not DEVICE_PATTERN.fullmatch(self.device):
             raise WorkflowError(f"--config device={self.device}: must be cpu, cuda or cuda:N")
+        self.matmul_precision = str(config.get("matmul_precision", "highest"))
+        if self.matmul_precision not in MATMUL_PRECISIONS:
+            raise WorkflowError(f"--config matmul_precision={self.matmul_precision}: must be one of "
+                                f"{', '.join(MATMUL_PRECISIONS)}")
         self.claims_dir = Path(claims_dir)
         self.results = Path(results)
         self.report_dir = Path(report)

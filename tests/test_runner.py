@@ -39,6 +39,20 @@ def test_same_claim_and_seed_give_identical_bytes(claims_dir: Path, tmp_path: Pa
     assert record.manifest.hyperparameters["batch_size"] == 64
 
 
+def test_a_faster_matmul_precision_is_recorded_and_restored(claims_dir: Path, tmp_path: Path) -> None:
+    import torch
+
+    claim = load_claim(claims_dir / "tiny.yaml")
+    try:
+        path = run_one(claim, _spec(), tmp_path, show_progress=False, matmul_precision="medium")
+        assert read_run(path).manifest.matmul_precision == "medium"
+        assert torch.get_float32_matmul_precision() == "medium"
+    finally:
+        torch.set_float32_matmul_precision("highest")  # the default every other test assumes
+    fp32 = run_one(claim, _spec(seed=1), tmp_path, show_progress=False)
+    assert read_run(fp32).manifest.matmul_precision == "highest"
+
+
 def test_another_seed_gives_another_run(claims_dir: Path, tmp_path: Path) -> None:
     claim = load_claim(claims_dir / "tiny.yaml")
     a = run_one(claim, _spec(seed=0), tmp_path, show_progress=False)

@@ -69,6 +69,7 @@ def test_training_runs_ask_for_a_gpu_only_with_device_cuda() -> None:
     ({"claims": "nope"}, "no claim file for id 'nope'"),
     ({"bugdet": "smoke"}, "unknown key 'bugdet'"),
     ({"device": "tpu"}, "device=tpu: must be cpu, cuda or cuda:N"),
+    ({"matmul_precision": "bf16"}, "matmul_precision=bf16: must be one of highest, high, medium"),
 ])
 def test_bad_config_is_refused(claims_dir: Path, config: dict, message: str) -> None:
     with pytest.raises(WorkflowError, match=re.escape(message)):
