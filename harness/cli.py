@@ -130,7 +130,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     threads = [int(t) for t in args.threads.split(",")]
     path = run_bench(Path(args.output), steps=args.steps, warmup=args.warmup, repeats=args.repeats, threads=threads,
-                     update_repeats=args.update_repeats)
+                     update_repeats=args.update_repeats, compile_networks=args.compile)
     sys.stdout.write((path.parent / "bench.md").read_text(encoding="utf-8"))
     return 0
 
@@ -196,6 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--repeats", type=int, default=3, help="interleaved repetitions (default 3)")
     p.add_argument("--threads", default="1,2", help="comma-separated thread counts (default 1,2)")
     p.add_argument("--update-repeats", type=int, default=50, help="timed updates per algorithm (default 50)")
+    p.add_argument("--compile", action="store_true", help="also time the SAC update with torch.compile'd networks")
     p.add_argument("--output", default="results/bench", help="folder for bench.json, bench.md")
     p.set_defaults(func=cmd_bench)
     return parser

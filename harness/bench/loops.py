@@ -206,7 +206,7 @@ def _median_ms(fn: Callable[[], Any], repeats: int, warmup: int = 3) -> float:
     return 1000.0 * float(np.median(times))
 
 
-def update_costs(repeats: int, seed: int) -> dict[str, float]:
+def update_costs(repeats: int, seed: int, compile_networks: bool = False) -> dict[str, Any]:
     """Milliseconds per update of SAC and of S2AC (the s2ac-vs-sac-mujoco claim's conditions, Hopper sizes), and
     the floor of a SAC update: its network passes (forward and backward), each timed on its own."""
     from harness.algorithms.s2ac import S2ACAgent
@@ -237,6 +237,36 @@ def update_costs(repeats: int, seed: int) -> dict[str, float]:
     costs["s2ac_svgd_steps"] = float(s2ac_hp.svgd_steps)
     costs["s2ac_batch"] = float(s2ac_hp.batch_size)
     costs.update(_sac_floor(agents["sac"][0], buffer, sac_hp.batch_size, repeats, rng))
+    costs.update(_sac_update_options(obs_dim, act_dim, sac_hp, buffer, repeats, rng, compile_networks))
+    return costs
+
+
+def _sac_update_options(obs_dim: int, act_dim: int, hp: SACHyperparameters, buffer: ReplayBuffer, repeats: int,
+                        rng: np.random.Generator, compile_networks: bool) -> dict[str, Any]:
+    """The SAC update with bf16 matmuls (`--matmul-precision medium`) and, when asked (compiling takes a minute),
+    with torch.compile'd networks: options measured before any is offered (compile is not: it was slower here)."""
+    device = torch.device("cpu")
+    agent = SACAgent(obs_dim, act_dim, hp, device)
+    costs: dict[str, Any] = {}
+    torch.set_float32_matmul_precision("medium")
+    try:
+        costs["sac_update_bf16_ms"] = _median_ms(lambda: agent.update(buffer.sample(hp.batch_size, rng)), repeats)
+    finally:
+        torch.set_float32_matmul_precision("highest")
+    if not compile_networks:
+        return costs
+    compiled = SACAgent(obs_dim, act_dim, hp, device)
+    try:
+        for name in ("actor", "critic", "critic_target"):
+            setattr(compiled, name, torch.compile(getattr(compiled, name)))
+        started = time.perf_counter()
+        compiled.update(buffer.sample(hp.batch_size, rng))  # the first call compiles
+        costs["sac_compile_s"] = time.perf_counter() - started
+        costs["sac_update_compiled_ms"] = _median_ms(
+            lambda: compiled.update(buffer.sample(hp.batch_size, rng)), repeats, warmup=10)
+    except Exception as error:  # no C++ toolchain, an unsupported op: say so instead of failing the bench
+        costs["sac_update_compiled_ms"] = None
+        costs["sac_compile_error"] = f"{type(error).__name__}: {str(error)[:200]}"
     return costs
 
 

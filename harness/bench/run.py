@@ -90,7 +90,7 @@ def measure_overheads(log) -> dict[str, Any]:  # type: ignore[no-untyped-def]
 
 
 def run_bench(out_dir: Path, *, steps: int, warmup: int, repeats: int, threads: list[int], update_repeats: int,
-              log=print) -> Path:  # type: ignore[no-untyped-def]
+              log=print, compile_networks: bool = False) -> Path:  # type: ignore[no-untyped-def]
     started = time.perf_counter()
     report: dict[str, Any] = {
         "schema_version": 1,
@@ -100,7 +100,8 @@ def run_bench(out_dir: Path, *, steps: int, warmup: int, repeats: int, threads: 
                      "update_repeats": update_repeats},
     }
     report["loops"] = measure_loops(steps, warmup, repeats, threads, log)
-    report["updates"] = _one(["--updates", "--repeats", str(update_repeats)], 1, timeout=3600)
+    report["updates"] = _one(["--updates", "--repeats", str(update_repeats), *(["--compile"] if compile_networks else [])],
+                             1, timeout=3600)
     log(f"updates: {report['updates']}")
     report["overheads"] = measure_overheads(log)
     report["checks"] = checks(report)
@@ -170,6 +171,13 @@ def markdown(report: dict[str, Any]) -> str:
         f"| S2AC, m = {int(u['s2ac_m'])}, L = {int(u['s2ac_svgd_steps'])}, batch {int(u['s2ac_batch'])} | "
         f"{u['s2ac_update_ms']:.2f} |",
     ]
+    if "sac_update_bf16_ms" in u:  # options measured, not defaults
+        lines.append(f"| SAC, batch 256, bf16 matmuls (`--matmul-precision medium`) | {u['sac_update_bf16_ms']:.2f} |")
+    if u.get("sac_update_compiled_ms") is not None:
+        lines.append(f"| SAC, batch 256, torch.compile'd networks (compiling took {u['sac_compile_s']:.0f} s) | "
+                     f"{u['sac_update_compiled_ms']:.2f} |")
+    elif "sac_compile_error" in u:
+        lines.append(f"| SAC, torch.compile'd networks | failed: {u['sac_compile_error']} |")
     o = report["overheads"]
     lines += [
         "",

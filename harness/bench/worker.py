@@ -45,6 +45,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--warmup", type=int, default=1000)
     parser.add_argument("--repeats", type=int, default=50)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--compile", action="store_true", help="--updates: also time torch.compile'd networks")
     args = parser.parse_args(argv)
 
     import torch
@@ -56,7 +57,7 @@ def main(argv: list[str]) -> int:
         from harness.bench.loops import LOOPS, update_costs
 
         if args.updates:
-            result = dict(update_costs(args.repeats, args.seed))
+            result = dict(update_costs(args.repeats, args.seed, args.compile))
         else:
             result = {"loop": args.loop, "steps_per_second": LOOPS[args.loop](args.warmup, args.steps, args.seed)}
     result["threads"] = args.threads
