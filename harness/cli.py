@@ -199,7 +199,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--compile", action="store_true", help="also time the SAC update with torch.compile'd networks")
     p.add_argument("--output", default="results/bench", help="folder for bench.json, bench.md")
     p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser("bench-parity", help="does SAC learn as well with bf16 matmuls as with fp32? (per seed)")
+    p.add_argument("--seeds", type=int, default=3, help="seeds per precision (default 3)")
+    p.add_argument("--steps", type=int, default=20000, help="env steps per run (default 20000)")
+    p.add_argument("--jobs", type=int, default=2, help="runs side by side, one thread each (default 2)")
+    p.add_argument("--output", default="results/bench", help="folder for parity.json, parity.md")
+    p.set_defaults(func=cmd_bench_parity)
     return parser
+
+
+def cmd_bench_parity(args: argparse.Namespace) -> int:
+    from harness.bench.parity import PARITY_TABLE, run_parity
+
+    path = run_parity(Path(args.output), args.seeds, args.steps, args.jobs)
+    sys.stdout.write((path.parent / PARITY_TABLE).read_text(encoding="utf-8"))
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:

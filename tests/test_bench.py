@@ -79,3 +79,15 @@ def test_bench_runs_end_to_end_and_the_report_shows_it(tmp_path: Path) -> None:
     aggregate_claim(claim, "smoke", tmp_path / "results")
     html, _ = render_report([claim], "smoke", tmp_path / "results", tmp_path / "report")
     assert "harness bench" in html.read_text() and "sb3-sac" in html.read_text()
+
+
+def test_parity_table_counts_seeds_at_target_per_precision() -> None:
+    from harness.bench.parity import parity_markdown
+
+    runs = [{"precision": p, "seed": s, "first_step_at_target": step, "final_return": 1000.0 if step else 80.0,
+             "steps_per_second": rate}
+            for p, rate in (("highest", 90.0), ("medium", 110.0))
+            for s, step in enumerate((14000, None if p == "medium" else 12000))]
+    table = parity_markdown({"task": "InvertedPendulum-v5", "steps": 20000, "target": 950.0, "runs": runs})
+    assert "| highest | 2/2 | 14000, 12000 | 1000, 1000 | 90.0 |" in table
+    assert "| medium | 1/2 | 14000, None | 1000, 80 | 110.0 |" in table

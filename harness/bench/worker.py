@@ -41,6 +41,7 @@ def main(argv: list[str]) -> int:
     what.add_argument("--loop")
     what.add_argument("--updates", action="store_true")
     what.add_argument("--aggregate", action="store_true")
+    what.add_argument("--parity", choices=("highest", "high", "medium"), help="one bench-parity run at this precision")
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--warmup", type=int, default=1000)
     parser.add_argument("--repeats", type=int, default=50)
@@ -51,8 +52,12 @@ def main(argv: list[str]) -> int:
     import torch
 
     torch.set_num_threads(args.threads)
-    if args.aggregate:
-        result: dict[str, object] = measure_aggregation()
+    if args.parity:
+        from harness.bench.parity import train_one
+
+        result: dict[str, object] = train_one(args.parity, args.seed, args.steps)
+    elif args.aggregate:
+        result = measure_aggregation()
     else:
         from harness.bench.loops import LOOPS, update_costs
 

@@ -1,0 +1,86 @@
+"""`harness bench-parity`: does SAC learn as well with bf16 matmuls as with fp32? The evidence behind offering
+`--matmul-precision medium` at all (issue 8: a faster precision only as a recorded option, with learning parity).
+
+Each (precision, seed) trains the harness's SAC on InvertedPendulum-v5 (the learning test's setting: 20k steps,
+1000 random, evaluation of 5 episodes every 1000 steps) in its own process; the table gives the first step with a
+mean evaluation return >= 950, the final return and the env steps per second, per precision.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+from harness.results import dumps_json, write_text_atomic
+
+PRECISIONS = ("highest", "medium")
+TARGET = 950.0
+PARITY_FILE, PARITY_TABLE = "parity.json", "parity.md"
+
+
+def train_one(precision: str, seed: int, steps: int) -> dict[str, Any]:
+    """One seeded run in this process (called by `harness bench-one --parity`)."""
+    import logging
+    import tempfile
+    import time
+
+    from harness.algorithms.sac import train
+    from harness.hyperparameters import SACHyperparameters
+    from harness.run_context import RunContext
+    from harness.seeding import configure_torch, seed_everything
+
+    configure_torch(1, "cpu", precision)
+    seed_everything(seed)
+    with tempfile.TemporaryDirectory() as folder:
+        ctx = RunContext(
+            seed=seed, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=steps, eval_every=1000,
+            eval_episodes=5, checkpoint_every=10**9, checkpoint_path=Path(folder) / "checkpoint.pt",
+            config_hash="parity", device="cpu", log=logging.getLogger("parity"), show_progress=False,
+        )
+        started = time.perf_counter()
+        train(ctx, SACHyperparameters(start_steps=1000, update_after=1000))
+        seconds = time.perf_counter() - started
+    first = next((p.step for p in ctx.curve if p.return_mean >= TARGET), None)
+    return {"precision": precision, "seed": seed, "first_step_at_target": first,
+            "final_return": ctx.curve[-1].return_mean, "steps_per_second": steps / seconds}
+
+
+def run_parity(out_dir: Path, seeds: int, steps: int, jobs: int, log=print) -> Path:  # type: ignore[no-untyped-def]
+    def one(job: tuple[str, int]) -> dict[str, Any]:
+        precision, seed = job
+        command = [sys.executable, "-m", "harness", "bench-one", "--parity", precision, "--seed", str(seed),
+                   "--steps", str(steps)]
+        done = subprocess.run(command, capture_output=True, text=True, timeout=7200)
+        if done.returncode != 0:
+            raise RuntimeError(f"{' '.join(command)} failed:\n{done.stderr[-2000:]}")
+        result = json.loads(done.stdout.strip().splitlines()[-1])
+        log(f"{precision} seed {seed}: target at {result['first_step_at_target']}, final {result['final_return']:.0f}")
+        return result
+
+    with ThreadPoolExecutor(max_workers=jobs) as pool:  # each job is its own one-thread process
+        runs = list(pool.map(one, [(p, s) for s in range(seeds) for p in PRECISIONS]))
+    report = {"schema_version": 1, "task": "InvertedPendulum-v5", "steps": steps, "target": TARGET, "runs": runs}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out_dir / PARITY_FILE, dumps_json(report))
+    write_text_atomic(out_dir / PARITY_TABLE, parity_markdown(report))
+    return out_dir / PARITY_FILE
+
+
+def parity_markdown(report: dict[str, Any]) -> str:
+    lines = [f"# Learning parity of bf16 matmuls (SAC, {report['task']}, {report['steps']} steps, target "
+             f"{report['target']:g})", "",
+             "| precision | seeds reaching the target | first step at target, per seed | final return, per seed | "
+             "env steps/s, median |", "|---|---|---|---|---|"]
+    for precision in PRECISIONS:
+        runs = sorted((r for r in report["runs"] if r["precision"] == precision), key=lambda r: r["seed"])
+        reached = sum(r["first_step_at_target"] is not None for r in runs)
+        firsts = ", ".join(str(r["first_step_at_target"]) for r in runs)
+        finals = ", ".join(f"{r['final_return']:.0f}" for r in runs)
+        rate = statistics.median(r["steps_per_second"] for r in runs)
+        lines.append(f"| {precision} | {reached}/{len(runs)} | {firsts} | {finals} | {rate:.1f} |")
+    return "\n".join(lines) + "\n"
