@@ -131,7 +131,7 @@ def load_pretrained(ctx: RunContext) -> Pretrained:
         raise ValueError("this LSP run reads a pretrained policy: its claim needs a data condition")
     hp = LSPHyperparameters.model_validate(ctx.source.manifest.hyperparameters, strict=False)
     path = ctx.source.path / FINAL_STATE_FILE
-    state = torch.load(path, map_location="cpu", weights_only=False)
+    state = torch.load(path, map_location="cpu", weights_only=True)  # data, never code
     return Pretrained(hp, state)
 
 
