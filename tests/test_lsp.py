@@ -180,3 +180,53 @@ def test_continued_run_starts_from_the_pretrained_agent_and_replay(tmp_path) -> 
     assert seen["size"] == 301  # the 300 inherited transitions and the first new one
     for name, value in agent.actor.state_dict().items():
         assert torch.equal(seen["actor"][name], value)
+
+
+class Crash(Exception):
+    pass
+
+
+def test_a_behaviour_run_resumed_from_its_checkpoint_gives_the_uninterrupted_curve(tmp_path) -> None:
+    # The Bernoulli draws continue from the checkpointed generator: a resumed run acts, episode by episode, with
+    # the same policy as one that was never interrupted.
+    from harness.seeding import seed_everything
+
+    hp = LSPHyperparameters(embedding_sizes=(8,), hidden_sizes=(8,), update_after=100, batch_size=16,
+                             deterministic_candidates=4)
+    marker = np.full(1, 0.123, dtype=np.float32)
+
+    def run(folder, crash_at=None):  # type: ignore[no-untyped-def]
+        folder.mkdir()
+        seed_everything(0)
+        ctx = RunContext(
+            seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=600, eval_every=300, eval_episodes=1,
+            checkpoint_every=200, checkpoint_path=folder / "checkpoint.pt", config_hash="test", device="cpu",
+            log=logging.getLogger("test"), show_progress=False, keep_final_state=True,
+        )
+
+        def crash(agent, step, buffer):  # type: ignore[no-untyped-def]
+            if step == crash_at:
+                raise Crash
+
+        behaviour = Behaviour(lambda obs: marker, probability=0.5, steps=400)
+        train_off_policy(ctx, hp, lambda o, a: LSPAgent(o, a, hp, ctx.device), "lsp", on_step=crash,
+                         behaviour=behaviour)
+        return ctx
+
+    whole = run(tmp_path / "whole")
+    with pytest.raises(Crash):
+        run(tmp_path / "resumed", crash_at=450)
+    assert (tmp_path / "resumed" / "checkpoint.pt").exists()
+    seed_everything(123)  # whatever the process did since, the checkpoint restores every generator
+    resumed = RunContext(
+        seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=600, eval_every=300, eval_episodes=1,
+        checkpoint_every=200, checkpoint_path=tmp_path / "resumed" / "checkpoint.pt", config_hash="test",
+        device="cpu", log=logging.getLogger("test"), show_progress=False, keep_final_state=True,
+    )
+    behaviour = Behaviour(lambda obs: marker, probability=0.5, steps=400)
+    train_off_policy(resumed, hp, lambda o, a: LSPAgent(o, a, hp, resumed.device), "lsp", behaviour=behaviour)
+    assert resumed.resumed_from_step is not None and resumed.resumed_from_step >= 200
+    assert [p.return_mean for p in resumed.curve] == [p.return_mean for p in whole.curve]
+    replays = [torch.load(tmp_path / name / "final_state.pt", weights_only=True)["buffer"]["act"]
+               for name in ("whole", "resumed")]
+    assert torch.equal(*replays)
