@@ -162,7 +162,7 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
     if analysis is not None:
         module_name, function_name = analysis.entry_point.split(":")
         analyze = getattr(importlib.import_module(module_name), function_name)
-        log.info("analysis %s: %d episodes with the stochastic policy", analysis.name, budget.analysis_episodes)
+        log.info("analysis %s: %d episodes (budget.analysis_episodes)", analysis.name, budget.analysis_episodes)
         scalars.update(analyze(ctx.make_env, policy, budget.analysis_episodes, spec.seed, work))
     steps_run = ctx.total_steps - (ctx.resumed_from_step or 0)
     return Outcome(scalars, ctx.curve, ctx.timing, ctx.elapsed(), steps_run / wall if wall > 0 else 0.0,
