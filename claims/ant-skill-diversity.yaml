@@ -56,10 +56,13 @@ budgets:
     analysis_episodes: 50
     notes: "1M steps: the code's multi-direction ant (1001 epochs of 1000 steps); 5 seeds and 50 rollouts per mode."
 verdict:
-  supported_if: concentrated_fixed.lsp.antanydirection-v5.point >= 0.8
+  supported_if: >-
+    concentrated_fixed.lsp.antanydirection-v5.point >= 0.8
+    and mean_distance_fixed.lsp.antanydirection-v5.point >= 10
   contradicted_if: >-
     mean_resultant_length_fixed.lsp.antanydirection-v5.point <= 0.3
     and moved_fraction_fixed.lsp.antanydirection-v5.point >= 0.5
+    and mean_distance_fixed.lsp.antanydirection-v5.point >= 10
   rationale: >-
     The protocol's pre-registered rule. Per training seed, "one fixed direction" means the fixed-latent
     rollouts' mean resultant length R-bar >= 0.9 with Rayleigh p < 1e-3 and at least half of them moving 1 m
@@ -68,7 +71,12 @@ verdict:
     headings give about 0.16 at N = 30); otherwise inconclusive. The fixed-latent mode decides because a higher
     level commands the low level through h: the report's concern is that the low level offers it no diverse
     behaviours. The other two modes (h redrawn every step, the evaluation action) are reported. The direction
-    itself is not part of the rule. Written before any run of this claim.
+    itself is not part of the rule. Both rules also require a learned skill, as the report's premise is a
+    policy that "attains high velocities": a mean net displacement of at least 10 m per 1000-step rollout
+    (0.2 m/s). DISCLOSED: that distance requirement was added after the first reduced run, in which the ant
+    after 100k steps travelled 2 m on average and the headings of its jiggling were spread (R-bar 0.23), which
+    the rule without it called "diverse skills"; with it, that run is inconclusive. Everything else was written
+    before any run of this claim.
 deviations:
   - "Gymnasium Ant-v5 with the authors' multi-direction reward (speed in any direction, survive 0.05, control 0.005, contact 5e-4) and the torso's x, y observed, not rllab's multi-direction ant (harness/envs/ant_directions.py)."
   - "The LSP is trained with the harness's SAC (twin clipped critics, learned temperature); the code used SAC v1 with reward scale 10 (a temperature of 0.1)."

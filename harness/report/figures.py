@@ -592,13 +592,15 @@ def heading_polar(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
             ax.tick_params(labelsize=6)
             moved = np.hypot(dx, dy) >= MIN_DISTANCE
             r = mean_resultant_length(np.arctan2(dy[moved], dx[moved]))
-            ax.set_title(f"seed {seed}: {HEADING_MODE_TITLES[mode]}\nR-bar {r:.2f}, {moved.mean():.0%} moved",
-                         fontsize=7)
+            reach = float(np.hypot(dx, dy).max()) if len(dx) else 0.0
+            ax.set_title(f"seed {seed}: {HEADING_MODE_TITLES[mode]}\nR-bar {r:.2f}, {moved.mean():.0%} moved, "
+                         f"rim {reach:.1f} m", fontsize=7)
     r_bar = scalars.get("mean_resultant_length_fixed", {}).get(condition, {}).get(task)
     note = f" Mean R-bar (h fixed) over seeds: {r_bar['point']:.2f}." if r_bar else ""
     return _save(fig, folder, "heading_polar",
-                 "Headings of final - initial torso position, one dot per rollout (radius: distance travelled), per "
-                 "training seed (columns) and latent sampling mode (rows); R-bar over the rollouts that moved 1 m."
+                 "Headings of final - initial torso position, one dot per rollout (radius: distance travelled, the "
+                 "rim the farthest), per training seed (columns) and latent sampling mode (rows); R-bar over the "
+                 "rollouts that moved 1 m."
                  f"{note}")
 
 
