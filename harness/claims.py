@@ -326,8 +326,11 @@ def reads_data_run(claim: Claim, condition: str, budget: str) -> bool:
     data = claim.experiment.data_condition
     if data is None or condition == data:
         return False
-    if claim.experiment.kind == "model_fit_on_runs":
-        return True
+    return claim.experiment.kind == "model_fit_on_runs" or _reads_pretrained(claim, condition, budget)
+
+
+def _reads_pretrained(claim: Claim, condition: str, budget: str) -> bool:
+    """Whether a condition's hyperparameters ask for a pretrained policy (lsp arms)."""
     return bool(getattr(claim.hyperparameters_for(condition, budget), "reads_pretrained", False))
 
 
@@ -336,8 +339,7 @@ def _check_pretraining(claim: Claim) -> None:
     data = claim.experiment.data_condition
     for name in BUDGET_NAMES:
         budget = claim.budget(name)
-        readers = [c for c in claim.conditions_for(name) if c != data
-                   and getattr(claim.hyperparameters_for(c, name), "reads_pretrained", False)]
+        readers = [c for c in claim.conditions_for(name) if c != data and _reads_pretrained(claim, c, name)]
         if data is None:
             if readers:
                 raise FieldError(f"experiment.conditions.{readers[0]}.hyperparameters",
@@ -412,17 +414,7 @@ def _check_rl_budget(claim: Claim, name: str, budget: Budget, tasks: list[str]) 
     for field in ("steps", "eval_every", "eval_episodes"):
         if getattr(budget, field) is None:
             raise FieldError(f"{prefix}.{field}", "required field missing (an rl budget needs it)")
-    if isinstance(budget.steps, dict):
-        for task, steps in budget.steps.items():
-            if task not in tasks:
-                raise FieldError(f"{prefix}.steps.{task}", "not one of this budget's tasks")
-            if steps < 1:
-                raise FieldError(f"{prefix}.steps.{task}", "must be ≥ 1")
-        missing = [t for t in tasks if t not in budget.steps]
-        if missing:
-            raise FieldError(f"{prefix}.steps", f"missing task {missing[0]!r}")
-    elif budget.steps < 1:
-        raise FieldError(f"{prefix}.steps", "must be ≥ 1")
+    _check_steps(f"{prefix}.steps", budget.steps, tasks)
     for task in tasks:
         if budget.eval_every > budget.steps_for(task):
             raise FieldError(f"{prefix}.eval_every", f"is larger than the steps of {task!r}: no evaluation would run")

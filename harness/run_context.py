@@ -167,13 +167,14 @@ class RunContext:
         write_torch_file(self.checkpoint_path.parent / snapshot_name(step), {"step": step, "networks": networks})
         self.log.info("snapshot at step %d", step)
 
-    def save_replay(self, buffer_state: dict[str, Any]) -> None:
+    # The two below take a function: a replay's state is a copy of it, made only for a run that keeps it.
+    def save_replay(self, buffer_state: Callable[[], dict[str, Any]]) -> None:
         if self.snapshot_every is not None:
-            write_torch_file(self.checkpoint_path.parent / REPLAY_FILE, buffer_state)
+            write_torch_file(self.checkpoint_path.parent / REPLAY_FILE, buffer_state())
 
-    def save_final_state(self, state: dict[str, Any]) -> None:
+    def save_final_state(self, state: Callable[[], dict[str, Any]]) -> None:
         if self.keep_final_state:
-            write_torch_file(self.checkpoint_path.parent / FINAL_STATE_FILE, state)
+            write_torch_file(self.checkpoint_path.parent / FINAL_STATE_FILE, state())
 
     def restore(self) -> tuple[int, dict[str, Any]] | None:
         """(step, algorithm state) from the last valid checkpoint of this configuration, or None to start fresh."""

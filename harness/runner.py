@@ -108,6 +108,12 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     return final
 
 
+def _data_record(claim: Claim, spec: RunSpec, config: dict, results: Path | str) -> RunRecord | None:
+    """The finished data run this run reads (snapshots, a pretrained policy), or None if it reads none."""
+    source = data_run(claim, spec)
+    return None if source is None else _finished_data_run(run_dir(results, source), config["data_config_hash"])
+
+
 def _finished_data_run(path: Path, expected_hash: str) -> RunRecord:
     """The data run a model-fitting run reads: complete, intact, and of the configuration the claim gives now."""
     try:
@@ -134,8 +140,7 @@ class Outcome:
 def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyperparameters, work: Path,  # type: ignore[no-untyped-def]
               resumable: bool, device: str, show_progress: bool | None, results: Path | str) -> Outcome:
     budget = claim.budget(spec.budget)
-    source = data_run(claim, spec)
-    data = None if source is None else _finished_data_run(run_dir(results, source), config["data_config_hash"])
+    data = _data_record(claim, spec, config, results)
     started = time.perf_counter()
     ctx = RunContext(
         seed=spec.seed, env_id=spec.task, env_kwargs=dict(config["env_kwargs"]), total_steps=config["steps"],
@@ -172,8 +177,7 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
 def _run_study(run, claim: Claim, spec: RunSpec, config: dict, results: Path | str, hyperparameters, work: Path,  # type: ignore[no-untyped-def]
                show_progress: bool | None) -> Outcome:
     started = time.perf_counter()
-    source = data_run(claim, spec)
-    data = None if source is None else _finished_data_run(run_dir(results, source), config["data_config_hash"])
+    data = _data_record(claim, spec, config, results)
     ctx = StudyContext(seed=spec.seed, task=spec.task, out_dir=work, log=log, show_progress=show_progress,
                        data=data)
     scalars = run(ctx, hyperparameters)

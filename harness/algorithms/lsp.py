@@ -120,7 +120,11 @@ class Pretrained:
     hp: LSPHyperparameters
     state: dict[str, Any]
 
-    def frozen_actor(self, obs_dim: int, act_dim: int) -> LatentSpaceActor:
+    def frozen_actor(self, ctx: RunContext) -> LatentSpaceActor:
+        """The pretrained policy network for this run's env (a CPU module without gradients)."""
+        env = ctx.make_env()  # before any stacking wrapper: the pretrained policy acts in the env's own spaces
+        obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+        env.close()
         actor = LatentSpaceActor(obs_dim, act_dim, self.hp)
         actor.load_state_dict(self.state["agent"]["actor"])
         return actor.eval().requires_grad_(False)
@@ -158,10 +162,8 @@ def train(ctx: RunContext, hp: LSPHyperparameters) -> LSPAgent:
             _check_same_architecture(hp, pretrained.hp)
             initial_state = pretrained.state
         else:
-            info_env = ctx.make_env()
-            actor = pretrained.frozen_actor(info_env.observation_space.shape[0], info_env.action_space.shape[0])
-            info_env.close()
-            behaviour = Behaviour(_stochastic_policy(actor), hp.behaviour_probability, hp.behaviour_steps)
+            behaviour = Behaviour(_stochastic_policy(pretrained.frozen_actor(ctx)), hp.behaviour_probability,
+                                  hp.behaviour_steps)
     return train_off_policy(ctx, hp, lambda obs_dim, act_dim: LSPAgent(obs_dim, act_dim, hp, ctx.device), "lsp",
                             initial_state=initial_state, behaviour=behaviour)
 
@@ -169,10 +171,7 @@ def train(ctx: RunContext, hp: LSPHyperparameters) -> LSPAgent:
 def train_stacked(ctx: RunContext, hp: StackedLSPHyperparameters) -> LSPAgent:
     from harness.envs.latent_action import LatentActionWrapper
 
-    pretrained = load_pretrained(ctx)
-    base = ctx.make_env()
-    low_level = pretrained.frozen_actor(base.observation_space.shape[0], base.action_space.shape[0])
-    base.close()
+    low_level = load_pretrained(ctx).frozen_actor(ctx)
     ctx.wrap_env = lambda env: LatentActionWrapper(env, low_level)
     return train_off_policy(ctx, hp, lambda obs_dim, act_dim: LSPAgent(obs_dim, act_dim, hp, ctx.device),
                             "lsp-stacked")

@@ -65,7 +65,12 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
         restore_env_rng(env, state["env_rng"])
         obs, _ = env.reset()  # checkpoints are taken at episode ends, so a resumed run starts a fresh episode
     obs = np.asarray(obs, dtype=np.float32)
-    by_behaviour = behaviour is not None and step < behaviour.steps and behaviour_rng.random() < behaviour.probability
+
+    def behaviour_episode(step: int) -> bool:
+        """The per-episode Bernoulli draw of the behaviour phase (no draw outside it)."""
+        return behaviour is not None and step < behaviour.steps and behaviour_rng.random() < behaviour.probability
+
+    by_behaviour = behaviour_episode(step)
 
     while step < ctx.total_steps:
         if by_behaviour:
@@ -101,9 +106,8 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
                 })
             obs, _ = env.reset()
             obs = np.asarray(obs, dtype=np.float32)
-            by_behaviour = (behaviour is not None and step < behaviour.steps
-                            and behaviour_rng.random() < behaviour.probability)
-    ctx.save_replay(buffer.state_dict())
-    ctx.save_final_state({"agent": agent.state_dict(), "buffer": buffer.state_dict()})
+            by_behaviour = behaviour_episode(step)
+    ctx.save_replay(buffer.state_dict)
+    ctx.save_final_state(lambda: {"agent": agent.state_dict(), "buffer": buffer.state_dict()})
     env.close()
     return agent

@@ -8,10 +8,7 @@ mean evaluation return >= 950, the final return and the env steps per second, pe
 
 from __future__ import annotations
 
-import json
 import statistics
-import subprocess
-import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -23,7 +20,7 @@ TARGET = 950.0
 PARITY_FILE, PARITY_TABLE = "parity.json", "parity.md"
 
 
-def train_one(precision: str, seed: int, steps: int) -> dict[str, Any]:
+def train_one(precision: str, seed: int, steps: int, threads: int = 1) -> dict[str, Any]:
     """One seeded run in this process (called by `harness bench-one --parity`)."""
     import logging
     import tempfile
@@ -34,7 +31,7 @@ def train_one(precision: str, seed: int, steps: int) -> dict[str, Any]:
     from harness.run_context import RunContext
     from harness.seeding import configure_torch, seed_everything
 
-    configure_torch(1, "cpu", precision)
+    configure_torch(threads, "cpu", precision)
     seed_everything(seed)
     with tempfile.TemporaryDirectory() as folder:
         ctx = RunContext(
@@ -51,14 +48,11 @@ def train_one(precision: str, seed: int, steps: int) -> dict[str, Any]:
 
 
 def run_parity(out_dir: Path, seeds: int, steps: int, jobs: int, log=print) -> Path:  # type: ignore[no-untyped-def]
+    from harness.bench.run import _one as bench_one
+
     def one(job: tuple[str, int]) -> dict[str, Any]:
         precision, seed = job
-        command = [sys.executable, "-m", "harness", "bench-one", "--parity", precision, "--seed", str(seed),
-                   "--steps", str(steps)]
-        done = subprocess.run(command, capture_output=True, text=True, timeout=7200)
-        if done.returncode != 0:
-            raise RuntimeError(f"{' '.join(command)} failed:\n{done.stderr[-2000:]}")
-        result = json.loads(done.stdout.strip().splitlines()[-1])
+        result = bench_one(["--parity", precision, "--seed", str(seed), "--steps", str(steps)], 1, timeout=7200)
         log(f"{precision} seed {seed}: target at {result['first_step_at_target']}, final {result['final_return']:.0f}")
         return result
 

@@ -8,6 +8,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from harness.seeding import MATMUL_PRECISIONS
+
 AGGREGATE_CLAIM = "claims/s2ac-vs-sac-mujoco.yaml"  # the largest claim: 5 tasks x 4 conditions, up to 2000 evaluations
 AGGREGATE_REPS = 2000
 
@@ -41,7 +43,7 @@ def main(argv: list[str]) -> int:
     what.add_argument("--loop")
     what.add_argument("--updates", action="store_true")
     what.add_argument("--aggregate", action="store_true")
-    what.add_argument("--parity", choices=("highest", "high", "medium"), help="one bench-parity run at this precision")
+    what.add_argument("--parity", choices=MATMUL_PRECISIONS, help="one bench-parity run at this precision")
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--warmup", type=int, default=1000)
     parser.add_argument("--repeats", type=int, default=50)
@@ -55,7 +57,7 @@ def main(argv: list[str]) -> int:
     if args.parity:
         from harness.bench.parity import train_one
 
-        result: dict[str, object] = train_one(args.parity, args.seed, args.steps)
+        result: dict[str, object] = train_one(args.parity, args.seed, args.steps, args.threads)
     elif args.aggregate:
         result = measure_aggregation()
     else:

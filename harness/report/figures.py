@@ -587,12 +587,13 @@ def heading_polar(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
             ax = axes[i][j]
             points = [r for r in rows if r["mode"] == mode and int(r["seed"]) == seed]
             dx, dy = np.array([p["dx"] for p in points]), np.array([p["dy"] for p in points])
-            ax.scatter(np.arctan2(dy, dx), np.hypot(dx, dy), s=8, color="#1f77b4", alpha=0.7)
+            heading, distance = np.arctan2(dy, dx), np.hypot(dx, dy)
+            ax.scatter(heading, distance, s=8, color="#1f77b4", alpha=0.7)
             ax.set_yticklabels([])
             ax.tick_params(labelsize=6)
-            moved = np.hypot(dx, dy) >= MIN_DISTANCE
-            r = mean_resultant_length(np.arctan2(dy[moved], dx[moved]))
-            reach = float(np.hypot(dx, dy).max()) if len(dx) else 0.0
+            moved = distance >= MIN_DISTANCE
+            r = mean_resultant_length(heading[moved])
+            reach = float(distance.max()) if len(distance) else 0.0
             ax.set_title(f"seed {seed}: {HEADING_MODE_TITLES[mode]}\nR-bar {r:.2f}, {moved.mean():.0%} moved, "
                          f"rim {reach:.1f} m", fontsize=7)
     r_bar = scalars.get("mean_resultant_length_fixed", {}).get(condition, {}).get(task)
