@@ -114,14 +114,11 @@ def test_stacked_identity_high_level_reproduces_the_low_level_actions() -> None:
 
 
 def test_lsp_hyperparameters_refuse_contradictions() -> None:
-    from harness.validation import FieldError
-
     with pytest.raises(ValueError, match="alpha"):
         LSPHyperparameters(action_prior="normal")  # auto temperature has no target for a KL to a prior
     with pytest.raises(ValueError, match="behaviour_steps"):
         LSPHyperparameters(initialize_from_pretrained=True, behaviour_steps=10)
     assert StackedLSPHyperparameters().reads_pretrained and not LSPHyperparameters().reads_pretrained
-    assert FieldError is not None
 
 
 def test_replay_extend_from_keeps_fifo_order_of_a_wrapped_replay() -> None:
