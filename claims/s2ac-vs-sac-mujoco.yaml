@@ -82,7 +82,7 @@ budgets:
       sac: {start_steps: 5000, update_after: 1000}
       sac-fixed: {start_steps: 5000}
     notes: >-
-      One S2AC update costs about 15x a SAC update here (ELU critics on 10 particles x 3 SVGD steps; harness
+      One S2AC update costs about 11x a SAC update here (ELU critics on 10 particles x 3 SVGD steps; harness
       bench), so 2 cores buy Hopper only, 15k steps (1.5% of 1M), 3 seeds, and the amortized variant is left to
       the smoke and paper budgets (it adds a second S2AC run per seed: about 70 CPU-minutes); the random start
       is cut to 5k steps for every condition alike. Early learning speed only: expect an inconclusive verdict.

@@ -39,7 +39,8 @@ def _report(harness_rate: float, sb3_rate: float) -> dict:
                   "cleanrl-style-sac": {"1": spread(70.0)}},
         "updates": {"sac_update_ms": 7.0, "sac_floor_ms": 5.0, "sac_at_s2ac_batch_update_ms": 4.0,
                     "s2ac_update_ms": 40.0, "floor_target_ms": 1.0, "floor_critic_ms": 2.0, "floor_actor_ms": 2.0,
-                    "s2ac_m": 10.0, "s2ac_svgd_steps": 3.0, "s2ac_batch": 100.0},
+                    "s2ac_m": 10.0, "s2ac_svgd_steps": 3.0, "s2ac_batch": 100.0, "gemm_gflops": 100.0,
+                    "sac_update_gflop": 0.5, "sac_at_s2ac_batch_update_gflop": 0.2, "s2ac_update_gflop": 4.0},
         "overheads": {"dag_build_s": 2.0, "startup_s": {"median": 2.5}, "aggregate_s": 12.0,
                       "aggregate_shape": "test"},
     }
@@ -58,7 +59,12 @@ def test_checks_compare_each_measurement_with_its_target() -> None:
     assert not slower["sac_vs_sb3_1_thread"]["met"]
     assert set(rows) == set(TARGETS) - {"sac_vs_sb3_2_threads"}
     report["checks"] = checks(report)
-    assert "| sac_vs_sb3_1_thread | 1.25 | >= 1.25 | yes |" in markdown(report)
+    table = markdown(report)
+    assert "| sac_vs_sb3_1_thread | 1.25 | >= 1.25 | yes |" in table
+    # The arithmetic floor: GFLOP at the measured matmul speed, and the S2AC/SAC ratio it implies.
+    assert "SAC 0.50 GFLOP (5.0 ms)" in table and "S2AC 4.00 GFLOP (40.0 ms)" in table
+    assert "S2AC's arithmetic alone is 8.0× SAC's and 20.0× SAC's at the same batch" in table
+    assert "run at 71 (SAC) and 100 (S2AC) GFLOP/s" in table
 
 
 def test_bench_runs_end_to_end_and_the_report_shows_it(tmp_path: Path) -> None:
@@ -71,6 +77,9 @@ def test_bench_runs_end_to_end_and_the_report_shows_it(tmp_path: Path) -> None:
     assert set(bench["loops"]) == set(LOOP_NAMES)
     assert all(bench["loops"][name]["1"]["median"] > 0 for name in LOOP_NAMES)
     assert bench["updates"]["s2ac_update_ms"] > bench["updates"]["sac_update_ms"] > 0
+    # Counted, not estimated: S2AC's matmuls (1,000 particle rows, 3 SVGD steps, second derivatives) outnumber
+    # SAC's several times over, and both are positive.
+    assert bench["updates"]["s2ac_update_gflop"] > 4 * bench["updates"]["sac_update_gflop"] > 0
     assert 0 < bench["overheads"]["startup_s"]["median"] < 60
     assert "| harness-sac | 1 |" in (out / "bench.md").read_text() and "| check |" in done.stdout
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import torch
 
-from harness.algorithms.replay_buffer import ReplayBuffer
+from harness.algorithms.replay_buffer import ReplayBuffer, Transitions
 from harness.algorithms.s2ac import S2ACAgent
 from harness.algorithms.tanh_gaussian import tanh_log_det_jacobian
 from harness.hyperparameters import S2ACHyperparameters
@@ -76,6 +76,53 @@ def test_actor_loss_gradient_through_the_unrolled_steps_matches_finite_differenc
                 parameter[i] += h
             assert gradient[i].item() == pytest.approx((up - down) / (2 * h), rel=1e-4, abs=1e-8)
         assert gradient.abs().sum() > 0
+    finally:
+        torch.set_default_dtype(previous)
+
+
+def _autograd_score_function(agent: S2ACAgent):
+    """The score by autograd through the critic (the closed form's reference)."""
+    def score_function(obs: torch.Tensor, create_graph: bool):
+        m = agent.hp.n_particles
+        obs_rep = obs.unsqueeze(1).expand(-1, m, -1).reshape(-1, obs.shape[-1])
+        scale = 1.0 / agent.alpha() if agent.hp.score_temperature == "alpha" else 1.0
+
+        def score(u: torch.Tensor) -> torch.Tensor:
+            if not u.requires_grad:
+                u = u.detach().requires_grad_(True)
+            inputs = u if agent.hp.score_input == "pre_tanh" else torch.tanh(u)
+            q = torch.amin(agent.critic(obs_rep, inputs.reshape(-1, inputs.shape[-1]), detach_params=True), 0)
+            return torch.autograd.grad(q.sum(), u, create_graph=create_graph)[0] * scale
+
+        return score
+
+    return score_function
+
+
+@pytest.mark.parametrize("overrides", [{}, {"score_input": "action", "score_temperature": "alpha"},
+                                       {"amortized": True}, {"divergence_estimator": "jacobian"}])
+def test_updates_with_the_closed_form_score_equal_updates_with_an_autograd_score(overrides) -> None:
+    previous = torch.get_default_dtype()
+    torch.set_default_dtype(torch.float64)
+    try:
+        closed, reference = _agent(**overrides), _agent(**overrides)
+        reference._score_function = _autograd_score_function(reference)
+        rng = np.random.default_rng(0)
+        batches = []
+        for _ in range(3):
+            obs, act, next_obs = (torch.as_tensor(rng.normal(size=shape)) for shape in ((8, 3), (8, 2), (8, 3)))
+            batches.append(Transitions(obs, act.tanh(), torch.as_tensor(rng.normal(size=8)), next_obs,
+                                       torch.zeros(8)))
+        for agent in (closed, reference):
+            torch.manual_seed(1)
+            for batch in batches:
+                agent.update(batch)
+        modules = ["critic", "critic_target", "q0"] + (["amortized"] if closed.hp.amortized else [])
+        for name in modules:
+            for a, b in zip(getattr(closed, name).parameters(), getattr(reference, name).parameters()):
+                torch.testing.assert_close(a, b, atol=1e-10, rtol=0, msg=name)
+        untrained = _agent(**overrides).q0.layers[0].weight.double()
+        assert (closed.q0.layers[0].weight - untrained).abs().max() > 1e-4  # the updates did move the actor
     finally:
         torch.set_default_dtype(previous)
 

@@ -81,6 +81,44 @@ def test_detached_critic_passes_gradients_to_actions_only() -> None:
     assert all(p.grad is None for p in ensemble.parameters())
 
 
+def _autograd_min_q(ensemble: EnsembleQ, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
+    batch, m, act_dim = act.shape
+    obs_rep = obs.unsqueeze(1).expand(-1, m, -1).reshape(batch * m, -1)
+    return torch.amin(ensemble(obs_rep, act.reshape(batch * m, act_dim), detach_params=True), 0).view(batch, m)
+
+
+@pytest.mark.parametrize("activation", ["relu", "elu", "tanh"])
+@pytest.mark.parametrize("hidden", [(16,), (16, 12), (8, 8, 8)])
+def test_closed_form_min_q_gradient_matches_autograd(activation, hidden) -> None:
+    torch.manual_seed(0)
+    ensemble = EnsembleQ(5, 3, hidden, activation).double()
+    obs = 3 * torch.randn(20, 5, dtype=torch.float64)  # wide inputs, so that each member is the minimum somewhere
+    act = (3 * torch.randn(20, 8, 3, dtype=torch.float64)).requires_grad_(True)
+    q_min, gradient = ensemble.min_and_action_gradient(obs, act)
+    reference = _autograd_min_q(ensemble, obs, act)
+    reference_gradient = torch.autograd.grad(reference.sum(), act, create_graph=True)[0]
+    torch.testing.assert_close(q_min, reference, atol=1e-12, rtol=0)
+    torch.testing.assert_close(gradient, reference_gradient, atol=1e-12, rtol=0)
+    # Both members are the minimum somewhere, so both of the closed form's per-member blocks were exercised.
+    per_member = ensemble(obs.unsqueeze(1).expand(-1, 8, -1).reshape(160, -1), act.reshape(160, 3), detach_params=True)
+    minimizer = per_member.argmin(0)
+    assert 0 < minimizer.sum() < minimizer.numel()
+    if activation == "relu":  # piecewise linear: its second derivative is zero, nothing to compare
+        return
+    # Second derivatives (what S2AC's actor loss needs): Hessian-vector products through the closed form.
+    direction = torch.randn_like(act)
+    hvp = torch.autograd.grad((gradient * direction).sum(), act, retain_graph=True)[0]
+    reference_hvp = torch.autograd.grad((reference_gradient * direction).sum(), act)[0]
+    torch.testing.assert_close(hvp, reference_hvp, atol=1e-12, rtol=0)
+
+
+def test_closed_form_min_q_gradient_ignores_critic_weights() -> None:
+    ensemble = EnsembleQ(3, 2, (8,), "elu")
+    _, gradient = ensemble.min_and_action_gradient(torch.randn(4, 3), torch.randn(4, 2, 2, requires_grad=True))
+    gradient.sum().backward()
+    assert all(p.grad is None for p in ensemble.parameters())
+
+
 def test_polyak_update_contract() -> None:
     source, target = nn.Linear(3, 2), nn.Linear(3, 2)
     before = [p.clone() for p in target.parameters()]

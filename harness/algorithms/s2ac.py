@@ -120,18 +120,19 @@ class S2ACAgent:
 
     def _score_function(self, obs: torch.Tensor, create_graph: bool) -> Callable[[torch.Tensor], torch.Tensor]:
         """u (batch, m, d) -> grad_u log p(u | s) with log p = min_k Q_k(s, input(u)) [/ alpha]; critic weights
-        get no gradient (the critic is frozen in the actor step)."""
-        hp, m = self.hp, self.hp.n_particles
-        obs_rep = obs.unsqueeze(1).expand(-1, m, -1).reshape(-1, obs.shape[-1])
+        get no gradient (the critic is frozen in the actor step). The gradient is the critic's closed-form
+        backward pass (EnsembleQ.min_and_action_gradient); `create_graph` keeps it differentiable in u."""
+        hp = self.hp
         scale = 1.0 / self.alpha() if hp.score_temperature == "alpha" else None
 
         def score(u: torch.Tensor) -> torch.Tensor:
-            if not u.requires_grad:
-                u = u.detach().requires_grad_(True)
-            inputs = u if hp.score_input == "pre_tanh" else torch.tanh(u)
-            q = torch.amin(self.critic(obs_rep, inputs.reshape(-1, inputs.shape[-1]), detach_params=True), dim=0)
-            gradient = torch.autograd.grad(q.sum(), u, create_graph=create_graph)[0]
-            return gradient * scale if scale is not None else gradient
+            with torch.set_grad_enabled(create_graph and torch.is_grad_enabled()):
+                if hp.score_input == "pre_tanh":
+                    gradient = self.critic.min_and_action_gradient(obs, u)[1]
+                else:  # chain rule through a = tanh(u)
+                    action = torch.tanh(u)
+                    gradient = self.critic.min_and_action_gradient(obs, action)[1] * (1.0 - action * action)
+                return gradient * scale if scale is not None else gradient
 
         return score
 
@@ -146,6 +147,8 @@ class S2ACAgent:
             if not u.requires_grad:
                 u = u.detach().requires_grad_(True)
             g = score_fn(u)
+            if not g.requires_grad:  # a ReLU critic's gradient is piecewise constant: its Laplacian is 0
+                return torch.zeros(u.shape[:-1], dtype=u.dtype, device=u.device)
             return sum(torch.autograd.grad(g[..., k].sum(), u, retain_graph=True, create_graph=differentiable)[0][..., k]
                        for k in range(u.shape[-1]))
 

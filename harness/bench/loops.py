@@ -8,13 +8,15 @@ after it are timed.
 
 from __future__ import annotations
 
+import contextlib
 import time
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import gymnasium
 import numpy as np
 import torch
 from torch import nn
+from torch.utils.flop_counter import FlopCounterMode
 
 from harness.algorithms.replay_buffer import ReplayBuffer
 from harness.algorithms.sac import SACAgent
@@ -206,9 +208,33 @@ def _median_ms(fn: Callable[[], Any], repeats: int, warmup: int = 3) -> float:
     return 1000.0 * float(np.median(times))
 
 
+@contextlib.contextmanager
+def _matmul_precision(precision: str) -> Iterator[None]:
+    torch.set_float32_matmul_precision(precision)
+    try:
+        yield
+    finally:
+        torch.set_float32_matmul_precision("highest")
+
+
+def _matmul_gflop(update: Callable[[], Any]) -> float:
+    """Matrix-multiply GFLOP of one call, forward and backward passes, counted by torch.utils.flop_counter."""
+    with FlopCounterMode(display=False) as counter:
+        update()
+    return counter.get_total_flops() / 1e9
+
+
+def _gemm_gflops(repeats: int = 50) -> float:
+    """This machine's fp32 matmul speed at the updates' main shape: both critics' 256x256 layer over 1,000 rows."""
+    rows, weights = torch.randn(2, 1000, 256), torch.randn(2, 256, 256)
+    milliseconds = _median_ms(lambda: torch.bmm(rows, weights), repeats)
+    return 2 * rows.numel() * weights.shape[-1] / (milliseconds * 1e6)
+
+
 def update_costs(repeats: int, seed: int, compile_networks: bool = False) -> dict[str, Any]:
-    """Milliseconds per update of SAC and of S2AC (the s2ac-vs-sac-mujoco claim's conditions, Hopper sizes), and
-    the floor of a SAC update: its network passes (forward and backward), each timed on its own."""
+    """Milliseconds per update of SAC and of S2AC (the s2ac-vs-sac-mujoco claim's conditions, Hopper sizes), the
+    floor of a SAC update (its network passes, forward and backward, each timed on its own), and each update's
+    arithmetic: its matmul GFLOP and this machine's matmul speed, which bound any implementation from below."""
     from harness.algorithms.s2ac import S2ACAgent
     from harness.claims import load_claim
     from harness.tasks import task_info
@@ -231,8 +257,15 @@ def update_costs(repeats: int, seed: int, compile_networks: bool = False) -> dic
     }
     costs = {}
     for name, (agent, batch_size) in agents.items():
+        costs[f"{name}_update_gflop"] = _matmul_gflop(lambda: agent.update(buffer.sample(batch_size, rng)))
+    for name, (agent, batch_size) in agents.items():
         n = max(3, repeats // 10) if name == "s2ac" else repeats
         costs[f"{name}_update_ms"] = _median_ms(lambda: agent.update(buffer.sample(batch_size, rng)), n)
+    s2ac, s2ac_batch = agents["s2ac"]
+    with _matmul_precision("medium"):
+        costs["s2ac_update_bf16_ms"] = _median_ms(lambda: s2ac.update(buffer.sample(s2ac_batch, rng)),
+                                                  max(3, repeats // 10))
+    costs["gemm_gflops"] = _gemm_gflops()
     costs["s2ac_m"] = float(s2ac_hp.n_particles)
     costs["s2ac_svgd_steps"] = float(s2ac_hp.svgd_steps)
     costs["s2ac_batch"] = float(s2ac_hp.batch_size)
@@ -248,11 +281,8 @@ def _sac_update_options(obs_dim: int, act_dim: int, hp: SACHyperparameters, buff
     device = torch.device("cpu")
     agent = SACAgent(obs_dim, act_dim, hp, device)
     costs: dict[str, Any] = {}
-    torch.set_float32_matmul_precision("medium")
-    try:
+    with _matmul_precision("medium"):
         costs["sac_update_bf16_ms"] = _median_ms(lambda: agent.update(buffer.sample(hp.batch_size, rng)), repeats)
-    finally:
-        torch.set_float32_matmul_precision("highest")
     if not compile_networks:
         return costs
     compiled = SACAgent(obs_dim, act_dim, hp, device)

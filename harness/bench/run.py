@@ -173,11 +173,15 @@ def markdown(report: dict[str, Any]) -> str:
     ]
     if "sac_update_bf16_ms" in u:  # options measured, not defaults
         lines.append(f"| SAC, batch 256, bf16 matmuls (`--matmul-precision medium`) | {u['sac_update_bf16_ms']:.2f} |")
+    if "s2ac_update_bf16_ms" in u:
+        lines.append(f"| S2AC, bf16 matmuls (`--matmul-precision medium`) | {u['s2ac_update_bf16_ms']:.2f} |")
     if u.get("sac_update_compiled_ms") is not None:
         lines.append(f"| SAC, batch 256, torch.compile'd networks (compiling took {u['sac_compile_s']:.0f} s) | "
                      f"{u['sac_update_compiled_ms']:.2f} |")
     elif "sac_compile_error" in u:
         lines.append(f"| SAC, torch.compile'd networks | failed: {u['sac_compile_error']} |")
+    if "gemm_gflops" in u:
+        lines += ["", _arithmetic_sentence(u)]
     o = report["overheads"]
     lines += [
         "",
@@ -192,3 +196,16 @@ def markdown(report: dict[str, Any]) -> str:
         lines.append(f"| {row['check']} | {row['value']:.2f} | {row['direction']} {row['target']} | "
                      f"{'yes' if row['met'] else '**no**'} |")
     return "\n".join(lines) + "\n"
+
+
+def _arithmetic_sentence(u: dict[str, Any]) -> str:
+    """What the matmul arithmetic alone costs: a floor under any implementation of the same computation."""
+    rate = u["gemm_gflops"]
+    sac, s2ac, sac_small = u["sac_update_gflop"], u["s2ac_update_gflop"], u["sac_at_s2ac_batch_update_gflop"]
+    return (f"Arithmetic (matmul GFLOP per update, forward and backward, counted by torch.utils.flop_counter; time "
+            f"at this machine's one-thread fp32 matmul speed, {rate:.0f} GFLOP/s): SAC {sac:.2f} GFLOP "
+            f"({1000 * sac / rate:.1f} ms), SAC at batch {int(u['s2ac_batch'])} {sac_small:.2f} GFLOP "
+            f"({1000 * sac_small / rate:.1f} ms), S2AC {s2ac:.2f} GFLOP ({1000 * s2ac / rate:.1f} ms): S2AC's "
+            f"arithmetic alone is {s2ac / sac:.1f}× SAC's and {s2ac / sac_small:.1f}× SAC's at the same batch. "
+            f"The measured updates run at {1000 * sac / u['sac_update_ms']:.0f} (SAC) and {1000 * s2ac / u['s2ac_update_ms']:.0f} "
+            f"(S2AC) GFLOP/s.")
