@@ -26,9 +26,16 @@ def _spec(condition: str = "sac", budget: str = "smoke", seed: int = 0) -> RunSp
     return RunSpec("tiny", condition, "InvertedPendulum-v5", seed, budget)
 
 
-@pytest.mark.parametrize("condition", ["sac", "sb3"])
-def test_same_claim_and_seed_give_identical_bytes(claims_dir: Path, tmp_path: Path, condition: str) -> None:
-    claim = load_claim(claims_dir / "tiny.yaml")
+# S2AC's sampler (the closed-form critic gradient: argsort, bincount, gathers) at test size.
+TINY_S2AC = {"algorithm": "s2ac", "hyperparameters": {
+    "start_steps": 200, "update_after": 200, "update_every": 50, "gradient_steps": 10, "batch_size": 64,
+    "critic_hidden_sizes": [32, 32], "q0_hidden_sizes": [32, 32], "n_particles": 5, "svgd_steps": 2}}
+
+
+@pytest.mark.parametrize("condition", ["sac", "sb3", "s2ac"])
+def test_same_claim_and_seed_give_identical_bytes(claim_data: dict, tmp_path: Path, condition: str) -> None:
+    claim_data["experiment"]["conditions"]["s2ac"] = TINY_S2AC
+    claim = load_claim(write_claim(tmp_path / "claims", claim_data))
     first = run_one(claim, _spec(condition), tmp_path / "a", show_progress=False)
     second = run_one(claim, _spec(condition), tmp_path / "b", show_progress=False)
     for name in RUN_FILES:

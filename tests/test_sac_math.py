@@ -81,10 +81,11 @@ def test_detached_critic_passes_gradients_to_actions_only() -> None:
     assert all(p.grad is None for p in ensemble.parameters())
 
 
-def _autograd_min_q(ensemble: EnsembleQ, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
+def _per_member_q(ensemble: EnsembleQ, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
+    """Q_k(s, a) (members, batch m) through the ordinary forward pass, m actions per state."""
     batch, m, act_dim = act.shape
     obs_rep = obs.unsqueeze(1).expand(-1, m, -1).reshape(batch * m, -1)
-    return torch.amin(ensemble(obs_rep, act.reshape(batch * m, act_dim), detach_params=True), 0).view(batch, m)
+    return ensemble(obs_rep, act.reshape(batch * m, act_dim), detach_params=True)
 
 
 @pytest.mark.parametrize("activation", ["relu", "elu", "tanh"])
@@ -95,13 +96,12 @@ def test_closed_form_min_q_gradient_matches_autograd(activation, hidden) -> None
     obs = 3 * torch.randn(20, 5, dtype=torch.float64)  # wide inputs, so that each member is the minimum somewhere
     act = (3 * torch.randn(20, 8, 3, dtype=torch.float64)).requires_grad_(True)
     q_min, gradient = ensemble.min_and_action_gradient(obs, act)
-    reference = _autograd_min_q(ensemble, obs, act)
+    reference = torch.amin(_per_member_q(ensemble, obs, act), 0).view(20, 8)
     reference_gradient = torch.autograd.grad(reference.sum(), act, create_graph=True)[0]
     torch.testing.assert_close(q_min, reference, atol=1e-12, rtol=0)
     torch.testing.assert_close(gradient, reference_gradient, atol=1e-12, rtol=0)
     # Both members are the minimum somewhere, so both of the closed form's per-member blocks were exercised.
-    per_member = ensemble(obs.unsqueeze(1).expand(-1, 8, -1).reshape(160, -1), act.reshape(160, 3), detach_params=True)
-    minimizer = per_member.argmin(0)
+    minimizer = _per_member_q(ensemble, obs, act).argmin(0)
     assert 0 < minimizer.sum() < minimizer.numel()
     if activation == "relu":  # piecewise linear: its second derivative is zero, nothing to compare
         return

@@ -255,36 +255,35 @@ def update_costs(repeats: int, seed: int, compile_networks: bool = False) -> dic
         "sac_at_s2ac_batch": (SACAgent(obs_dim, act_dim, s2ac_sac_hp, device), s2ac_sac_hp.batch_size),
         "s2ac": (S2ACAgent(obs_dim, act_dim, s2ac_hp, device), s2ac_hp.batch_size),
     }
+    def timed(name: str) -> float:  # S2AC is ~10x slower: a tenth of the repetitions
+        agent, batch_size = agents[name]
+        return _median_ms(lambda: agent.update(buffer.sample(batch_size, rng)),
+                          max(3, repeats // 10) if name == "s2ac" else repeats)
+
     costs = {}
     for name, (agent, batch_size) in agents.items():
         costs[f"{name}_update_gflop"] = _matmul_gflop(lambda: agent.update(buffer.sample(batch_size, rng)))
-    for name, (agent, batch_size) in agents.items():
-        n = max(3, repeats // 10) if name == "s2ac" else repeats
-        costs[f"{name}_update_ms"] = _median_ms(lambda: agent.update(buffer.sample(batch_size, rng)), n)
-    s2ac, s2ac_batch = agents["s2ac"]
-    with _matmul_precision("medium"):
-        costs["s2ac_update_bf16_ms"] = _median_ms(lambda: s2ac.update(buffer.sample(s2ac_batch, rng)),
-                                                  max(3, repeats // 10))
+    for name in agents:
+        costs[f"{name}_update_ms"] = timed(name)
+    with _matmul_precision("medium"):  # the `--matmul-precision medium` option, measured before it is offered
+        for name in ("sac", "s2ac"):
+            costs[f"{name}_update_bf16_ms"] = timed(name)
     costs["gemm_gflops"] = _gemm_gflops()
     costs["s2ac_m"] = float(s2ac_hp.n_particles)
     costs["s2ac_svgd_steps"] = float(s2ac_hp.svgd_steps)
     costs["s2ac_batch"] = float(s2ac_hp.batch_size)
     costs.update(_sac_floor(agents["sac"][0], buffer, sac_hp.batch_size, repeats, rng))
-    costs.update(_sac_update_options(obs_dim, act_dim, sac_hp, buffer, repeats, rng, compile_networks))
+    if compile_networks:
+        costs.update(_sac_compiled_update(obs_dim, act_dim, sac_hp, buffer, repeats, rng))
     return costs
 
 
-def _sac_update_options(obs_dim: int, act_dim: int, hp: SACHyperparameters, buffer: ReplayBuffer, repeats: int,
-                        rng: np.random.Generator, compile_networks: bool) -> dict[str, Any]:
-    """The SAC update with bf16 matmuls (`--matmul-precision medium`) and, when asked (compiling takes a minute),
-    with torch.compile'd networks: options measured before any is offered (compile is not: it was slower here)."""
+def _sac_compiled_update(obs_dim: int, act_dim: int, hp: SACHyperparameters, buffer: ReplayBuffer, repeats: int,
+                         rng: np.random.Generator) -> dict[str, Any]:
+    """The SAC update with torch.compile'd networks (asked for: compiling takes a minute), measured before it
+    would be offered (it is not: it was slower here)."""
     device = torch.device("cpu")
-    agent = SACAgent(obs_dim, act_dim, hp, device)
     costs: dict[str, Any] = {}
-    with _matmul_precision("medium"):
-        costs["sac_update_bf16_ms"] = _median_ms(lambda: agent.update(buffer.sample(hp.batch_size, rng)), repeats)
-    if not compile_networks:
-        return costs
     compiled = SACAgent(obs_dim, act_dim, hp, device)
     try:
         for name in ("actor", "critic", "critic_target"):
