@@ -18,13 +18,17 @@ paper_result:
   summary: >-
     Fig. 1: test value-aware error of about 0.03-0.06 in every (h, realizability, alpha) cell, error bars
     (1 s.d. over 5 repetitions) overlapping; realizable: VAML slightly below MLE; unrealizable: VAML's advantage
-    narrow and inconsistent. Example (unrealizable, h = 1024): VAML 0.042, MLE 0.044, reg-VAML 0.080 (raw row
-    in shared/protocols/vaml.md; the other cells were not available as numbers).
+    narrow and inconsistent. Example (unrealizable, h = 1024): VAML 0.042, MLE 0.044, reg-VAML 0.080 (read
+    from the report's Fig. 1 data; the other cells were not available as numbers). The authors' logged error is
+    their halved loss, c = 1/2 (see deviations).
   seeds: 5
 experiment:
   kind: model_learning
   tasks: [vaml-artificial-h32, vaml-artificial-h64, vaml-artificial-h128, vaml-artificial-h256,
           vaml-artificial-h512, vaml-artificial-h1024]
+  comparisons:
+    - {x: vaml, y: mle}
+    - {x: reg-vaml, y: mle}
   conditions:
     mle:
       algorithm: vaml_model_fit
@@ -37,7 +41,7 @@ experiment:
       label: VAML (alpha = 0)
       hyperparameters:
         mle_coefficient: 0.0
-      notes: Eq. 9, the value-aware loss alone (K = 10 pathwise samples).
+      notes: Eq. 9, the value-aware loss alone (K = 10 pathwise samples, halved as the authors' code).
     reg-vaml:
       algorithm: vaml_model_fit
       label: reg-VAML (alpha = 0.001)
@@ -47,7 +51,7 @@ experiment:
 metric:
   # The claim's premise (Sec. 5.1) is that value-awareness should pay off where the model class cannot hold the
   # true dynamics: the unrealizable model's test value-aware error is the headline number; the verdict reads
-  # both realizabilities from the per-task statistics.
+  # both realizabilities from the paired per-seed statistics.
   name: value_aware_error_unrealizable
 budgets:
   smoke:
@@ -60,48 +64,81 @@ budgets:
     notes: "Plumbing only (2,000 transitions, 3 epochs): seconds per run."
   reduced:
     tasks: [vaml-artificial-h32, vaml-artificial-h128, vaml-artificial-h512]
-    seeds: 3
+    seeds: 5
     notes: >-
-      Three of the six widths (the smallest, a middle one and the second largest) at 3 seeds; the full data and
-      training settings of App. C, not cut: single runs measured on one core took 20-45 s (h = 32: 24 s, h = 128:
-      20 s, h = 512: 25-45 s; every fit stopped early within 4-12 epochs), about 12 CPU-minutes for the 27 runs.
-      A fit that kept improving would run up to 1000 epochs (at h = 512, up to about an hour).
+      Three of the six widths (the smallest, a middle one and the second largest) at the report's 5 seeds; the
+      full data and training settings of App. C, not cut.
   paper:
     seeds: 5
     notes: "App. C and Sec. 5.1: all six widths, 5 repetitions (the authors' script ran 4)."
+controls:
+  unrealizable-model-is-misspecified:
+    kind: adequacy
+    rule: >-
+      mean_t.nll_gap.mle.vaml-artificial-h32.ci_low > 0.05
+      and mean_t.nll_gap.mle.vaml-artificial-h128.ci_low > 0.05
+      and mean_t.nll_gap.mle.vaml-artificial-h512.ci_low > 0.05
+    rationale: >-
+      The claim compares a realizable and an unrealizable model class; if the one-layer model fits the true
+      dynamics as well as the two-layer one, the environment cannot answer the realizability half and the
+      verdict must say so. Measured on the MLE fits (NLL is what MLE optimizes): at every judged width the
+      unrealizable model's test NLL must exceed the realizable one's (same seed, same data) by more than 0.05 nats
+      per transition, the whole 95% t-interval over seeds above it. 0.05 nats is the KL of a mean error of 8% of
+      the noise's std in every one of the 11 dimensions: below it the two classes fit alike for any purpose.
 verdict:
   supported_if: >-
-    (value_aware_error_realizable.vaml.vaml-artificial-h32.ci_low >= value_aware_error_realizable.mle.vaml-artificial-h32.point
-     or value_aware_error_realizable.vaml.vaml-artificial-h128.ci_low >= value_aware_error_realizable.mle.vaml-artificial-h128.point
-     or value_aware_error_realizable.vaml.vaml-artificial-h512.ci_low >= value_aware_error_realizable.mle.vaml-artificial-h512.point)
+    (paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h32.ci_low > -0.1
+     or paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h128.ci_low > -0.1
+     or paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h512.ci_low > -0.1)
     and
-    (value_aware_error_unrealizable.vaml.vaml-artificial-h32.ci_low >= value_aware_error_unrealizable.mle.vaml-artificial-h32.point
-     or value_aware_error_unrealizable.vaml.vaml-artificial-h128.ci_low >= value_aware_error_unrealizable.mle.vaml-artificial-h128.point
-     or value_aware_error_unrealizable.vaml.vaml-artificial-h512.ci_low >= value_aware_error_unrealizable.mle.vaml-artificial-h512.point)
+    (paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h32.ci_low > -0.1
+     or paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h128.ci_low > -0.1
+     or paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h512.ci_low > -0.1)
   contradicted_if: >-
-    (value_aware_error_realizable.vaml.vaml-artificial-h32.ci_high < value_aware_error_realizable.mle.vaml-artificial-h32.ci_low
-     and value_aware_error_realizable.vaml.vaml-artificial-h128.ci_high < value_aware_error_realizable.mle.vaml-artificial-h128.ci_low
-     and value_aware_error_realizable.vaml.vaml-artificial-h512.ci_high < value_aware_error_realizable.mle.vaml-artificial-h512.ci_low)
+    (paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h32.ci_high < -0.1
+     and paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h128.ci_high < -0.1
+     and paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h512.ci_high < -0.1)
     or
-    (value_aware_error_unrealizable.vaml.vaml-artificial-h32.ci_high < value_aware_error_unrealizable.mle.vaml-artificial-h32.ci_low
-     and value_aware_error_unrealizable.vaml.vaml-artificial-h128.ci_high < value_aware_error_unrealizable.mle.vaml-artificial-h128.ci_low
-     and value_aware_error_unrealizable.vaml.vaml-artificial-h512.ci_high < value_aware_error_unrealizable.mle.vaml-artificial-h512.ci_low)
+    (paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h32.ci_high < -0.1
+     and paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h128.ci_high < -0.1
+     and paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h512.ci_high < -0.1)
   rationale: >-
-    Written before any run of this claim. The statement is a negative one ("no clear, consistent advantage"),
-    so it is judged per realizability over the widths both the reduced and the paper budget run (h = 32, 128,
-    512; a rule naming a width a budget skips could never hold there). A clear, consistent advantage is VAML's
-    whole 95% CI of the mean test value-aware error below MLE's whole CI at every one of those widths: if that
-    happens in either realizability the statement is contradicted. Absence of such an advantage is not evidence
-    by itself (few seeds give wide CIs that fail every test), so support needs positive evidence in each
-    realizability: at least one width where even VAML's lower CI bound is at or above MLE's point estimate,
-    i.e. where VAML is shown not to be better. Anything else is inconclusive. The two rules cannot both hold.
-    reg-VAML, the NLL gap between the realizable and unrealizable models, and the predicted std (the
-    variance-collapse sub-claim) are reported in the figures and tables, not judged.
+    Rewritten (see amendments) before any run of the corrected code, and before any fit on the corrected
+    environment was looked at. Each seed builds one environment, data set and initial model that every arm
+    shares, so each arm is judged by its paired per-seed relative difference (VAML - MLE) / MLE of the test
+    value-aware error, with a Student-t 95% interval over the 5 seeds, per realizability and width (h = 32,
+    128, 512, the widths both the reduced and the paper budget run). A clear advantage is one of more than 10%
+    (the report calls VAML's ~5% edge at h = 1024, 0.042 vs 0.044, narrow); consistent means at every width.
+    Contradicted (VAML has a clear, consistent advantage) when, in either realizability, the whole interval
+    lies below -10% at every width. Supported when, in both realizabilities, at least one width shows VAML's
+    advantage to be under 10% (the interval's lower end above -10%): no advantage that is both clear and
+    consistent. The two cannot both hold (at one width an interval cannot lie both above and below -10%).
+    Anything else is inconclusive. reg-VAML (reported beside VAML), the NLL gap (a control) and the predicted
+    std (the variance-collapse sub-claim) are not judged.
+amendments:
+  - date: "2026-12-16"
+    what: >-
+      Rules rewritten on paired per-seed relative differences with t intervals (they compared unpaired
+      bootstrap CIs of each arm's mean error); reduced budget from 3 to 5 seeds; the control
+      unrealizable-model-is-misspecified added.
+    why: >-
+      An audit found that the first reduced result rested on our own initialization bug (PyTorch's default init
+      on the models' output heads instead of the authors' gain-0.01 head, log-variance instead of log-std bounds),
+      which blew the states up; those results were seen, and are withdrawn. Seeds share the environment across
+      arms, so the paired difference is the right statistic; at 3 seeds the percentile bootstrap covers ~77%.
+      Nothing of the corrected code's fits had been seen when these rules were written; what had been seen is
+      that the corrected environment is close to a random walk (a fresh model already nearly matches it).
 deviations:
   - >-
-    The VAML loss is Eq. 9's mean squared value gap; the authors' code halves it. With alpha in {0, 1} the half
-    only rescales the loss (Adam is scale-invariant up to its epsilon); at alpha = 0.001 it moves the balance
-    between the two terms by a factor of 2.
+    The VAML loss and the reported value-aware error are the authors' halved mean squared value gap,
+    c (V(s') - mean_k V(s'_k))^2 with c = 1/2 (daml-for-ac vmac/policy/losses/vaml.py:38; their test loss, which
+    Fig. 1 plots, is the same function); Eq. 8 and 9 print c = 1 (`value_gap_scale: 1.0`). With alpha in {0, 1}
+    c only rescales; at alpha = 0.001 it sets the balance of the two terms.
+  - >-
+    The K-sample estimator puts the sample mean inside the square, so its expectation exceeds Eq. 9 by
+    c sum_i w_i^2 sigma_i^2 / K for a locally linear value function (tested: tests/test_dynamics_model.py): it
+    rewards a smaller predicted variance, one reason VAML's std can collapse. The authors' estimator does the
+    same; the predicted-std figure shows each arm's std beside the true dynamics'.
   - >-
     Early stopping follows PyTorch Lightning's EarlyStopping as the authors' script used it (patience 3, any
     decrease is an improvement, the last weights are kept, not the best); the validation loss is the training
@@ -110,22 +147,19 @@ deviations:
     The models are fit on all 50,000 training transitions only; the authors' script also refits on 10 smaller
     subsets (5,000 to 45,000), which Fig. 1 does not show.
   - >-
-    The report gives no init for the true dynamics or the models; both use PyTorch's default Linear init (the
-    authors' script builds them with its library's default spec). The value function's orthogonal init uses
-    gain 1 with zero biases (App. C: "orthogonal initialization with default parameters").
+    The report gives no init for the true dynamics or the models; both are built as the authors' script builds
+    them (daml-for-ac experiments/experiment2.py:257-277 on raylab 0.14.17): no encoder initializer named, so
+    PyTorch's default weights with zero biases (raylab/torch/nn/init.py:72-76), and raylab's NormalParams head,
+    loc and log-scale layers orthogonal with gain 0.01 and zero bias (raylab/torch/nn/modules/dist_params.py:
+    91-106). The head's log std is held softly in [-20, 2], fixed (experiment2.py:274 `fix_logvar_bounds`,
+    raylab/policy/modules/model/stochastic/single.py:203-205); raylab calls these logvar bounds but applies
+    them to the log std (dist_params.py:113-118). The value function's orthogonal init uses gain 1 with zero
+    biases (App. C; experiment2.py:288-294).
   - >-
-    The log-variance bounds are fixed at [-20, 2] in the true dynamics and the models, as in the authors'
-    script (fix_logvar_bounds = True), not learned as the protocol's general model description says.
-  - >-
-    Finding, not a change: the random residual dynamics blow states up over the 200-step horizon under every
-    standard init (measured: PyTorch default, Glorot, orthogonal). With the default init, over 5 seeds and all six
-    widths, the mean |s| is about 0.8 at reset, 2.5-2.9 at step 10, 4-6 at step 20, 14-330 at step 50 and
-    2e4-1e12 at step 200 (`mean_abs_state_last_step` records it per run). Nothing is clipped or rescaled. Two consequences seen in the smoke runs and one reduced
-    h = 512 run: the fitted models' test value-aware errors (1e4 and up) and NLLs are orders of magnitude above
-    the report's 0.03-0.06, which is the size of the true model's noise floor (about 0.1-0.3 here; the value
-    function is positively homogeneous, so the floor does not grow with |s|); and at |s| of 1e9 float32 cannot
-    hold s' - s, so even the true
-    model scored on its own (float32) samples is off its noise floor there (`value_aware_error_true`,
-    `nll_true`). A shorter `horizon` is the knob that keeps states bounded; it is not turned here.
+    With that head the true dynamics start close to a random walk, s' = s + N(0, 0.88^2 I): the mean |s| is
+    about 1.06 after one step, 3.2 after 20 and 10 after 200 (`mean_abs_state_step_1`, `_step_20`,
+    `_last_step` per run; the random-walk value is derived and tested in tests/test_vaml_realizability.py). An
+    earlier version of this claim reported states blowing up to 1e4-1e12; that came from our own init (PyTorch's
+    default on the output head) and is withdrawn.
   - >-
     The test value-aware error uses 100 model samples per transition (the report does not say how many).

@@ -23,6 +23,9 @@ experiment:
   kind: model_fit_on_runs
   tasks: [Hopper-v5, Walker2d-v5]
   data_condition: sac
+  comparisons:
+    - {x: vaml, y: mle}
+    - {x: reg-vaml, y: mle}
   conditions:
     sac:
       algorithm: sac
@@ -30,8 +33,8 @@ experiment:
       hyperparameters:
         buffer_size: 200000
       notes: >-
-        The data runs (protocol B2): 256 x 256 ReLU, lr 3e-4, auto-alpha from 1.0, 10k random steps
-        (Haarnoja et al. 2018b defaults, which are the protocol's), replay 2e5 = every step of a paper run.
+        The data runs: 256 x 256 ReLU, lr 3e-4, auto-alpha from 1.0, 10k random steps (Haarnoja et al. 2018b
+        defaults; the report's Sec. 5.2 SAC), replay 2e5 = every step of a paper run.
     mle:
       algorithm: vaml_snapshot_fit
       label: MLE
@@ -71,16 +74,16 @@ budgets:
     eval_episodes: 5
     snapshot_every: 15000
     overrides:
-      mle: {max_epochs: 30}
-      vaml: {max_epochs: 30}
-      reg-vaml: {max_epochs: 30}
+      mle: {max_epochs: 60, plateau_window: 10, plateau_tolerance: 0.01}
+      vaml: {max_epochs: 60, plateau_window: 10, plateau_tolerance: 0.01}
+      reg-vaml: {max_epochs: 60, plateau_window: 10, plateau_tolerance: 0.01}
     notes: >-
       15% of the paper's 200k steps, snapshots at 15k and 30k (the early part of Fig. 2: the report's MLE error
-      is still about 3 at 14k and grows after 54k). Model fits are capped at 30 epochs (the paper: 1000 with
-      patience 10): one VAML gradient step costs about 20 ms on one core here (10 model samples x 128 rows
-      through the policy and both critics), an epoch on 30k transitions about 4 s, and VAML fits measured on
-      this claim's seed-0 Hopper data were still improving after 150 epochs. Fits that hit the cap count as
-      not converged, and the rules then give no verdict.
+      is still about 3 at 14k and grows after 54k, so the growth half of the claim may not show yet at this
+      budget). The paper fits up to 1000 epochs with patience 10; one VAML gradient step costs about 20 ms on
+      one core here (10 model samples x 128 rows through the policy and both critics), an epoch on 21k training
+      transitions about 3-4 s, so fits stop at the plateau criterion (the best validation loss improved by under
+      1% over the last 10 epochs) or at the cap (provisional: to be sized by measurement).
   paper:
     seeds: 5
     steps: 200000
@@ -88,33 +91,66 @@ budgets:
     eval_episodes: 10
     snapshot_every: 10000
     notes: The report's 200k steps with a snapshot every 10k; 5 seeds (the report does not say how many).
+controls:
+  fits-converged:
+    kind: adequacy
+    rule: >-
+      fits_converged.mle.hopper-v5.point >= 1
+      and fits_converged.mle.walker2d-v5.point >= 1
+      and fits_converged.vaml.hopper-v5.point >= 1
+      and fits_converged.vaml.walker2d-v5.point >= 1
+    rationale: >-
+      An unconverged fit is not evidence for or against the loss it minimizes: every MLE and VAML fit (both
+      snapshots, every seed and task) must end by early stopping or by the plateau criterion, not at the epoch
+      cap.
 verdict:
   supported_if: >-
-    fits_converged.mle.hopper-v5.point >= 1 and fits_converged.mle.walker2d-v5.point >= 1
-    and log_error_growth.mle.hopper-v5.ci_low > 0 and log_error_growth.mle.walker2d-v5.ci_low > 0
-    and value_aware_error_last.vaml.hopper-v5.ci_high < value_aware_error_last.mle.hopper-v5.ci_low
-    and value_aware_error_last.vaml.walker2d-v5.ci_high < value_aware_error_last.mle.walker2d-v5.ci_low
+    mean_t.log_error_growth.mle.hopper-v5.ci_low > 0 and mean_t.log_error_growth.mle.walker2d-v5.ci_low > 0
+    and paired_relative_difference.value_aware_error_last.vaml.mle.hopper-v5.ci_high < 0
+    and paired_relative_difference.value_aware_error_last.vaml.mle.walker2d-v5.ci_high < 0
   contradicted_if: >-
-    fits_converged.mle.hopper-v5.point >= 1 and fits_converged.mle.walker2d-v5.point >= 1
-    and fits_converged.vaml.hopper-v5.point >= 1 and fits_converged.vaml.walker2d-v5.point >= 1
-    and (log_error_growth.mle.hopper-v5.ci_high < 0 or log_error_growth.mle.walker2d-v5.ci_high < 0
-    or value_aware_error_last.vaml.hopper-v5.ci_low > value_aware_error_last.mle.hopper-v5.ci_high
-    or value_aware_error_last.vaml.walker2d-v5.ci_low > value_aware_error_last.mle.walker2d-v5.ci_high)
+    mean_t.log_error_growth.mle.hopper-v5.ci_high < 0 or mean_t.log_error_growth.mle.walker2d-v5.ci_high < 0
+    or paired_relative_difference.value_aware_error_last.vaml.mle.hopper-v5.ci_low > 0
+    or paired_relative_difference.value_aware_error_last.vaml.mle.walker2d-v5.ci_low > 0
   rationale: >-
-    The claim has two parts, both read off Fig. 2: MLE's error grows over training, and value-aware models end
-    with a lower error. Supported when, on both tasks, the 95% CI of ln(error at the last snapshot / error at
-    the first) of MLE lies above 0 and VAML's (MLE coefficient 0) last-snapshot error CI lies wholly below
-    MLE's, every MLE fit having converged (an unconverged MLE fit would flatter VAML). Contradicted when every
-    MLE and VAML fit converged (early stopping ended it, not the epoch limit)
-    and on some task MLE's error clearly shrinks or VAML's last-snapshot error is clearly above MLE's: an
-    unconverged fit is not evidence against the method it fits. Anything between is inconclusive. The first
-    version of these rules was written before any run; the convergence condition was added after seeing
-    seed 0's Hopper fits at a 20-epoch cap (VAML still improving, its error above MLE's), and is disclosed here.
+    The claim has two parts, both read off Fig. 2: MLE's value-aware error grows over training, and
+    value-aware models end with a lower one. The arms of one seed fit the same snapshots on the same split from
+    the same initial model, so VAML is compared with MLE by the paired per-seed relative difference at the last
+    snapshot, (VAML - MLE) / MLE; MLE's growth is ln(error at the last snapshot / error at the first), per run.
+    Both use Student-t 95% intervals over seeds. Supported when, on both tasks, MLE's growth interval lies above
+    0 and VAML's paired difference interval below 0. Contradicted when, on some task, MLE's error clearly
+    shrinks or VAML's is clearly above MLE's. Otherwise inconclusive; the two cannot both hold. Either needs the
+    fits-converged control.
+amendments:
+  - date: "2026-12-16"
+    what: >-
+      A fit now also converges when its best validation loss improved by under 1% over the last 10 epochs (it
+      stops there); the epoch cap was sized from measured fits; the convergence conditions moved from the rules
+      into the fits-converged control; the comparison of VAML with MLE is the paired per-seed relative
+      difference with a t interval (it was unpaired bootstrap CIs), and MLE's growth uses a t interval; the
+      models' head init and bounds follow the authors' code (see deviations).
+    why: >-
+      An audit showed the rules could never fire: only early stopping counted as convergence, and with a
+      30-epoch cap and patience 10 no fit stopped early. The first version's numbers (all unconverged) were
+      seen. The convergence condition itself had been added after seeing seed 0's Hopper fits at a 20-epoch cap.
 deviations:
   - "Hopper-v5 and Walker2d-v5 (the report used v3); see the tasks' version notes."
   - The soft value V(s) = E_pi[min Q_target - alpha log pi] uses one policy sample per state in the VAML loss and
     10 when scoring (the report does not say how it estimates the expectation).
-  - The VAML loss is Eq. 9 as printed (the authors' code halves it, which only rescales the pure-VAML loss but
-    changes the mixture's weighting by 2 for the regularized arm).
+  - >-
+    The VAML loss and the reported value-aware error are halved as in the authors' code (daml-for-ac
+    vmac/policy/losses/vaml.py:38), c = 1/2; Eq. 9 prints c = 1 (`value_gap_scale: 1.0`). The K-sample
+    estimator's expectation exceeds Eq. 9 by c sum w^2 sigma^2 / K for a locally linear V (it rewards a smaller
+    predicted variance); the authors' does the same.
+  - >-
+    The models are built as the authors' script builds them (daml-for-ac experiments/experiment1.py:86-101 on
+    raylab 0.14.17): 32x32 Swish encoder, orthogonal weights (gain 1: Swish is not in raylab's gain table,
+    raylab/torch/nn/init.py:28-34) and zero biases, raylab's NormalParams head (orthogonal gain 0.01, zero
+    bias, raylab/torch/nn/modules/dist_params.py:91-106), its log std softly in the fixed [-20, 2]
+    (experiment1.py:93; raylab/policy/modules/model/stochastic/single.py:203-205). An earlier version used the
+    encoder's init on the head and bounded the log-variance.
+  - >-
+    Fits stop at the plateau criterion as well as by patience 10 (the authors': patience alone, up to 1000
+    epochs, experiment1.py:137-139, :187): at this budget's epoch cap patience alone rarely ends a fit.
   - Early stopping keeps the last weights (PyTorch Lightning's EarlyStopping, which the authors used, does not
     restore the best ones).

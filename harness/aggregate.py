@@ -20,10 +20,10 @@ from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config
 from harness.power import project_rule, welch_seeds_needed
 from harness.stats import (
     CONFIDENCE, DEFAULT_BOOTSTRAP_REPS, Interval, aggregate_intervals, group_mean_intervals, iqm_curve,
-    iqm_difference, normalize, performance_profile, probability_of_improvement,
+    iqm_difference, normalize, performance_profile, probability_of_improvement, t_interval,
 )
 from harness.tasks import TableSpec, task_slug
-from harness.verdict import decide
+from harness.verdict import T_MEAN, decide, evaluate_controls
 
 log = logging.getLogger("harness.aggregate")
 STATS_SCHEMA_VERSION = 1
@@ -173,6 +173,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
                 _add(statistics, name, interval)
 
     scalars = _scalar_intervals(claim, runs, conditions, tasks, reps, label, statistics)
+    paired = _paired_intervals(claim, runs, conditions, pairs, tasks, statistics)
     tables = _tables(claim, runs, conditions, tasks, reps, label)
     curves = sample_efficiency = profile = data_curves = None
     data = claim.experiment.data_condition
@@ -187,8 +188,9 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
             profile["conditions"][c] = {"fraction": point.tolist(), "ci_low": low.tolist(),
                                         "ci_high": high.tolist()}
 
+    controls = evaluate_controls({name: (c.kind, c.rule) for name, c in claim.controls.items()}, statistics)
     verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if, statistics, budget,
-                     budget_note(claim, budget))
+                     budget_note(claim, budget), controls)
     power = None
     if verdict.rules_outcome == "inconclusive":
         power = _power_analysis(claim, conditions, scores, statistics)
@@ -212,6 +214,9 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
                                else None),
         "statistics": dict(sorted(statistics.items())),
         "verdict": verdict.as_dict(),
+        "controls": [dict(c.as_dict(), rationale=claim.controls[c.name].rationale) for c in controls],
+        "amendments": [a.model_dump() for a in claim.amendments],
+        "paired": paired,
         "rules": {"supported_if": claim.verdict.supported_if, "contradicted_if": claim.verdict.contradicted_if},
         "power": power,
         "budget_fraction": budget_fraction(claim, budget),
@@ -261,6 +266,42 @@ def _scalar_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
                 interval = Interval(float(point[0]), float(low[0]), float(high[0]))
                 result.setdefault(name, {}).setdefault(c, {})[task_slug(t)] = interval.as_dict()
                 _add(statistics, f"{name}.{c}.{task_slug(t)}", interval)
+    return result
+
+
+def _by_seed(records: list[RunRecord], name: str) -> dict[int, float]:
+    return {r.summary.seed: float(r.summary.scalars[name]) for r in records}
+
+
+def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str],
+                      pairs: list[tuple[str, str]], tasks: list[str], statistics: dict[str, float]) -> dict[str, Any]:
+    """Per pair, task and scalar both arms report: the mean over seeds of x - y and of (x - y) / |y| at the same
+    seed, with Student-t 95% intervals (paired t). Seeds of one task share the environment, data and initial
+    model across arms, so the per-seed difference removes what the seed alone decides. Also every scalar's
+    mean with a t interval (`mean_t`). Nothing is written for fewer than two seeds (no interval exists)."""
+    result: dict[str, Any] = {}
+    for t in tasks:
+        slug = task_slug(t)
+        for c in conditions:
+            for name in claim.scalars_of(c, t):
+                interval = t_interval(list(_by_seed(runs[(c, t)], name).values()))
+                if interval is not None:
+                    _add(statistics, f"{T_MEAN}.{name}.{c}.{slug}", interval)
+        for x, y in pairs:
+            for name in sorted(set(claim.scalars_of(x, t)) & set(claim.scalars_of(y, t))):
+                xs, ys = _by_seed(runs[(x, t)], name), _by_seed(runs[(y, t)], name)
+                seeds = sorted(set(xs) & set(ys))
+                differences = [xs[k] - ys[k] for k in seeds]
+                families = [("paired_difference", differences)]
+                if all(ys[k] != 0 for k in seeds):
+                    families.append(("paired_relative_difference", [(xs[k] - ys[k]) / abs(ys[k]) for k in seeds]))
+                for family, values in families:
+                    interval = t_interval(values)
+                    if interval is None:
+                        continue
+                    _add(statistics, f"{family}.{name}.{x}.{y}.{slug}", interval)
+                    result.setdefault(family, {}).setdefault(name, {}).setdefault(f"{x}.{y}", {})[slug] = \
+                        interval.as_dict()
     return result
 
 

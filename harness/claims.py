@@ -184,6 +184,22 @@ class VerdictRules(StrictModel):
     rationale: str = Field(min_length=1, description="Why these thresholds, written before anything ran.")
 
 
+class Control(StrictModel):
+    kind: Literal["positive", "adequacy"] = Field(
+        description="`positive`: the implementation reproduces a number its source (or the authors' code) gives "
+        "where the claim is not in dispute; `adequacy`: the experiment can test the claim at this budget (the "
+        "baseline learned, a metric is off its ceiling, the 'unrealizable' model is misspecified)."
+    )
+    rule: str = Field(min_length=1, description="A rule in the verdict grammar that holds when the control passes.")
+    rationale: str = Field(min_length=1, description="Why the verdict means nothing without it, and why this threshold.")
+
+
+class Amendment(StrictModel):
+    date: str = Field(pattern=r"^\d{4}-\d{2}-\d{2}$", description="When the change was made (YYYY-MM-DD).")
+    what: str = Field(min_length=1, description="What changed in the rules, controls, metric or budget.")
+    why: str = Field(min_length=1, description="Why, and what had been seen when it was made.")
+
+
 class Claim(StrictModel):
     schema_version: Literal[1] = Field(description="Claim file format version.")
     id: PathName = Field(description="Equals the file name without .yaml; lower-case, [a-z0-9._-].")
@@ -194,6 +210,14 @@ class Claim(StrictModel):
     metric: Metric
     budgets: Budgets
     verdict: VerdictRules
+    controls: dict[str, Control] = Field(
+        default_factory=dict, max_length=32, description="Named checks evaluated before the verdict; if any fails, "
+        "the verdict is 'not judged' with what was measured and what was needed."
+    )
+    amendments: list[Amendment] = Field(
+        default_factory=list, description="Every change to the rules, controls, metric or budget made after results "
+        "were seen (the report shows them beside the verdict; the old wording stays in git history)."
+    )
     deviations: list[str] = Field(default_factory=list, description="Every known departure from the source.")
 
     @model_validator(mode="after")
@@ -468,6 +492,13 @@ def _check_verdict(claim: Claim) -> None:
             check_rule(getattr(claim.verdict, field), vocabulary)
         except RuleError as error:
             raise FieldError(f"verdict.{field}", str(error)) from None
+    for name, control in claim.controls.items():
+        if not CONDITION_NAME.match(name) or len(name) > 64:
+            raise FieldError(f"controls.{name}", "control names must match [a-z0-9][a-z0-9_-]*")
+        try:
+            check_rule(control.rule, vocabulary)
+        except RuleError as error:
+            raise FieldError(f"controls.{name}.rule", str(error)) from None
 
 
 def rule_vocabulary(claim: Claim) -> set[str]:
@@ -571,7 +602,8 @@ def _known_keys() -> set[str]:
     models += [a.hyperparameters for a in ALGORITHMS.values()]
     for model in models:
         keys |= set(model.model_fields)
-    for model in (Source, PaperResult, Experiment, Normalization, Metric, Budget, Budgets, Compare, VerdictRules):
+    for model in (Source, PaperResult, Experiment, Normalization, Metric, Budget, Budgets, Compare, VerdictRules,
+                  Control, Amendment):
         keys |= set(model.model_fields)
     return keys
 

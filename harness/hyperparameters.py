@@ -238,7 +238,12 @@ class HMCHyperparameters(SamplerHyperparameters):
     momentum_std: float = Field(1.0, gt=0, description="Fresh momentum v ~ N(0, s^2 I) at every step.")
 
 
-VAML = "shared/protocols/vaml.md (the VAML report and the authors' code)"
+VAML = "The VAML report (Sec. 5, App. C) and the authors' code (0xangelo/daml-for-ac at d69471e)"
+RAYLAB_NORMAL_PARAMS = "raylab 0.14.17 (the authors' library, pinned by daml-for-ac's poetry.lock), raylab/torch/nn/modules/dist_params.py"
+VALUE_GAP_SCALE_SOURCE = ("0.5 as the authors' code (daml-for-ac vmac/policy/losses/vaml.py:38; their logged "
+                          "value-aware error is the same halved loss), 1 as Eq. 8 and 9 print it.")
+RAYLAB_FIXED_BOUNDS = ("raylab 0.14.17, raylab/policy/modules/model/stochastic/single.py:203-205 (fixed bounds filled "
+                       "with -20 and 2)")
 
 
 class ModelFitHyperparameters(Hyperparameters):
@@ -257,18 +262,31 @@ class ModelFitHyperparameters(Hyperparameters):
         100, ge=1, le=100_000, description="Model samples per test transition for the value-aware error (Eq. 8). "
         "The report does not say; 100 keeps the Monte-Carlo part of the error below 1% of the model's variance term."
     )
-    min_logvar: float = Field(-20.0, description=f"Initial lower soft bound of the log-variance. {VAML}.")
-    max_logvar: float = Field(2.0, description=f"Initial upper soft bound of the log-variance. {VAML}.")
-    fixed_logvar_bounds: bool = Field(
-        True, description="Keep the log-variance bounds at [min_logvar, max_logvar] instead of learning them: the "
-        "authors' scripts for the supervised experiments (Sec. 5.1, 5.2) set `fix_logvar_bounds = True`; the bounds "
-        "penalty is then a constant that moves no parameter."
+    value_gap_scale: float = Field(
+        0.5, gt=0, le=1, description=f"c in the VAML loss and the value-aware error, c (V(s') - mean_k V(s'_k))^2: "
+        f"{VALUE_GAP_SCALE_SOURCE}"
+    )
+    log_scale_bounds: FloatPair = Field(
+        (-20.0, 2.0), description=f"Soft bounds (min, max) of the model's log std. {RAYLAB_FIXED_BOUNDS}. (raylab "
+        "calls them min/max_logvar but bounds the log std; learned bounds start at (-10, 0.5) there, "
+        "dist_params.py:97-101.)"
+    )
+    learn_log_scale_bounds: bool = Field(
+        False, description="Learn the bounds, with raylab's penalty 0.01 (sum max - sum min) (raylab 0.14.17, "
+        "raylab/policy/losses/mle.py:23-46). The authors' scripts keep them fixed: daml-for-ac "
+        "experiments/experiment2.py:274 (Sec. 5.1) and experiments/experiment1.py:93 (Sec. 5.2) set "
+        "`fix_logvar_bounds = True`."
+    )
+    bounded: Literal["log_std", "log_variance"] = Field(
+        "log_std", description=f"What the bounds hold: the log std, as raylab's NormalParams "
+        f"({RAYLAB_NORMAL_PARAMS}:113-118), or the log-variance, as the report's Table 1 names them."
     )
 
     @model_validator(mode="after")
-    def _check_logvar(self) -> "ModelFitHyperparameters":
-        if not self.min_logvar < self.max_logvar:
-            raise FieldError("min_logvar", "must be below max_logvar")
+    def _check_bounds(self) -> "ModelFitHyperparameters":
+        low, high = self.log_scale_bounds
+        if not low < high:
+            raise FieldError("log_scale_bounds", "the lower bound must be below the upper one")
         return self
 
 
@@ -279,7 +297,20 @@ class SnapshotFitHyperparameters(ModelFitHyperparameters):
     init: Literal["orthogonal", "glorot", "default"] = Field(
         "orthogonal", description=f"Model weight initialization. {VAML}: orthogonal (Sec. 5.2's models)."
     )
-    patience: int = Field(10, ge=1, description=f"Epochs without a validation decrease before stopping. {VAML}: 10 (Sec. 5.2).")
+    patience: int = Field(
+        10, ge=1, description=f"Epochs without a validation decrease before stopping. {VAML}: 10 (Sec. 5.2; "
+        "daml-for-ac experiments/experiment1.py:187)."
+    )
+    plateau_window: Optional[int] = Field(
+        None, ge=1, le=10_000, description="Also stop, and count the fit as converged, once the best validation loss "
+        "improved by less than `plateau_tolerance` (relative) over the last `plateau_window` epochs. Not in the "
+        "authors' code (patience alone, up to 1000 epochs); a claim whose epoch cap is below what patience needs "
+        "sets it, as a listed deviation."
+    )
+    plateau_tolerance: float = Field(
+        0.01, gt=0, lt=1, description="Relative improvement of the best validation loss over `plateau_window` "
+        "epochs below which a fit has converged."
+    )
     split: FloatTriple = Field(
         (0.7, 0.2, 0.1), description=f"Train / validation / test fractions of the snapshot's replay. {VAML}: 70/20/10."
     )
@@ -320,7 +351,7 @@ class VAMLRealizabilityHyperparameters(ModelFitHyperparameters):
     )
 
 
-VAML_TABLE = "VAML report (shared/seeds/001_*), Table 1"
+VAML_TABLE = "VAML report, Table 1"
 VAML_APPB = "VAML report, App. B"
 
 
@@ -340,18 +371,38 @@ class MBACHyperparameters(SACHyperparameters):
         10_000, ge=2, description=f"Env steps before the first model fit and the first actor-critic update: the "
         f"critic target needs a model, first fit 'after the initial 10000 random uniform transitions'. {VAML_APPB}."
     )
-    network_init: Literal["glorot", "default"] = Field(
-        "glorot", description=f"Actor and critic weights: Glorot-uniform with zero biases, 'for all networks'. "
-        f"{VAML_APPB}. ('default' keeps PyTorch's / SAC's init.)"
+    network_init: Literal["raylab", "glorot", "default"] = Field(
+        "raylab", description="Actor and critic init. 'raylab', the authors' code (daml-for-ac "
+        "experiments/experiment5.py:71, :78 through raylab 0.14.17's initialize_): Glorot-uniform hidden layers "
+        "with the ReLU gain sqrt(2), zero biases, the critic's output layer PyTorch's default, the actor's mean "
+        f"and log-std layers Glorot gain 1. 'glorot': {VAML_APPB}'s 'Glorot initialization with default "
+        "parameters' on every layer (gain 1, zero biases). 'default': PyTorch's / SAC's init."
     )
     model_hidden_sizes: IntTuple = Field((128, 128), min_length=1, description=f"Model layers. {VAML_TABLE}.")
-    model_init: Literal["glorot", "orthogonal", "default"] = Field("glorot", description=f"Model init. {VAML_APPB}.")
-    model_min_logvar: float = Field(-20.0, description=f"Model min logvar (initial soft bound). {VAML_TABLE}.")
-    model_max_logvar: float = Field(2.0, description=f"Model max logvar (initial soft bound). {VAML_TABLE}.")
+    model_init: Literal["glorot", "orthogonal", "default"] = Field(
+        "glorot", description=f"Model encoder init (zero biases; the head is raylab's NormalParams, orthogonal gain "
+        f"0.01). {VAML_APPB}; daml-for-ac experiments/experiment5.py:62 (`initializer = xavier_uniform`)."
+    )
+    model_log_scale_bounds: FloatPair = Field(
+        (-20.0, 2.0), description=f"Soft bounds (min, max) of the model's log std. {VAML_TABLE} ('model max/min "
+        f"logvar 2/-20'); {RAYLAB_FIXED_BOUNDS}, which bounds the log std."
+    )
+    model_learn_log_scale_bounds: bool = Field(
+        False, description="Learn the model's bounds (with raylab's penalty). daml-for-ac "
+        "experiments/experiment5.py:59 sets `fix_logvar_bounds = True`."
+    )
+    model_value_gap_scale: float = Field(
+        0.5, gt=0, le=1, description=f"c of the model's VAML loss and logged value-aware error: {VALUE_GAP_SCALE_SOURCE}"
+    )
+    model_bounded: Literal["log_std", "log_variance"] = Field(
+        "log_std", description=f"What the model's bounds hold: the log std ({RAYLAB_NORMAL_PARAMS}:113-118) or, "
+        "as Table 1 names them, the log-variance."
+    )
     model_every: int = Field(200, ge=1, description=f"M: env steps between model refits. {VAML_TABLE}.")
     model_samples: int = Field(
         10, ge=1, le=1000, description=f"Model samples per transition in the critic target and in Eq. 9. {VAML_APPB} "
-        "(critic target: 'we sample 10 future states'); shared/protocols/vaml.md (Eq. 9: K = 10)."
+        "(critic target: 'we sample 10 future states'); daml-for-ac experiments/experiment5.py:19 (critic target and "
+        "Eq. 9 alike)."
     )
     model_holdout_fraction: float = Field(
         0.2, gt=0, lt=1, description=f"Share of the replay held out at each refit for early stopping. {VAML_APPB}."
@@ -366,7 +417,7 @@ class MBACHyperparameters(SACHyperparameters):
         5, ge=1, description=f"Epochs without a validation decrease before stopping. {VAML_APPB}."
     )
     model_batch_size: int = Field(
-        256, ge=1, description="Model minibatch. shared/protocols/vaml.md (B3: batch 256; Table 1's replay batch)."
+        256, ge=1, description="Model minibatch. daml-for-ac experiments/experiment5.py:89 (256; Table 1's replay batch)."
     )
     model_learning_rate: float = Field(1e-4, gt=0, description=f"Model Adam step size. {VAML_TABLE}.")
     model_weight_decay: float = Field(1e-5, ge=0, description=f"Model L2 penalty (Adam weight_decay). {VAML_TABLE}.")
@@ -381,7 +432,8 @@ class MBACHyperparameters(SACHyperparameters):
     )
     warmup_mle_coefficient: float = Field(
         1.0, ge=0, le=1, description="alpha of the first fit, on the random warm-up data before any critic "
-        "update (shared/protocols/vaml.md B3: 'alpha = 1 during warm-up'; the critic is still untrained)."
+        "update (daml-for-ac experiments/experiment5.py:24: the schedule is 1.0 until the warm-up ends; the critic is "
+        "still untrained)."
     )
     diagnostic_samples: int = Field(
         10, ge=1, le=1000, description="Model samples per held-out transition for the logged value-aware error "
@@ -390,8 +442,8 @@ class MBACHyperparameters(SACHyperparameters):
 
     @model_validator(mode="after")
     def _check_mbac(self) -> "MBACHyperparameters":
-        if not self.model_min_logvar < self.model_max_logvar:
-            raise FieldError("model_min_logvar", "must be below model_max_logvar")
+        if not self.model_log_scale_bounds[0] < self.model_log_scale_bounds[1]:
+            raise FieldError("model_log_scale_bounds", "the lower bound must be below the upper one")
         if any(h < 1 for h in self.model_hidden_sizes):
             raise FieldError("model_hidden_sizes", "every layer must have ≥ 1 unit")
         return self

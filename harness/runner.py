@@ -162,6 +162,7 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
     scalars = {
         "final_return": sum(p.return_mean for p in last) / len(last),
         "best_return": max(p.return_mean for p in ctx.curve),
+        "mean_return": sum(p.return_mean for p in ctx.curve) / len(ctx.curve),
     }
     analysis = task_info(spec.task).analysis
     if analysis is not None:

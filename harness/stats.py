@@ -13,6 +13,7 @@ from typing import Callable, Mapping
 import numpy as np
 from rliable import library as rly
 from rliable import metrics
+from scipy import stats as scipy_stats
 
 CONFIDENCE = 0.95
 DEFAULT_BOOTSTRAP_REPS = {"smoke": 200, "reduced": 2000, "paper": 50000}
@@ -26,6 +27,20 @@ class Interval:
 
     def as_dict(self) -> dict[str, float]:
         return {"point": self.point, "ci_low": self.ci_low, "ci_high": self.ci_high}
+
+
+def t_interval(values: np.ndarray | list[float], confidence: float = CONFIDENCE) -> Interval | None:
+    """The mean of independent values with its Student-t interval, mean +- t_{(1+c)/2, n-1} s / sqrt(n).
+
+    Exact coverage for normal data at any n >= 2 (the percentile bootstrap's falls to ~77% at n = 3); for the
+    per-seed differences of paired runs (same seed, same environment) it is the paired t-interval. None below
+    2 values, where no interval exists."""
+    x = np.asarray(values, dtype=float)
+    if x.size < 2:
+        return None
+    mean = float(x.mean())
+    half = float(scipy_stats.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size))
+    return Interval(mean, mean - half, mean + half)
 
 
 def _seed_global_rng(label: str) -> None:

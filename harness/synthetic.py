@@ -25,7 +25,8 @@ def write_synthetic_runs(claim, budget: str, results: Path, final_return: Callab
         summary = Summary(claim=claim.id, condition=spec.condition, task=spec.task, seed=spec.seed, budget=budget,
                           config_hash=digest, steps=steps, evaluations=len(curve),
                           metric=MetricValue(name="final_return", value=value),
-                          scalars={"final_return": value, "best_return": value})
+                          scalars={"final_return": value, "best_return": value,
+                                   "mean_return": sum(p.return_mean for p in curve) / len(curve)})
         manifest = Manifest(
             claim=claim.id, condition=spec.condition, algorithm="sac", task=spec.task, env_kwargs={}, seed=spec.seed,
             budget=budget, config_hash=digest, config=config, hyperparameters=config["hyperparameters"],

@@ -12,8 +12,10 @@ PATH_COMPONENT = re.compile(r"^[a-z0-9][a-z0-9._-]*$")
 CONDITION_NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 
 
-RL_SCALARS = ("final_return", "best_return")
-"""Per-run scalars every `rl` run reports: the mean of the last `metric.last_evals` evaluations, and the best one."""
+RL_SCALARS = ("final_return", "best_return", "mean_return")
+"""Per-run scalars every `rl` run reports: the mean of the last `metric.last_evals` evaluations, the best one, and
+the mean of all of them (the area under the learning curve per evaluation: it keeps ranking arms after both reach
+a task's maximum return, where the final return ties)."""
 
 
 @dataclass(frozen=True)
@@ -206,11 +208,12 @@ VAML_WIDTHS = (32, 64, 128, 256, 512, 1024)
 VAML_REALIZABILITY_SCALARS = (
     *(f"{name}_{model}" for name in ("value_aware_error", "nll", "mean_std", "epochs")
       for model in ("realizable", "unrealizable")),
-    "nll_gap", "value_aware_error_true", "nll_true", "mean_abs_state_last_step",
+    "nll_gap", "value_aware_error_true", "nll_true", "mean_std_true",
+    "mean_abs_state_step_1", "mean_abs_state_step_20", "mean_abs_state_last_step",
 )
 """Per run (harness/experiments/vaml_realizability.py): each fitted model's test value-aware error (Eq. 8), NLL,
-mean predicted std and epochs; nll_gap = unrealizable - realizable NLL; the true dynamics' error and NLL (the floor);
-the mean |s| of the rollouts' last step (do the random dynamics blow states up?)."""
+mean predicted std and epochs; nll_gap = unrealizable - realizable NLL; the true dynamics' error, NLL and mean std
+(the floor); the rollouts' mean |s| after steps 1, 20 and the last (200)."""
 # Cautious one-core minutes: the worst case, both models running all 1000 epochs, at the seconds per epoch measured
 # on one core (40,000 training transitions: about 0.8 s at h = 32 and 3-6 s at h = 512, VAML and reg-VAML the
 # slower), h = 1024 scaled by parameter count, x 1.5. Measured fits stopped early within 4-12 epochs.

@@ -14,6 +14,7 @@ e.g. ``probability_of_improvement.ci_low > 0.3 and iqm.sac.point >= 0.5``.
 
 from __future__ import annotations
 
+import difflib
 import math
 import operator
 import re
@@ -21,10 +22,15 @@ from dataclasses import dataclass
 from typing import Callable, Iterable, Mapping, Union
 
 SMOKE_TEXT = "smoke budget — not evidence"
-OUTCOMES = ("supported", "contradicted", "inconclusive", "smoke")
+NOT_JUDGED = "not judged"
+OUTCOMES = ("supported", "contradicted", "inconclusive", NOT_JUDGED, "smoke")
 INTERVAL_FIELDS = ("point", "ci_low", "ci_high")
 PER_CONDITION_AGGREGATES = ("iqm", "mean", "median", "optimality_gap")
 PAIRWISE = ("probability_of_improvement", "iqm_difference")
+PAIRED_BY_SEED = ("paired_difference", "paired_relative_difference")
+"""Per-seed x - y and (x - y) / |y| of a per-run scalar, for arms that share each seed's environment and data."""
+T_MEAN = "mean_t"
+"""A per-run scalar's mean over seeds with a Student-t interval (the plain `<scalar>.<c>.<task>` uses the bootstrap)."""
 
 _TOKEN = re.compile(
     r"\s*(?:(?P<number>-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
@@ -158,14 +164,19 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
     The primary pair (`verdict.compare`): `probability_of_improvement.<field>`, `iqm_difference.<field>`.
     Every pair, primary included: `probability_of_improvement.<x>.<y>.<field>`, `iqm_difference.<x>.<y>.<field>`.
     Per condition and task, the mean over seeds of every per-run scalar the task reports:
-    `<scalar>.<c>.<task slug>.<field>` (`scalars` maps task slug -> its scalar names).
+    `<scalar>.<c>.<task slug>.<field>` (`scalars` maps task slug -> its scalar names), the same with a Student-t
+    interval `mean_t.<scalar>.<c>.<task slug>.<field>`, and for every pair the paired per-seed difference
+    `paired_difference.<scalar>.<x>.<y>.<task slug>.<field>` (and `paired_relative_difference.…`).
     """
     conditions = list(conditions)
     aggregates = PER_CONDITION_AGGREGATES if normalized else PER_CONDITION_AGGREGATES[:3]
     names = {f"{a}.{c}.{f}" for a in aggregates for c in conditions for f in INTERVAL_FIELDS}
-    for task, task_scalars in (scalars or {}).items():
-        names |= {f"{s}.{c}.{task}.{f}" for s in task_scalars for c in conditions for f in INTERVAL_FIELDS}
     all_pairs = list(pairs) + ([primary] if primary else [])
+    for task, task_scalars in (scalars or {}).items():
+        names |= {f"{prefix}{s}.{c}.{task}.{f}" for prefix in ("", f"{T_MEAN}.") for s in task_scalars
+                  for c in conditions for f in INTERVAL_FIELDS}
+        names |= {f"{p}.{s}.{x}.{y}.{task}.{f}" for p in PAIRED_BY_SEED for s in task_scalars for x, y in all_pairs
+                  for f in INTERVAL_FIELDS}
     names |= {f"{p}.{x}.{y}.{f}" for p in PAIRWISE for x, y in all_pairs for f in INTERVAL_FIELDS}
     if primary:
         names |= {f"{p}.{f}" for p in PAIRWISE for f in INTERVAL_FIELDS}
@@ -190,7 +201,9 @@ def check_rule(text: str, vocabulary: set[str]) -> Rule:
     rule = parse_rule(text)
     unknown = sorted(rule_statistics(rule) - vocabulary)
     if unknown:
-        raise RuleError(f"unknown statistic {unknown[0]!r} (known: {', '.join(sorted(vocabulary))})")
+        close = difflib.get_close_matches(unknown[0], sorted(vocabulary), n=3, cutoff=0.6)
+        hint = f"did you mean {', '.join(repr(c) for c in close)}?" if close else "claims/README.md lists the families"
+        raise RuleError(f"unknown statistic {unknown[0]!r} ({hint})")
     return rule
 
 
@@ -213,13 +226,48 @@ def evaluate_rule(rule: Rule, statistics: Mapping[str, float]) -> bool:
 
 
 @dataclass(frozen=True)
+class ControlResult:
+    """One pre-registered control, evaluated: the statistics its rule names, with the values measured."""
+
+    name: str
+    kind: str
+    rule: str
+    passed: bool
+    measured: dict[str, float]
+
+    def as_dict(self) -> dict[str, object]:
+        measured = {name: None if math.isnan(value) else value for name, value in sorted(self.measured.items())}
+        return {"name": self.name, "kind": self.kind, "rule": self.rule, "passed": self.passed, "measured": measured}
+
+    def failure_text(self) -> str:
+        values = ", ".join(f"{name} = {_short(value)}" for name, value in sorted(self.measured.items()))
+        return f"{self.name} failed (measured {values or 'nothing'}; needed {self.rule})"
+
+
+def _short(value: float) -> str:
+    return "missing" if math.isnan(value) else f"{value:.3g}"
+
+
+def evaluate_controls(controls: Mapping[str, tuple[str, str]], statistics: Mapping[str, float]) -> list[ControlResult]:
+    """`controls` maps name -> (kind, rule); each rule is evaluated like a verdict rule (a missing statistic
+    fails it: what cannot be shown has not been shown)."""
+    results = []
+    for name, (kind, text) in controls.items():
+        rule = parse_rule(text)
+        measured = {s: float(statistics.get(s, math.nan)) for s in sorted(rule_statistics(rule))}
+        results.append(ControlResult(name, kind, " ".join(text.split()), evaluate_rule(rule, statistics), measured))
+    return results
+
+
+@dataclass(frozen=True)
 class Verdict:
     outcome: str
     text: str
     supported_rule_held: bool
     contradicted_rule_held: bool
     rules_outcome: str
-    """What the rules alone say (differs from `outcome` only at the smoke budget)."""
+    """What the controls and rules say (differs from `outcome` only at the smoke budget)."""
+    failed_controls: tuple[str, ...] = ()
 
     def as_dict(self) -> dict[str, object]:
         return {
@@ -228,16 +276,21 @@ class Verdict:
             "supported_rule_held": self.supported_rule_held,
             "contradicted_rule_held": self.contradicted_rule_held,
             "rules_outcome": self.rules_outcome,
+            "failed_controls": list(self.failed_controls),
         }
 
 
 def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, float], budget: str,
-           budget_note: str = "") -> Verdict:
-    """Apply a claim's two pre-registered rules. At the smoke budget the answer is never evidence; below the
-    paper's budget the text says how far below (`budget_note`)."""
+           budget_note: str = "", controls: Iterable[ControlResult] = ()) -> Verdict:
+    """Apply a claim's controls, then its two pre-registered rules. A failed control means the experiment cannot
+    judge the claim: "not judged", with what was measured and what was needed, whatever the rules say. At the
+    smoke budget the answer is never evidence; below the paper's budget the text says how far below."""
     supported = evaluate_rule(parse_rule(supported_if), statistics)
     contradicted = evaluate_rule(parse_rule(contradicted_if), statistics)
-    if supported and contradicted:
+    failed = [c for c in controls if not c.passed]
+    if failed:
+        outcome, text = NOT_JUDGED, f"{NOT_JUDGED}: " + "; ".join(c.failure_text() for c in failed)
+    elif supported and contradicted:
         outcome, text = "inconclusive", "both pre-registered rules held: the rules overlap, so no verdict"
     elif supported:
         outcome, text = "supported", f"supported: {supported_if}"
@@ -245,8 +298,9 @@ def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, flo
         outcome, text = "contradicted", f"contradicted: {contradicted_if}"
     else:
         outcome, text = "inconclusive", "neither pre-registered rule held"
+    names = tuple(c.name for c in failed)
     if budget == "smoke":
-        return Verdict("smoke", f"{SMOKE_TEXT} (rules would say: {outcome})", supported, contradicted, outcome)
+        return Verdict("smoke", f"{SMOKE_TEXT} (rules would say: {outcome})", supported, contradicted, outcome, names)
     if budget_note:
         text = f"{text} — {budget_note}"
-    return Verdict(outcome, text, supported, contradicted, outcome)
+    return Verdict(outcome, text, supported, contradicted, outcome, names)

@@ -8,8 +8,8 @@ import pytest
 import torch
 
 from harness.algorithms.dynamics_model import (
-    EarlyStopping, FitConfig, GaussianDynamicsModel, Transitions, fit_model, gaussian_nll, mle_loss, model_loss,
-    score_model, split, vaml_loss,
+    FIXED_BOUNDS, HALF_SQUARE, LEARNED_BOUNDS, EarlyStopping, FitConfig, GaussianDynamicsModel, Transitions, fit_model,
+    gaussian_nll, mle_loss, model_loss, plateau_reached, score_model, split, value_gaps, vaml_loss,
 )
 
 
@@ -28,22 +28,82 @@ def test_gaussian_nll_is_the_closed_form():
     assert gaussian_nll(torch.zeros(4), torch.zeros(4), torch.zeros(4)).item() == pytest.approx(2 * math.log(2 * math.pi))
 
 
-def test_log_variance_stays_inside_the_soft_bounds():
-    model = GaussianDynamicsModel(3, 2, (16,), min_logvar=-5.0, max_logvar=1.0)
+@pytest.mark.parametrize("bounded,factor", [("log_std", 2.0), ("log_variance", 1.0)])
+def test_the_soft_bounds_hold_the_log_std_or_the_log_variance(bounded, factor):
+    """raylab bounds the log std (its logvar = 2 log std); the option bounds the log-variance itself."""
+    model = GaussianDynamicsModel(3, 2, (16,), bounds=(-5.0, 1.0), bounded=bounded)
     with torch.no_grad():
-        model.layers[-1].bias[3:] = 100.0  # raw log-variance far above the bound
+        model.layers[-1].bias[3:] = 100.0  # raw log-scale far above the bound
     _, high = model(*_data(8)[:2])
     with torch.no_grad():
         model.layers[-1].bias[3:] = -100.0
     _, low = model(*_data(8)[:2])
     # Soft: the two softplus steps overshoot a bound by at most softplus(-(max - min)) = 0.0025 here.
-    assert high.max().item() == pytest.approx(1.0, abs=0.003)
-    assert low.min().item() == pytest.approx(-5.0, abs=1e-6)
+    assert high.max().item() == pytest.approx(factor * 1.0, abs=factor * 0.003)
+    assert low.min().item() == pytest.approx(factor * -5.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("init", ["default", "orthogonal", "glorot"])
+def test_the_head_starts_as_raylabs_normal_params_whatever_the_encoder_init(init):
+    """Loc and log-scale rows each orthonormal times 0.01, zero biases everywhere; so at init the model is close to
+    s' = s + N(0, s0^2 I) with s0 = exp(the soft-bounded 0)."""
+    torch.manual_seed(0)
+    d, h = 11, 64
+    model = GaussianDynamicsModel(d, 3, (h, h), init=init)
+    head = model.layers[-1]
+    for rows in (head.weight[:d], head.weight[d:]):
+        assert torch.allclose(rows @ rows.T, 1e-4 * torch.eye(d), atol=1e-9)
+    assert all(torch.count_nonzero(layer.bias) == 0 for layer in model.layers)
+    if init == "orthogonal":
+        w = model.layers[1].weight
+        assert torch.allclose(w @ w.T, torch.eye(h), atol=1e-5)
+    mean, logvar = model(torch.randn(256, d), torch.rand(256, 3) * 2 - 1)
+    assert (mean.abs().max()) < 5.0  # the inputs plus a small residual
+    low, high = FIXED_BOUNDS
+    s0 = math.exp(low + math.log1p(math.exp(high - math.log1p(math.exp(high)) - low)))
+    assert (0.5 * logvar).exp().mean().item() == pytest.approx(s0, rel=0.02)
+
+
+def test_fixed_bounds_are_buffers_without_a_penalty_learned_ones_are_penalized():
+    fixed = GaussianDynamicsModel(3, 2, (8,))
+    assert "max_logvar" not in dict(fixed.named_parameters()) and "max_logvar" in dict(fixed.named_buffers())
+    assert fixed.bounds_penalty().item() == 0.0
+    learned = GaussianDynamicsModel(3, 2, (8,), bounds=LEARNED_BOUNDS, learn_bounds=True)
+    assert learned.max_logvar.requires_grad
+    # raylab's LogVarReg: 0.01 sum(max) - 0.01 sum(min) = 0.01 * 3 * (0.5 + 10).
+    assert learned.bounds_penalty().item() == pytest.approx(0.01 * 3 * 10.5)
+
+
+def test_the_k_sample_vaml_loss_exceeds_eq9_by_the_variance_over_k():
+    """Linear V(s) = w.s and a Gaussian model N(m, diag(sigma^2)): E[c (V(s') - mean_k V(s'_k))^2] =
+    c (V(s') - w.m)^2 + c sum_i w_i^2 sigma_i^2 / K. One transition repeated N times makes the batch mean a
+    Monte-Carlo estimate of that expectation; it must lie within 4 standard errors (computed from the same draws)."""
+    torch.manual_seed(0)
+    d, n, k = 3, 200_000, 5
+    model = GaussianDynamicsModel(d, 2, (8,))
+    obs, act = torch.randn(1, d), torch.rand(1, 2) * 2 - 1
+    with torch.no_grad():
+        mean, logvar = model(obs, act)
+    w = torch.tensor([0.7, -1.3, 2.0])
+    value = lambda s: s @ w  # noqa: E731
+    observed = mean + torch.tensor([[0.4, 0.1, -0.2]])
+    batch = Transitions(obs.expand(n, d), act.expand(n, 2), observed.expand(n, d))
+    with torch.no_grad():
+        per_row = HALF_SQUARE * value_gaps(model, value, batch, k, torch.Generator().manual_seed(1)).pow(2)
+    closed_form = HALF_SQUARE * float((observed - mean) @ w) ** 2
+    bias = HALF_SQUARE * float((w ** 2 * logvar.exp()).sum()) / k
+    standard_error = float(per_row.std()) / math.sqrt(n)
+    assert float(per_row.mean()) == pytest.approx(closed_form + bias, abs=4 * standard_error)
+    # The bias is many standard errors away from zero: the test can tell the biased loss from Eq. 9.
+    assert bias > 20 * standard_error
+    with torch.no_grad():
+        assert vaml_loss(model, value, batch, k, torch.Generator().manual_seed(1)).item() == pytest.approx(
+            float(per_row.mean()), rel=1e-5)
 
 
 def test_vaml_loss_is_zero_for_a_model_that_returns_the_true_next_state():
     torch.manual_seed(0)
-    model = GaussianDynamicsModel(3, 2, (16, 16), min_logvar=-80.0, max_logvar=-70.0)  # std ~ e^-35: no noise
+    model = GaussianDynamicsModel(3, 2, (16, 16), bounds=(-80.0, -70.0))  # std ~ e^-75: no noise
     data = _data(64)
     with torch.no_grad():
         true_next, _ = model(data.obs, data.act)
@@ -115,8 +175,8 @@ def test_mle_fit_recovers_a_known_linear_gaussian_system():
                                   test.next_obs).mean())
     assert scores.mean_std == pytest.approx(0.3, abs=0.03)
     assert scores.nll < true_nll + 0.1
-    # Value-aware error with V = sum(s): the irreducible part is Var(sum of 3 noises) = 3 * 0.09 = 0.27.
-    assert scores.value_aware_error == pytest.approx(0.27, rel=0.25)
+    # Value-aware error with V = sum(s): the irreducible part is c Var(sum of 3 noises) = 0.5 * 3 * 0.09.
+    assert scores.value_aware_error == pytest.approx(HALF_SQUARE * 0.27, rel=0.25)
 
 
 def test_fit_is_reproducible_from_its_generator():
@@ -128,3 +188,26 @@ def test_fit_is_reproducible_from_its_generator():
         return torch.cat([p.detach().flatten() for p in model.parameters()])
 
     assert torch.equal(once(), once())
+
+
+def test_plateau_criterion_reads_the_best_loss_over_the_last_window():
+    # Best before the last 3 epochs: 2.0; best overall 1.99: a 0.5% improvement, under 1%.
+    assert plateau_reached([5.0, 3.0, 2.0, 2.1, 1.99, 2.05], window=3, tolerance=0.01)
+    assert not plateau_reached([5.0, 3.0, 2.0, 2.1, 1.9, 2.05], window=3, tolerance=0.01)  # 5%
+    assert not plateau_reached([5.0, 3.0, 2.0], window=3, tolerance=0.01)  # too few epochs to say
+    # Negative losses (a Gaussian NLL) are measured against their size.
+    assert plateau_reached([-1.0, -10.0, -10.05, -10.02], window=2, tolerance=0.01)
+
+
+def test_a_fit_stopped_by_the_plateau_counts_as_converged():
+    torch.manual_seed(0)
+    model, data = GaussianDynamicsModel(3, 2, (32,)), _data(600)
+    train, validation = split(data, (0.8, 0.2), torch.Generator().manual_seed(0))
+    config = FitConfig(1.0, patience=1000, max_epochs=400, plateau_window=5, plateau_tolerance=0.01)
+    result = fit_model(model, train, validation, None, config, torch.Generator().manual_seed(1))
+    assert result.converged and not result.stopped_early and result.plateau_epoch == result.epochs < 400
+    assert plateau_reached(result.validation_losses, 5, 0.01)
+    assert not plateau_reached(result.validation_losses[:-1], 5, 0.01)  # it stopped at the first epoch it held
+    capped = fit_model(GaussianDynamicsModel(3, 2, (32,)), train, validation, None,
+                       FitConfig(1.0, patience=1000, max_epochs=2), torch.Generator().manual_seed(1))
+    assert not capped.converged and capped.epochs == 2

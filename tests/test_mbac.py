@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import torch
 
-from harness.algorithms.mbac import MBACAgent, glorot_init, mle_coefficient, refit_due, train
+from harness.algorithms.mbac import MBACAgent, glorot_init, mle_coefficient, raylab_init, refit_due, train
 from harness.algorithms.replay_buffer import ReplayBuffer, Transitions
 from harness.algorithms.sac import SACAgent
 from harness.envs.known_rewards import KNOWN_REWARDS, known_reward
@@ -130,6 +130,28 @@ def test_glorot_init_bounds_weights_and_zeroes_biases() -> None:
         assert weight.abs().max() <= bound and weight.abs().max() > 0.9 * bound
         assert torch.all(bias == 0)
         assert not torch.equal(weight[0], weight[1])  # members stay independent
+
+
+def test_raylab_init_uses_the_relu_gain_on_hidden_layers_and_keeps_the_critic_output_default() -> None:
+    from harness.algorithms.critic_ensemble import EnsembleQ
+    from harness.algorithms.tanh_gaussian import TanhGaussianActor
+
+    torch.manual_seed(0)
+    critic = EnsembleQ(4, 1, (256, 256), "relu", n_members=2)
+    last_before = critic.weights[-1].detach().clone()
+    raylab_init(critic)
+    for weight, bias in list(zip(critic.weights, critic.biases))[:-1]:
+        fan_in, fan_out = weight.shape[1:]
+        bound = math.sqrt(2) * math.sqrt(6 / (fan_in + fan_out))
+        assert bound * 0.9 < weight.abs().max() <= bound and torch.all(bias == 0)
+    assert torch.equal(critic.weights[-1], last_before)  # PyTorch's default stays on the output layer
+    actor = TanhGaussianActor(4, 3, (256, 256), "relu", (-20.0, 2.0))
+    raylab_init(actor)
+    for layer in actor.hidden:
+        bound = math.sqrt(2) * math.sqrt(6 / sum(layer.weight.shape))
+        assert bound * 0.9 < layer.weight.abs().max() <= bound and torch.all(layer.bias == 0)
+    head_bound = math.sqrt(6 / (256 + 3))  # mean and log std: each its own 256 -> 3 layer, gain 1
+    assert head_bound * 0.8 < actor.head.weight.abs().max() <= head_bound and torch.all(actor.head.bias == 0)
 
 
 def test_a_vaml_refit_trains_only_the_model() -> None:

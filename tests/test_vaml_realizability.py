@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from harness.algorithms.dynamics_model import score_model
+from harness.algorithms.dynamics_model import FIXED_BOUNDS, HALF_SQUARE, score_model
 from harness.claims import load_claim
 from harness.envs.artificial import (
     ACT_DIM, HORIZON, OBS_DIM, collect, make_artificial_environment, rollout,
@@ -22,7 +22,7 @@ from harness.report.figures import FIGURES_BY_KIND, draw_claim_figures
 from harness.results import dumps_json
 from harness.run_context import StudyContext
 from harness.tasks import VAML_REALIZABILITY_SCALARS, VAML_WIDTHS, task_info
-from harness.verdict import decide
+from harness.verdict import decide, evaluate_controls
 from tests.conftest import REPO
 
 TINY = dict(train_transitions=600, test_transitions=100, max_epochs=2, eval_samples=10)
@@ -68,8 +68,26 @@ def test_realizable_model_has_the_true_architecture_and_unrealizable_one_layer_f
     assert [tuple(layer.weight.shape) for layer in true.layers] == [(h, OBS_DIM + ACT_DIM), (h, h), (2 * OBS_DIM, h)]
     assert [tuple(layer.weight.shape) for layer in unrealizable.layers] == [(h, OBS_DIM + ACT_DIM), (2 * OBS_DIM, h)]
     assert not torch.equal(realizable.layers[0].weight, true.layers[0].weight)  # a different init
-    # The authors' script keeps the log-variance bounds fixed.
-    assert not realizable.max_logvar.requires_grad and not realizable.min_logvar.requires_grad
+    # The authors' script keeps the bounds fixed (buffers, not parameters).
+    assert not realizable.learns_bounds and not true.learns_bounds
+
+
+@pytest.mark.parametrize("width", [32, 128, 512])
+def test_the_true_dynamics_are_close_to_a_random_walk(width: int) -> None:
+    """Derived bound: with raylab's head (gain 0.01, zero biases) the residual is ~0 and the log std ~ the
+    soft-bounded 0, so s_t ~ s_0 + sum of t N(0, s0^2 I) steps and E|s_t,i| = sqrt(2/pi) sqrt(1 + t s0^2), with
+    s0 = exp(-20 + softplus(2 - softplus(2) + 20)) = 0.881 (9.97 at t = 200). Measured over 250 episodes
+    (Monte-Carlo error ~1%), within 10%: what gain 0.01 leaves of drift and variance change. (PyTorch's default
+    head, the old bug, gave 2e4-1e12 at t = 200.)"""
+    low, high = FIXED_BOUNDS
+    softplus = lambda x: math.log1p(math.exp(x))  # noqa: E731
+    s0 = math.exp(low + softplus(high - softplus(high) - low))
+    for seed in (0, 1):
+        env = make_artificial_environment(seed, width)
+        _, magnitude = rollout(env.dynamics, 250, torch.Generator().manual_seed(seed))
+        for t in (1, 20, HORIZON):
+            derived = math.sqrt(2 / math.pi) * math.sqrt(1 + t * s0 ** 2)
+            assert float(magnitude[t - 1]) == pytest.approx(derived, rel=0.10), (seed, t)
 
 
 def test_true_model_scores_the_noise_floor_and_the_best_nll() -> None:
@@ -82,15 +100,18 @@ def test_true_model_scores_the_noise_floor_and_the_best_nll() -> None:
     with torch.no_grad():
         draws = env.dynamics.sample(data.obs, data.act, 4000, torch.Generator().manual_seed(3))
         variance = env.value(draws).var(dim=0).mean().item()
-    assert scores.value_aware_error == pytest.approx(variance * (1 + 1 / samples), rel=0.08)
+    assert scores.value_aware_error == pytest.approx(HALF_SQUARE * variance * (1 + 1 / samples), rel=0.08)
     # Expected NLL of the true Gaussian = its entropy, 0.5 sum(logvar + 1 + log 2 pi) per row.
     with torch.no_grad():
         _, logvar = env.dynamics(data.obs, data.act)
     entropy = (0.5 * (logvar + 1 + math.log(2 * math.pi))).sum(-1).mean().item()
     assert scores.nll == pytest.approx(entropy, abs=0.1)
-    # Any other model's expected NLL is higher by its KL from the truth; this one's (a fresh realizable model,
-    # about 0.3 nats here) is many paired standard errors (~0.02 over 2,000 rows) above the 0.1 margin.
+    # Any other model's expected NLL is higher by its KL from the truth. A fresh model is nearly the truth (both
+    # start close to a random walk); shifting its residual by 0.3 in every dimension costs a KL of about
+    # 0.5 * 11 * 0.3^2 / 0.881^2 = 0.64 nats, many paired standard errors (~0.02 over 2,000 rows) above 0.1.
     other = make_model(0, 32, "realizable", VAMLRealizabilityHyperparameters())
+    with torch.no_grad():
+        other.layers[-1].bias[:OBS_DIM] = 0.3
     assert score_model(other, env.value, data, samples, torch.Generator().manual_seed(2)).nll > scores.nll + 0.1
 
 
@@ -126,27 +147,40 @@ def test_tasks_name_their_width() -> None:
 _WIDTHS = (32, 128, 512)
 
 
-def _statistics(vaml: dict[str, tuple[float, float, float]], mle: tuple[float, float, float]) -> dict[str, float]:
-    """vaml[realizability] and mle: (ci_low, point, ci_high), the same at every judged width."""
+def _statistics(relative: dict[str, tuple[float, float, float]], gap_low: float = 0.2) -> dict[str, float]:
+    """relative[realizability]: (ci_low, point, ci_high) of VAML's paired relative difference to MLE, the same at
+    every judged width; gap_low: the lower end of MLE's unrealizable - realizable NLL gap at every width."""
     stats = {}
-    for realizability in ("realizable", "unrealizable"):
-        for h in _WIDTHS:
-            for condition, interval in (("vaml", vaml[realizability]), ("mle", mle)):
-                for field, value in zip(("ci_low", "point", "ci_high"), interval):
-                    stats[f"value_aware_error_{realizability}.{condition}.vaml-artificial-h{h}.{field}"] = value
+    for h in _WIDTHS:
+        task = f"vaml-artificial-h{h}"
+        for realizability, interval in relative.items():
+            for field, value in zip(("ci_low", "point", "ci_high"), interval):
+                stats[f"paired_relative_difference.value_aware_error_{realizability}.vaml.mle.{task}.{field}"] = value
+        stats[f"mean_t.nll_gap.mle.{task}.ci_low"] = gap_low
     return stats
 
 
-@pytest.mark.parametrize("vaml,expected", [
-    ({"realizable": (0.01, 0.02, 0.03), "unrealizable": (0.05, 0.06, 0.07)}, "contradicted"),  # clearly lower
-    ({"realizable": (0.05, 0.06, 0.07), "unrealizable": (0.05, 0.06, 0.07)}, "supported"),  # VAML's CI above
-    ({"realizable": (0.035, 0.045, 0.055), "unrealizable": (0.05, 0.06, 0.07)}, "inconclusive"),  # overlap
-])
-def test_the_claims_rules_decide_as_written(vaml, expected) -> None:
+def _decide(stats: dict[str, float]):  # type: ignore[no-untyped-def]
     claim = load_claim(REPO / "claims" / "vaml-realizability.yaml")
-    verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if,
-                     _statistics(vaml, mle=(0.04, 0.05, 0.06)), "reduced")
-    assert verdict.outcome == expected
+    controls = evaluate_controls({n: (c.kind, c.rule) for n, c in claim.controls.items()}, stats)
+    return decide(claim.verdict.supported_if, claim.verdict.contradicted_if, stats, "reduced", controls=controls)
+
+
+@pytest.mark.parametrize("relative,expected", [
+    ({"realizable": (-0.4, -0.3, -0.2), "unrealizable": (-0.05, 0.0, 0.05)}, "contradicted"),  # clear, everywhere
+    ({"realizable": (-0.05, 0.0, 0.05), "unrealizable": (-0.08, -0.04, 0.0)}, "supported"),  # any edge under 10%
+    ({"realizable": (-0.3, -0.05, 0.2), "unrealizable": (-0.05, 0.0, 0.05)}, "inconclusive"),  # too wide to say
+])
+def test_the_claims_rules_decide_as_written(relative, expected) -> None:
+    assert _decide(_statistics(relative)).outcome == expected
+
+
+def test_an_unrealizable_model_that_fits_as_well_means_not_judged() -> None:
+    verdict = _decide(_statistics({"realizable": (-0.05, 0.0, 0.05), "unrealizable": (-0.05, 0.0, 0.05)},
+                                  gap_low=0.01))
+    assert verdict.outcome == "not judged"
+    assert verdict.failed_controls == ("unrealizable-model-is-misspecified",)
+    assert "mean_t.nll_gap.mle.vaml-artificial-h32.ci_low = 0.01" in verdict.text and "> 0.05" in verdict.text
 
 
 def test_model_learning_figures_are_drawn_from_stats_alone(tmp_path: Path) -> None:

@@ -1,14 +1,19 @@
-"""Learned dynamics for the VAML study (Voelcker-style value-aware model learning, shared/protocols/vaml.md).
+"""Learned dynamics for the VAML studies (the VAML report, Sec. 4-5; the authors' code, 0xangelo/daml-for-ac on
+raylab 0.14.17).
 
 The model is a residual diagonal Gaussian: s' = s + mu(s, a) + sigma(s, a) * xi, an MLP with Swish and an
-input-dependent log-variance held inside learnable soft bounds (the authors' code, after PETS). Three losses:
+input-dependent log std held inside soft bounds (raylab's `NormalParams`, after PETS). Three losses:
 - MLE (Eq. 6): the Gaussian negative log-likelihood of the observed s', plus the bounds penalty;
-- VAML (Eq. 9): (V(s') - mean_k V(s'_k))^2, s'_k reparameterized model samples (pathwise gradients);
+- VAML (Eq. 9): c (V(s') - mean_k V(s'_k))^2, s'_k reparameterized model samples (pathwise gradients), with
+  c = 1/2 as the authors' code (daml-for-ac vmac/policy/losses/vaml.py:38) or c = 1 as Eq. 9 prints it. With the
+  sample mean inside the square this is biased: for a linear V(s) = w.s its expectation is Eq. 9's value plus
+  c sum_i w_i^2 sigma_i^2 / K, which rewards a smaller predicted variance (the authors' estimator does the same);
 - the mixture (Eq. 10): alpha * MLE + (1 - alpha) * VAML, alpha "the MLE coefficient".
 The value-aware error (Eq. 8) is the VAML loss evaluated on test transitions, with more samples.
 
 `fit_model` trains with Adam, a validation set and early stopping by patience (PyTorch Lightning's
-EarlyStopping as the authors used it: any decrease counts as an improvement, and the last weights are kept).
+EarlyStopping as the authors used it: any decrease counts as an improvement, and the last weights are kept), and
+optionally a plateau criterion that a fit can meet inside a capped budget.
 """
 
 from __future__ import annotations
@@ -43,27 +48,70 @@ def _linear_stack(sizes: list[int]) -> nn.ModuleList:
     return nn.ModuleList(nn.Linear(a, b) for a, b in zip(sizes[:-1], sizes[1:]))
 
 
-class GaussianDynamicsModel(nn.Module):
-    """P(s' | s, a) = N(s + mu(s, a), diag(exp(logvar(s, a)))), logvar softly inside [min_logvar, max_logvar]."""
+ENCODER_INITS = ("default", "orthogonal", "glorot")
+BOUNDED_QUANTITIES = ("log_std", "log_variance")
+HEAD_GAIN = 0.01
+"""raylab 0.14.17, raylab/torch/nn/modules/dist_params.py:106 (`NormalParams`): both head layers orthogonal with
+gain 0.01, zero bias, whatever the encoder's initializer: the model starts close to s' = s + N(0, I)."""
+FIXED_BOUNDS = (-20.0, 2.0)
+"""raylab 0.14.17, raylab/policy/modules/model/stochastic/single.py:203-205: with `fix_logvar_bounds` (which every
+VAML script sets) the head's bounds are buffers filled with -20 and 2."""
+LEARNED_BOUNDS = (-10.0, 0.5)
+"""raylab 0.14.17, dist_params.py:97-101: the bounds' initial values when they are learned (`bound_parameters`)."""
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden_sizes: tuple[int, ...], min_logvar: float = -20.0,
-                 max_logvar: float = 2.0, init: str = "default"):
+
+def init_encoder_layer(layer: nn.Linear, init: str) -> None:
+    """As raylab's `initialize_` (raylab/torch/nn/init.py:37-78): the named initializer on the weight, gain 1
+    (Swish is not in its gain table, init.py:28-34), and a zero bias for every init, 'default' (no initializer
+    named: PyTorch's weights) included (init.py:72-76)."""
+    if init == "orthogonal":
+        nn.init.orthogonal_(layer.weight)
+    elif init == "glorot":
+        nn.init.xavier_uniform_(layer.weight)
+    elif init != "default":
+        raise ValueError(f"unknown init {init!r} ({', '.join(ENCODER_INITS)})")
+    nn.init.zeros_(layer.bias)
+
+
+class GaussianDynamicsModel(nn.Module):
+    """P(s' | s, a) = N(s + mu(s, a), diag(sigma(s, a)^2)), an MLP encoder with Swish and a Gaussian head.
+
+    The head is raylab's `NormalParams` (raylab 0.14.17, raylab/torch/nn/modules/dist_params.py:70-125), which
+    the authors' VAML scripts build their models with: a loc layer and a log-scale layer, each orthogonal with
+    gain 0.01 and zero bias; the log-scale output held softly inside [min, max] by two softplus steps
+    (dist_params.py:113-117). raylab names the bounds `min_logvar`/`max_logvar` but applies them to the log
+    *standard deviation* (`scale = log_scale.exp()`, dist_params.py:118): `bounded="log_std"`, the default. The
+    report's Table 1 calls them log-variance bounds; `bounded="log_variance"` reads them so (an option).
+    Bounds are fixed buffers (the scripts' `fix_logvar_bounds = True`) unless `learn_bounds`.
+    """
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden_sizes: tuple[int, ...],
+                 bounds: tuple[float, float] = FIXED_BOUNDS, learn_bounds: bool = False, init: str = "default",
+                 bounded: str = "log_std"):
         super().__init__()
+        if bounded not in BOUNDED_QUANTITIES:
+            raise ValueError(f"unknown bounded quantity {bounded!r} ({', '.join(BOUNDED_QUANTITIES)})")
         self.obs_dim = obs_dim
+        self.bounded = bounded
+        # One output layer for loc and log-scale (one matmul); its two halves are initialized as raylab's two layers.
         self.layers = _linear_stack([obs_dim + act_dim, *hidden_sizes, 2 * obs_dim])
-        # Learnable soft bounds, initialized at the protocol's [-20, 2] (authors' code; PETS, Chua et al. 2018).
-        self.max_logvar = nn.Parameter(torch.full((obs_dim,), float(max_logvar)))
-        self.min_logvar = nn.Parameter(torch.full((obs_dim,), float(min_logvar)))
-        if init == "orthogonal":
-            for layer in self.layers:
-                nn.init.orthogonal_(layer.weight)
-                nn.init.zeros_(layer.bias)
-        elif init == "glorot":
-            for layer in self.layers:
-                nn.init.xavier_uniform_(layer.weight)
-                nn.init.zeros_(layer.bias)
-        elif init != "default":
-            raise ValueError(f"unknown init {init!r} (default, orthogonal, glorot)")
+        for layer in self.layers[:-1]:
+            init_encoder_layer(layer, init)
+        head = self.layers[-1]
+        with torch.no_grad():
+            nn.init.orthogonal_(head.weight[:obs_dim], gain=HEAD_GAIN)
+            nn.init.orthogonal_(head.weight[obs_dim:], gain=HEAD_GAIN)
+            nn.init.zeros_(head.bias)
+        low, high = (torch.full((obs_dim,), float(b)) for b in bounds)
+        if learn_bounds:
+            self.min_logvar, self.max_logvar = nn.Parameter(low), nn.Parameter(high)
+        else:
+            self.register_buffer("min_logvar", low)
+            self.register_buffer("max_logvar", high)
+
+    @property
+    def learns_bounds(self) -> bool:
+        return isinstance(self.max_logvar, nn.Parameter)
 
     def forward(self, obs: torch.Tensor, act: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(mean of s', log-variance of s'), each (..., obs_dim)."""
@@ -73,9 +121,10 @@ class GaussianDynamicsModel(nn.Module):
             x = layer(x)
             if i < last:
                 x = F.silu(x)  # Swish
-        delta, raw_logvar = x.split(self.obs_dim, dim=-1)
-        logvar = self.max_logvar - F.softplus(self.max_logvar - raw_logvar)
-        logvar = self.min_logvar + F.softplus(logvar - self.min_logvar)
+        delta, raw = x.split(self.obs_dim, dim=-1)
+        bounded = self.max_logvar - F.softplus(self.max_logvar - raw)
+        bounded = self.min_logvar + F.softplus(bounded - self.min_logvar)
+        logvar = 2 * bounded if self.bounded == "log_std" else bounded
         return obs + delta, logvar
 
     def sample(self, obs: torch.Tensor, act: torch.Tensor, n: int,
@@ -85,13 +134,11 @@ class GaussianDynamicsModel(nn.Module):
         noise = torch.randn((n, *mean.shape), generator=generator, dtype=mean.dtype, device=mean.device)
         return mean + (0.5 * logvar).exp() * noise
 
-    def freeze_logvar_bounds(self) -> None:
-        """Keep the soft bounds where they were initialized (the authors' supervised experiments do)."""
-        self.max_logvar.requires_grad_(False)
-        self.min_logvar.requires_grad_(False)
-
     def bounds_penalty(self) -> torch.Tensor:
-        """0.01 sum(max_logvar) - 0.01 sum(min_logvar): keeps the learnable bounds tight (authors' code)."""
+        """0.01 sum(max) - 0.01 sum(min) for learned bounds, else 0 (raylab 0.14.17, raylab/policy/losses/mle.py:
+        23-46, `LogVarReg`: only bounds that require grad are penalized)."""
+        if not self.learns_bounds:
+            return torch.zeros((), dtype=self.max_logvar.dtype, device=self.max_logvar.device)
         return 0.01 * self.max_logvar.sum() - 0.01 * self.min_logvar.sum()
 
 
@@ -123,14 +170,19 @@ def value_gaps(model: GaussianDynamicsModel, value: ValueFunction, batch: Transi
     return observed - predicted
 
 
+HALF_SQUARE = 0.5
+"""The authors' pointwise VAML cost is 0.5 (V(s') - mean_k V(s'_k))^2 (daml-for-ac vmac/policy/losses/vaml.py:38)."""
+
+
 def vaml_loss(model: GaussianDynamicsModel, value: ValueFunction, batch: Transitions, samples: int,
-              generator: Optional[torch.Generator] = None) -> torch.Tensor:
-    """Eq. 9: the mean squared value gap. (The authors' code halves it; Eq. 9 and Eq. 8 do not, nor does this.)"""
-    return value_gaps(model, value, batch, samples, generator).pow(2).mean()
+              generator: Optional[torch.Generator] = None, scale: float = HALF_SQUARE) -> torch.Tensor:
+    """Eq. 9 times `scale`: the mean squared value gap, halved by default as the authors' code does."""
+    return scale * value_gaps(model, value, batch, samples, generator).pow(2).mean()
 
 
 def model_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction], batch: Transitions,
-               mle_coefficient: float, samples: int, generator: Optional[torch.Generator] = None) -> torch.Tensor:
+               mle_coefficient: float, samples: int, generator: Optional[torch.Generator] = None,
+               value_gap_scale: float = HALF_SQUARE) -> torch.Tensor:
     """Eq. 10: alpha * L_MLE + (1 - alpha) * L_VAML; alpha = 1 needs no value function."""
     loss = torch.zeros((), dtype=batch.obs.dtype, device=batch.obs.device)
     if mle_coefficient > 0:
@@ -138,7 +190,7 @@ def model_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction], bat
     if mle_coefficient < 1:
         if value is None:
             raise ValueError("a VAML loss (MLE coefficient < 1) needs a value function")
-        loss = loss + (1 - mle_coefficient) * vaml_loss(model, value, batch, samples, generator)
+        loss = loss + (1 - mle_coefficient) * vaml_loss(model, value, batch, samples, generator, value_gap_scale)
     return loss
 
 
@@ -148,7 +200,8 @@ def model_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction], bat
 @dataclass(frozen=True)
 class ModelScores:
     value_aware_error: float
-    """Eq. 8 on the given transitions: mean over rows of (V(s') - E_P_hat V)^2, E by `samples` draws."""
+    """Eq. 8 on the given transitions, times the loss's scale: mean over rows of c (V(s') - E_P_hat V)^2, E by
+    `samples` draws (what the authors' test loss logs, c = 1/2)."""
     nll: float
     """Mean Gaussian NLL of s' (nats per transition, no bounds penalty)."""
     mean_std: float
@@ -158,7 +211,7 @@ class ModelScores:
 @torch.no_grad()
 def score_model(model: GaussianDynamicsModel, value: Optional[ValueFunction], data: Transitions, samples: int,
                 generator: Optional[torch.Generator] = None, chunk: int = 4096,
-                observed_value: Optional[ValueFunction] = None) -> ModelScores:
+                observed_value: Optional[ValueFunction] = None, value_gap_scale: float = HALF_SQUARE) -> ModelScores:
     squared, nll, std, n = 0.0, 0.0, 0.0, len(data)
     for start in range(0, n, chunk):
         part = data.subset(torch.arange(start, min(start + chunk, n)))
@@ -167,7 +220,7 @@ def score_model(model: GaussianDynamicsModel, value: Optional[ValueFunction], da
         std += float((0.5 * logvar).exp().mean(dim=-1).sum())
         if value is not None:
             squared += float(value_gaps(model, value, part, samples, generator, observed_value).pow(2).sum())
-    return ModelScores(squared / n if value is not None else float("nan"), nll / n, std / n)
+    return ModelScores(value_gap_scale * squared / n if value is not None else float("nan"), nll / n, std / n)
 
 
 # -- training ----------------------------------------------------------------------------------------------
@@ -202,7 +255,12 @@ class FitConfig:
     """Stop after this many gradient steps as well (the MBAC refits: 20 epochs or 200 steps)."""
     patience: int = 3
     samples: int = 10
-    """K, model samples per transition in the VAML loss (protocol: 10)."""
+    """K, model samples per transition in the VAML loss (the report: 10)."""
+    value_gap_scale: float = HALF_SQUARE
+    plateau_window: Optional[int] = None
+    """Also stop, as converged, once the best validation loss improved by less than `plateau_tolerance` (relative)
+    over the last `plateau_window` epochs (see `Plateau`); None: early stopping by patience alone."""
+    plateau_tolerance: float = 0.01
 
 
 @dataclass
@@ -211,7 +269,26 @@ class FitResult:
     steps: int
     best_epoch: int
     stopped_early: bool
+    """Early stopping by patience ended the fit."""
     validation_losses: list[float] = field(default_factory=list)
+    plateau_epoch: Optional[int] = None
+    """The epoch (1-based) at which the plateau criterion held, if it did."""
+
+    @property
+    def converged(self) -> bool:
+        """Patience or the plateau criterion ended the fit, not the epoch or step limit."""
+        return self.stopped_early or self.plateau_epoch is not None
+
+
+def plateau_reached(losses: list[float], window: int, tolerance: float) -> bool:
+    """True when the best loss of all epochs improves on the best of all but the last `window` by less than
+    `tolerance` relative to its size: min(L[:-w]) - min(L) <= tolerance * |min(L)|. Needs more than `window`
+    epochs. Early stopping by patience can take many epochs to fire on a curve that is flat but noisy (each new
+    minimum by a hair resets it); this asks instead whether the last `window` epochs bought anything."""
+    if len(losses) <= window:
+        return False
+    best, before = min(losses), min(losses[:-window])
+    return before - best <= tolerance * abs(best)
 
 
 def fit_model(model: GaussianDynamicsModel, train: Transitions, validation: Transitions,
@@ -233,7 +310,8 @@ def fit_model(model: GaussianDynamicsModel, train: Transitions, validation: Tran
         order = torch.randperm(n, generator=generator, device=generator.device)
         for start in range(0, n, config.batch_size):
             batch = train.subset(order[start:start + config.batch_size])
-            loss = model_loss(model, value, batch, config.mle_coefficient, config.samples, generator)
+            loss = model_loss(model, value, batch, config.mle_coefficient, config.samples, generator,
+                              config.value_gap_scale)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
@@ -248,6 +326,10 @@ def fit_model(model: GaussianDynamicsModel, train: Transitions, validation: Tran
         if stopper.update(epoch, val):
             result.stopped_early = True
             break
+        if config.plateau_window is not None and plateau_reached(result.validation_losses, config.plateau_window,
+                                                                 config.plateau_tolerance):
+            result.plateau_epoch = result.epochs
+            break
         if config.max_steps is not None and result.steps >= config.max_steps:
             break
     result.best_epoch = stopper.best_epoch
@@ -260,7 +342,8 @@ def validation_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction]
     with torch.no_grad():
         for start in range(0, len(data), chunk):
             part = data.subset(torch.arange(start, min(start + chunk, len(data))))
-            total += float(model_loss(model, value, part, config.mle_coefficient, config.samples, generator)) * len(part)
+            loss = model_loss(model, value, part, config.mle_coefficient, config.samples, generator, config.value_gap_scale)
+            total += float(loss) * len(part)
     return total / len(data)
 
 

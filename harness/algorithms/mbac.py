@@ -9,6 +9,7 @@ early-stopped fit: harness/algorithms/dynamics_model.py.
 
 from __future__ import annotations
 
+import math
 from contextlib import contextmanager
 from typing import Any, Iterator
 
@@ -20,6 +21,7 @@ from harness.algorithms.dynamics_model import FitConfig, GaussianDynamicsModel, 
 from harness.algorithms.dynamics_model import Transitions as ModelData
 from harness.algorithms.critic_ensemble import EnsembleQ, soft_bellman_target
 from harness.algorithms.off_policy import train_off_policy
+from harness.algorithms.tanh_gaussian import TanhGaussianActor
 from harness.algorithms.replay_buffer import ReplayBuffer, Transitions
 from harness.algorithms.sac import SACAgent
 from harness.envs.known_rewards import KnownReward, known_reward
@@ -43,6 +45,36 @@ def mle_coefficient(hp: MBACHyperparameters, step: int, total_steps: int) -> flo
 def refit_due(hp: MBACHyperparameters, step: int) -> bool:
     """Algorithm 1, line 6: the first fit when the updates start, then every M env steps."""
     return step >= hp.update_after and (step - hp.update_after) % hp.model_every == 0
+
+
+RELU_GAIN = math.sqrt(2.0)
+"""raylab's `initialize_` passes torch's recommended gain for the layer's activation, sqrt(2) for ReLU
+(raylab 0.14.17, raylab/torch/nn/init.py:28-34, 61-69), unless a gain is named."""
+
+
+@torch.no_grad()
+def raylab_init(module: nn.Module) -> None:
+    """The authors' actor and critic init (daml-for-ac experiments/experiment5.py:71, :78, `initializer =
+    xavier_uniform`, through raylab 0.14.17): Glorot-uniform hidden layers with the ReLU gain sqrt(2) and zero
+    biases (init.py:61-76; the initializer reaches the encoders only); the critic's output layer keeps PyTorch's
+    default (q_value.py:49), the actor's mean and log-std layers are Glorot with gain 1 and zero bias, each its
+    own layer (PolicyNormalParams, raylab/torch/nn/modules/dist_params.py:50-56)."""
+    if isinstance(module, EnsembleQ):
+        for weight, bias in list(zip(module.weights, module.biases))[:-1]:
+            for member in weight:  # (fan_in, fan_out) per member; the Glorot bound is symmetric in the fans
+                nn.init.xavier_uniform_(member, gain=RELU_GAIN)
+            bias.zero_()
+        return
+    if isinstance(module, TanhGaussianActor):
+        for layer in module.hidden:
+            nn.init.xavier_uniform_(layer.weight, gain=RELU_GAIN)
+            nn.init.zeros_(layer.bias)
+        half = module.head.weight.shape[0] // 2
+        nn.init.xavier_uniform_(module.head.weight[:half])  # mean
+        nn.init.xavier_uniform_(module.head.weight[half:])  # log std
+        nn.init.zeros_(module.head.bias)
+        return
+    raise TypeError(f"no raylab init for {type(module).__name__}")
 
 
 @torch.no_grad()
@@ -80,14 +112,15 @@ class MBACAgent(SACAgent):
                  known: KnownReward, total_steps: int, seed: int):
         super().__init__(obs_dim, act_dim, hp, device)
         self.hp: MBACHyperparameters = hp
-        if hp.network_init == "glorot":
-            glorot_init(self.actor)
-            glorot_init(self.critic)
+        if hp.network_init != "default":
+            init = raylab_init if hp.network_init == "raylab" else glorot_init
+            init(self.actor)
+            init(self.critic)
             self.critic_target.load_state_dict(self.critic.state_dict())
         self.known = known
         self.total_steps = total_steps
-        self.model = GaussianDynamicsModel(obs_dim, act_dim, hp.model_hidden_sizes, hp.model_min_logvar,
-                                           hp.model_max_logvar, init=hp.model_init).to(device)
+        self.model = GaussianDynamicsModel(obs_dim, act_dim, hp.model_hidden_sizes, hp.model_log_scale_bounds,
+                                           hp.model_learn_log_scale_bounds, hp.model_init, hp.model_bounded).to(device)
         # One optimizer across refits, so Adam's moments carry over as in one long Lightning fit per refit.
         self.model_optimizer = torch.optim.Adam(self.model.parameters(), lr=hp.model_learning_rate,
                                                 weight_decay=hp.model_weight_decay)
@@ -126,12 +159,14 @@ class MBACAgent(SACAgent):
             mle_coefficient=coefficient, learning_rate=hp.model_learning_rate, weight_decay=hp.model_weight_decay,
             batch_size=hp.model_batch_size, max_epochs=hp.model_first_max_epochs if first else hp.model_max_epochs,
             max_steps=None if first else hp.model_max_steps, patience=hp.model_patience, samples=hp.model_samples,
+            value_gap_scale=hp.model_value_gap_scale,
         )
         with frozen(self.actor):
             value = self.soft_value if coefficient < 1 else None
             result = fit_model(self.model, train_part, holdout, value, config, self.model_generator,
                                optimizer=self.model_optimizer)
-            scores = score_model(self.model, self.soft_value, holdout, hp.diagnostic_samples, self.model_generator)
+            scores = score_model(self.model, self.soft_value, holdout, hp.diagnostic_samples, self.model_generator,
+                                 value_gap_scale=hp.model_value_gap_scale)
         self.model_fits.append((step, scores.value_aware_error, scores.nll, scores.mean_std, result.epochs,
                                 coefficient))
 

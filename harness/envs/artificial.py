@@ -1,8 +1,8 @@
 """The VAML report's artificial environment (Sec. 5.1, App. C): random stochastic dynamics, a random value function.
 
 State in R^11, action in [-1, 1]^3 (Hopper's spaces), horizon 200, s0 ~ N(0, I), reward 0, a uniform-random policy.
-The true dynamics are a randomly initialized GaussianDynamicsModel with two hidden layers of width h (Swish) and
-transitions are sampled from it; the value function is a fixed random MLP (64 ReLU units, orthogonal init, gain 1).
+The true dynamics are a randomly initialized GaussianDynamicsModel with two hidden layers of width h (Swish), built
+as the authors' script builds it, and transitions are sampled from it; the value function is a fixed random MLP (64 ReLU units, orthogonal init, gain 1).
 Everything is a function of (seed, h) alone, so every condition of one seed and width sees the same environment,
 data and value function.
 """
@@ -21,8 +21,6 @@ OBS_DIM = 11  # Hopper-v3's observation size (App. C)
 ACT_DIM = 3  # Hopper-v3's action size (App. C)
 HORIZON = 200  # App. C
 VALUE_HIDDEN = 64  # App. C: "a single-layer MLP with 64 hidden units and ReLU nonlinearities"
-# The protocol's (and the authors' code's) log-variance bounds; the true dynamics keep them fixed.
-MIN_LOGVAR, MAX_LOGVAR = -20.0, 2.0
 
 
 def true_hidden_sizes(width: int) -> tuple[int, ...]:
@@ -30,12 +28,13 @@ def true_hidden_sizes(width: int) -> tuple[int, ...]:
     return (width, width)
 
 
-def make_true_dynamics(seed: int, width: int) -> GaussianDynamicsModel:
-    """PyTorch's default Linear init: the report names no init for this experiment (and the authors' script
-    builds the dynamics with its library's default), drawn from its own (seed, h) stream."""
+def make_true_dynamics(seed: int, width: int, bounded: str = "log_std") -> GaussianDynamicsModel:
+    """As the authors' script builds it (daml-for-ac experiments/experiment2.py:257-277, raylab 0.14.17): no
+    encoder initializer named (PyTorch's weights, zero biases), raylab's NormalParams head (orthogonal gain 0.01),
+    log std softly in the fixed [-20, 2]. Drawn from its own (seed, h) stream."""
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(derive_seed(seed, "vaml-true-dynamics", width))
-        model = GaussianDynamicsModel(OBS_DIM, ACT_DIM, true_hidden_sizes(width), MIN_LOGVAR, MAX_LOGVAR)
+        model = GaussianDynamicsModel(OBS_DIM, ACT_DIM, true_hidden_sizes(width), bounded=bounded)
     model.requires_grad_(False)
     return model
 
@@ -67,8 +66,9 @@ class ArtificialEnvironment:
     value: RandomValue
 
 
-def make_artificial_environment(seed: int, width: int) -> ArtificialEnvironment:
-    return ArtificialEnvironment(seed, width, make_true_dynamics(seed, width), RandomValue(seed, width))
+def make_artificial_environment(seed: int, width: int, bounded: str = "log_std") -> ArtificialEnvironment:
+    """`bounded`: what the head's bounds hold (GaussianDynamicsModel); the models fit to it use the same."""
+    return ArtificialEnvironment(seed, width, make_true_dynamics(seed, width, bounded), RandomValue(seed, width))
 
 
 @torch.no_grad()

@@ -65,11 +65,11 @@ def fit_snapshot(ctx: StudyContext, hp: SnapshotFitHyperparameters, replay: dict
     # The split depends on the seed and step only: every MLE coefficient sees the same train/test rows.
     train, validation, test = split(data, hp.split, torch.Generator().manual_seed(derive_seed(ctx.seed, "split", step)))
     torch.manual_seed(derive_seed(ctx.seed, "model-init", step))
-    model = GaussianDynamicsModel(obs_dim, act_dim, hp.hidden_sizes, hp.min_logvar, hp.max_logvar, hp.init)
-    if hp.fixed_logvar_bounds:
-        model.freeze_logvar_bounds()
+    model = GaussianDynamicsModel(obs_dim, act_dim, hp.hidden_sizes, hp.log_scale_bounds, hp.learn_log_scale_bounds,
+                                  hp.init, hp.bounded)
     config = FitConfig(hp.mle_coefficient, hp.learning_rate, hp.weight_decay, hp.batch_size, hp.max_epochs,
-                       patience=hp.patience, samples=hp.vaml_samples)
+                       patience=hp.patience, samples=hp.vaml_samples, value_gap_scale=hp.value_gap_scale,
+                       plateau_window=hp.plateau_window, plateau_tolerance=hp.plateau_tolerance)
     started = time.perf_counter()
 
     def progress(epochs: int, loss: float) -> None:
@@ -83,11 +83,11 @@ def fit_snapshot(ctx: StudyContext, hp: SnapshotFitHyperparameters, replay: dict
     # observed V(s') averages eval_value_actions of them.
     scores = score_model(model, SoftValue(agent, 1), test, hp.eval_samples,
                          torch.Generator().manual_seed(derive_seed(ctx.seed, "score", step)), chunk=1024,
-                         observed_value=SoftValue(agent, hp.eval_value_actions))
+                         observed_value=SoftValue(agent, hp.eval_value_actions), value_gap_scale=hp.value_gap_scale)
     ctx.log.info("step %d: %d transitions, %d epochs (best %d), value-aware error %.4g, NLL %.4g, mean std %.3g",
                  step, len(data), fit.epochs, fit.best_epoch, scores.value_aware_error, scores.nll, scores.mean_std)
-    # Converged: early stopping ended the fit, not the epoch limit.
-    return scores.value_aware_error, scores.nll, scores.mean_std, fit.epochs, float(fit.stopped_early)
+    # Converged: patience or the plateau criterion ended the fit, not the epoch limit.
+    return scores.value_aware_error, scores.nll, scores.mean_std, fit.epochs, float(fit.converged)
 
 
 def run_study(ctx: StudyContext, hp: SnapshotFitHyperparameters) -> dict[str, float]:

@@ -47,16 +47,14 @@ def make_model(seed: int, width: int, model: str, hp: VAMLRealizabilityHyperpara
     (the authors' script, too, resets one initial state before every fit)."""
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(derive_seed(seed, "vaml-model", width, MODELS.index(model)))
-        fitted = GaussianDynamicsModel(OBS_DIM, ACT_DIM, model_hidden_sizes(width, model), hp.min_logvar, hp.max_logvar)
-    if hp.fixed_logvar_bounds:
-        fitted.freeze_logvar_bounds()
-    return fitted
+        return GaussianDynamicsModel(OBS_DIM, ACT_DIM, model_hidden_sizes(width, model), hp.log_scale_bounds,
+                                     hp.learn_log_scale_bounds, bounded=hp.bounded)
 
 
 def fit_config(hp: VAMLRealizabilityHyperparameters) -> FitConfig:
     return FitConfig(mle_coefficient=hp.mle_coefficient, learning_rate=hp.learning_rate,
                      weight_decay=hp.weight_decay, batch_size=hp.batch_size, max_epochs=hp.max_epochs,
-                     patience=hp.patience, samples=hp.vaml_samples)
+                     patience=hp.patience, samples=hp.vaml_samples, value_gap_scale=hp.value_gap_scale)
 
 
 def _score(model: GaussianDynamicsModel, value, test: Transitions, hp: VAMLRealizabilityHyperparameters,
@@ -66,12 +64,22 @@ def _score(model: GaussianDynamicsModel, value, test: Transitions, hp: VAMLReali
     generator = torch.Generator().manual_seed(derive_seed(seed, "vaml-eval", width))
     as_double = Transitions(*(x.double() for x in test))
     return score_model(copy.deepcopy(model).double(), copy.deepcopy(value).double(), as_double, hp.eval_samples,
-                       generator)
+                       generator, value_gap_scale=hp.value_gap_scale)
+
+
+MAGNITUDE_STEPS = (1, 20)
+"""Steps whose mean |s| a run reports besides the last one (is the random walk bounded?)."""
+
+
+def state_magnitudes(magnitude: torch.Tensor) -> dict[str, float]:
+    """Mean |s| after steps 1 and 20 and after the last step (`magnitude[t]` is after step t + 1)."""
+    found = {f"mean_abs_state_step_{t}": float(magnitude[min(t, len(magnitude)) - 1]) for t in MAGNITUDE_STEPS}
+    return {**found, "mean_abs_state_last_step": float(magnitude[-1])}
 
 
 def run_study(ctx: StudyContext, hp: VAMLRealizabilityHyperparameters) -> dict[str, float]:
     width = width_of(ctx.task)
-    env = make_artificial_environment(ctx.seed, width)
+    env = make_artificial_environment(ctx.seed, width, hp.bounded)
     train_pool, test, magnitude = collect(env, hp.train_transitions, hp.test_transitions, hp.horizon)
     train, validation = split(train_pool, (1 - hp.holdout_fraction, hp.holdout_fraction),
                               torch.Generator().manual_seed(derive_seed(ctx.seed, "vaml-holdout", width)))
@@ -79,8 +87,8 @@ def run_study(ctx: StudyContext, hp: VAMLRealizabilityHyperparameters) -> dict[s
                  width, len(train), len(validation), len(test), float(magnitude[-1]))
     truth = _score(env.dynamics, env.value, test, hp, ctx.seed, width)
     scalars: dict[str, float] = {
-        "value_aware_error_true": truth.value_aware_error, "nll_true": truth.nll,
-        "mean_abs_state_last_step": float(magnitude[-1]),
+        "value_aware_error_true": truth.value_aware_error, "nll_true": truth.nll, "mean_std_true": truth.mean_std,
+        **state_magnitudes(magnitude),
     }
     config = fit_config(hp)
     for model_name in MODELS:
