@@ -60,6 +60,7 @@ verdict:
     concentrated_fixed.lsp.antanydirection-v5.point >= 0.8
     and mean_distance_fixed.lsp.antanydirection-v5.point >= 10
   contradicted_if: >-
+    concentrated_fixed.lsp.antanydirection-v5.point < 0.8 and
     mean_resultant_length_fixed.lsp.antanydirection-v5.point <= 0.3
     and moved_fraction_fixed.lsp.antanydirection-v5.point >= 0.5
     and mean_distance_fixed.lsp.antanydirection-v5.point >= 10
@@ -77,6 +78,12 @@ verdict:
     after 100k steps travelled 2 m on average and the headings of its jiggling were spread (R-bar 0.23), which
     the rule without it called "diverse skills"; with it, that run is inconclusive. Everything else was written
     before any run of this claim.
+amendments:
+  - date: "2026-12-16"
+    what: >-
+      contradicted_if gained `concentrated_fixed.lsp.antanydirection-v5.point < 0.8 and` in front.
+    why: >-
+      Written out so that `harness validate` can see the rules exclude each other: at least 4 of 5 seeds with R-bar >= 0.9 already rules out a mean R-bar <= 0.3, but the validator reasons about the statistics' order constraints only, not about how one statistic bounds another. No verdict can change.
 deviations:
   - "Gymnasium Ant-v5 with the authors' multi-direction reward (speed in any direction, survive 0.05, control 0.005, contact 5e-4) and the torso's x, y observed, not rllab's multi-direction ant (harness/envs/ant_directions.py)."
   - "The LSP is trained with the harness's SAC (twin clipped critics, learned temperature); the code used SAC v1 with reward scale 10 (a temperature of 0.1)."

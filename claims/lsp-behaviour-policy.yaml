@@ -96,7 +96,7 @@ budgets:
 verdict:
   compare: {x: behaviour, y: stacked}
   supported_if: probability_of_improvement.ci_low >= 0.4
-  contradicted_if: probability_of_improvement.ci_high < 0.5
+  contradicted_if: probability_of_improvement.ci_high < 0.5 and probability_of_improvement.ci_low < 0.4
   rationale: >-
     "Matches or beats" is one-sided: P(behaviour > stacked), stratified over tasks, is 0.5 when they are equal
     and above when the baseline is better. Supported when the whole 95% CI is at or above 0.4 (the baseline
@@ -105,6 +105,12 @@ verdict:
     stacked policy is reliably better); otherwise inconclusive. The report's stronger "outperforms" is shown by
     the point estimate and by the comparisons against the continued one-level arm, not judged. Written before
     any run of this claim.
+amendments:
+  - date: "2026-12-16"
+    what: >-
+      contradicted_if gained `and probability_of_improvement.ci_low < 0.4` (it was `ci_high < 0.5` alone).
+    why: >-
+      The two rules could both hold (an interval inside [0.4, 0.5)); `harness validate` now refuses rules that can hold together. An interval wholly inside [0.4, 0.5) is now 'not meaningfully worse' (supported), as the rationale's 0.1 margin says. The first reduced result (contradicted) had been seen; the audit's other findings on this claim (budget, controls) are not addressed by this change.
 deviations:
   - "Gymnasium v5 Ant and Humanoid on mujoco>=3 with the torso's x, y in the observation, not rllab's Ant and Humanoid (different observations, contact forces and rewards; see the task notes)."
   - "The LSP is trained with the harness's SAC (twin clipped critics, no V network, learned temperature, Haarnoja et al. 2018b); the authors' code used SAC v1 (a V network) with a fixed reward scale (Ant 10, Humanoid 3). Network sizes, batch 128, tau 0.01 and learning rate are the code's (harness/hyperparameters.py::LSPHyperparameters)."

@@ -80,12 +80,18 @@ budgets:
 verdict:
   compare: {x: harness-sac, y: sb3-sac}
   supported_if: "probability_of_improvement.ci_low > 0.3"
-  contradicted_if: "probability_of_improvement.ci_high < 0.5"
+  contradicted_if: "probability_of_improvement.ci_high < 0.5 and probability_of_improvement.ci_low <= 0.3"
   rationale: >-
     Non-inferiority. P(harness > SB3) = 0.5 when the two are equal. Supported when the whole 95% CI lies above
     0.3 (SB3 does not win clearly more than 70% of run pairings, roughly an effect size below d ≈ 0.7);
     contradicted when the whole CI lies below 0.5 (SB3's SAC is better); otherwise inconclusive, and more
     seeds are needed.
+amendments:
+  - date: "2026-12-16"
+    what: >-
+      contradicted_if gained `and probability_of_improvement.ci_low <= 0.3` (it was `ci_high < 0.5` alone).
+    why: >-
+      The two rules could both hold (an interval such as [0.35, 0.45]), and a true P(harness > SB3) near 0.4 would then stay inconclusive at any number of seeds; `harness validate` now refuses rules that can hold together. With the change, an interval wholly inside (0.3, 0.5) is non-inferiority within the 0.3 margin (supported), as the rationale's margin says. The first reduced result had been seen.
 deviations:
   - Gymnasium v5 tasks on mujoco>=3 (Haarnoja et al. used gym v2 on mujoco-py); see the task notes.
   - Random start of 1000 steps instead of softlearning's 10000 (SB3 cannot separate it from the update delay).

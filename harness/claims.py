@@ -16,7 +16,8 @@ from harness.tasks import (
     CONDITION_NAME, PATH_COMPONENT, SNAPSHOT_FIT_SCALARS, SNAPSHOT_FIT_TABLES, TASKS, TableSpec, task_slug,
 )
 from harness.validation import FieldError
-from harness.verdict import RuleError, check_rule, statistic_vocabulary
+from harness.rule_logic import can_fail, can_hold, can_hold_together
+from harness.verdict import Rule, RuleError, check_rule, rule_statistics, statistic_vocabulary
 
 SCHEMA_VERSION = 1
 BUDGET_NAMES = ("smoke", "reduced", "paper")
@@ -487,29 +488,50 @@ def _check_verdict(claim: Claim) -> None:
     if claim.verdict.compare is not None:
         _check_pair("verdict.compare", claim.verdict.compare, conditions)
     vocabulary = rule_vocabulary(claim)
-    for field in ("supported_if", "contradicted_if"):
-        try:
-            check_rule(getattr(claim.verdict, field), vocabulary)
-        except RuleError as error:
-            raise FieldError(f"verdict.{field}", str(error)) from None
+    rules = {f"verdict.{field}": getattr(claim.verdict, field) for field in ("supported_if", "contradicted_if")}
     for name, control in claim.controls.items():
         if not CONDITION_NAME.match(name) or len(name) > 64:
             raise FieldError(f"controls.{name}", "control names must match [a-z0-9][a-z0-9_-]*")
+        rules[f"controls.{name}.rule"] = control.rule
+    parsed = {}
+    for field, text in rules.items():
         try:
-            check_rule(control.rule, vocabulary)
+            parsed[field] = check_rule(text, vocabulary)
+            _check_can_hold_and_fail(parsed[field])
         except RuleError as error:
-            raise FieldError(f"controls.{name}.rule", str(error)) from None
+            raise FieldError(field, str(error)) from None
+    if can_hold_together(parsed["verdict.supported_if"], parsed["verdict.contradicted_if"]):
+        raise FieldError("verdict.contradicted_if", "can hold together with supported_if (some statistics, with "
+                         "ci_low <= point <= ci_high, satisfy both): make the rules exclusive")
+    for budget_name in ("reduced", "paper"):  # smoke is plumbing: its verdict is never read
+        produced = rule_vocabulary(claim, budget_name)
+        for field, rule in parsed.items():
+            missing = sorted(rule_statistics(rule) - produced)
+            if missing:
+                raise FieldError(field, f"names {missing[0]!r}, which budget {budget_name!r} does not produce "
+                                 "(its tasks or conditions leave it out): the rule could not be judged there")
 
 
-def rule_vocabulary(claim: Claim) -> set[str]:
+def _check_can_hold_and_fail(rule: Rule) -> None:
+    if not can_hold(rule):
+        raise RuleError("can never hold (no statistics with ci_low <= point <= ci_high satisfy it)")
+    if not can_fail(rule):
+        raise RuleError("can never fail (it holds for every value of its statistics)")
+
+
+def rule_vocabulary(claim: Claim, budget: Optional[str] = None) -> set[str]:
+    """The statistics stats.json provides for the claim: at `budget` (its tasks and conditions), or at any."""
     compare = claim.verdict.compare
-    conditions = [c for c in claim.experiment.conditions if c != claim.experiment.data_condition]
+    conditions = [c for c in (claim.conditions_for(budget) if budget else claim.experiment.conditions)
+                  if c != claim.experiment.data_condition]
+    tasks = claim.tasks_for(budget) if budget else claim.experiment.tasks
     scalars = {task_slug(t): (SNAPSHOT_FIT_SCALARS if claim.experiment.kind == "model_fit_on_runs"
-                              else TASKS[t].scalars) for t in claim.experiment.tasks if t in TASKS}
+                              else TASKS[t].scalars) for t in tasks if t in TASKS}
+    present = lambda x, y: x in conditions and y in conditions  # noqa: E731
     return statistic_vocabulary(
-        conditions, (compare.x, compare.y) if compare else None,
-        [(p.x, p.y) for p in claim.experiment.comparisons], normalized=claim.metric.normalize is not None,
-        scalars=scalars,
+        conditions, (compare.x, compare.y) if compare and present(compare.x, compare.y) else None,
+        [(p.x, p.y) for p in claim.experiment.comparisons if present(p.x, p.y)],
+        normalized=claim.metric.normalize is not None, scalars=scalars,
     )
 
 

@@ -137,7 +137,10 @@ class _Parser:
     def operand(self) -> Union[str, float]:
         kind, value = self.take()
         if kind == "number":
-            return float(value)
+            number = float(value)
+            if not math.isfinite(number):
+                raise RuleError(f"the number {value} is not finite")
+            return number
         if kind == "name":
             return value
         raise RuleError(f"expected a statistic or a number, found {value!r}")

@@ -36,7 +36,7 @@ TINY_CLAIM: dict[str, Any] = {
     "verdict": {
         "compare": {"x": "sac", "y": "sb3"},
         "supported_if": "probability_of_improvement.ci_low > 0.3",
-        "contradicted_if": "probability_of_improvement.ci_high < 0.5",
+        "contradicted_if": "probability_of_improvement.ci_high < 0.3",
         "rationale": "test",
     },
 }

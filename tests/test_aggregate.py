@@ -145,6 +145,7 @@ def test_every_declared_pair_gets_a_probability_of_improvement(tmp_path: Path, c
     claim_data["experiment"]["conditions"]["sac-b"] = claim_data["experiment"]["conditions"]["sac"]
     claim_data["experiment"]["comparisons"] = [{"x": "sac-b", "y": "sb3"}]
     claim_data["verdict"]["supported_if"] = "probability_of_improvement.sac-b.sb3.ci_low > 0.3"
+    claim_data["verdict"]["contradicted_if"] = "probability_of_improvement.sac-b.sb3.ci_high < 0.3"
     claim = load_claim(write_claim(tmp_path / "claims", claim_data))
     fake_runs(claim, "smoke", tmp_path, lambda c, s: {"sac": 3, "sac-b": 2, "sb3": 1}[c] + 0.1 * s)
     stats = json.loads(aggregate_claim(claim, "smoke", tmp_path).read_text())

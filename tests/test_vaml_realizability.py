@@ -188,9 +188,13 @@ def test_model_learning_figures_are_drawn_from_stats_alone(tmp_path: Path) -> No
     interval = lambda p: {"point": p, "ci_low": p * 0.9, "ci_high": p * 1.1}  # noqa: E731
     scalars = {name: {c: {f"vaml-artificial-h{h}": interval(0.05 + 0.001 * h) for h in _WIDTHS} for c in conditions}
                for name in VAML_REALIZABILITY_SCALARS}
-    stats = {"kind": "model_learning", "confidence": 0.95, "scalars": scalars,
+    paired = {"paired_relative_difference": {
+        name: {"vaml.mle": {f"vaml-artificial-h{h}": {"point": -0.02, "ci_low": -0.08, "ci_high": 0.04} for h in _WIDTHS}}
+        for name in ("value_aware_error_realizable", "value_aware_error_unrealizable")}}
+    stats = {"kind": "model_learning", "confidence": 0.95, "scalars": scalars, "paired": paired,
              "conditions": {c: {"label": label} for c, label in conditions.items()}}
     figures = draw_claim_figures(stats, tmp_path)
-    assert [f.name for f in figures] == ["value_aware_error_by_width", "nll_gap_by_width", "predicted_std_by_width"]
-    assert len(FIGURES_BY_KIND["model_learning"]) == 3
+    assert [f.name for f in figures] == ["value_aware_error_by_width", "paired_differences_by_width",
+                                         "nll_gap_by_width", "predicted_std_by_width"]
+    assert len(FIGURES_BY_KIND["model_learning"]) == 4
     assert all((tmp_path / f"{f.name}.png").stat().st_size > 1000 for f in figures)

@@ -457,14 +457,46 @@ def predicted_std_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figu
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.4), sharey=True, squeeze=False, layout="constrained")
     for ax, name, title in zip(axes[0], names, ("realizable", "unrealizable")):
         _width_lines(ax, stats, name, colors)
+        if "mean_std_true" in scalars:
+            widths, point, _, _ = _by_width(scalars["mean_std_true"][next(iter(stats["conditions"]))])
+            ax.plot(widths, point, color="black", ls=":", marker="x", lw=1.2, label="true dynamics")
         ax.set_yscale("log")
         ax.set_title(title)
     axes[0][0].set_ylabel("mean predicted std on test")
     axes[0][1].legend(loc="best", fontsize=8)
     return _save(fig, folder, "predicted_std_by_width",
                  f"The fitted models' mean predicted standard deviation on the test transitions, mean over seeds "
-                 f"with {_ci_percent(stats)}% CIs, log axis. The report's sub-claim is that VAML's variance "
-                 "collapses toward zero: look for the VAML line orders of magnitude below MLE's.")
+                 f"with {_ci_percent(stats)}% CIs, log axis; the dotted line is the true dynamics' std. The report's "
+                 "sub-claim is that VAML's variance collapses toward zero: look for the VAML line far below the "
+                 "true std. The K-sample VAML loss rewards that: its expectation exceeds Eq. 9 by "
+                 "c sum w^2 sigma^2 / K for a locally linear value function.")
+
+
+def paired_differences_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    """Each arm's paired per-seed relative difference to MLE in test value-aware error, per width and
+    realizability: what the verdict rules read."""
+    family = stats.get("paired", {}).get("paired_relative_difference", {})
+    names = ["value_aware_error_realizable", "value_aware_error_unrealizable"]
+    if not all(n in family for n in names):
+        return None
+    pairs = sorted(family[names[0]])
+    colors = _palette(list(stats["conditions"]))
+    fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.4), sharey=True, squeeze=False, layout="constrained")
+    for ax, name, title in zip(axes[0], names, ("realizable", "unrealizable")):
+        for offset, pair in enumerate(pairs):
+            x, y = pair.split(".")
+            _width_errorbars(ax, family[name][pair], colors[x], f"{_label(stats, x)} vs {_label(stats, y)}",
+                             shift=(offset - (len(pairs) - 1) / 2) * 0.06)
+        ax.axhline(0.0, color="black", lw=0.8)
+        ax.axhline(-0.1, color="grey", lw=0.8, ls="--", label="-10%: a clear advantage")
+        _width_axis(ax)
+        ax.set_title(title)
+    axes[0][0].set_ylabel("(arm - MLE) / MLE, same seed")
+    axes[0][1].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "paired_differences_by_width",
+                 "Test value-aware error of each arm relative to MLE's at the same seed (same environment, data and "
+                 "initial model), mean over seeds with paired Student-t 95% intervals. Below 0: the arm's error is "
+                 "lower than MLE's. The verdict reads the VAML intervals against the dashed -10% line.")
 
 
 # -- models fit on training runs' snapshots (VAML Sec. 5.2) ---------------------------------------------------
@@ -672,7 +704,8 @@ FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
     "entropy_estimation": [entropy_estimates, svgd_estimators, scalar_intervals],
     "model_fit_on_runs": [snapshot_fits, data_run_curves, scalar_intervals],
     # No probability-of-improvement figure: it reads "higher is better", and these metrics are errors.
-    "model_learning": [value_aware_error_by_width, nll_gap_by_width, predicted_std_by_width],
+    "model_learning": [value_aware_error_by_width, paired_differences_by_width, nll_gap_by_width,
+                       predicted_std_by_width],
     "tabular": [tabular_bounds],
 }
 

@@ -100,8 +100,46 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
         "deviations": deviations, "per_task": per_task, "budget": used, "paper_budget": claim.budgets.paper,
         "steps_used": {t: used.steps_for(t) for t in claim.tasks_for(budget)},
         "hyperparameters": {c: _hyperparameter_rows(claim, c, budget) for c in stats["conditions"]},
+        "study_table": _model_learning_table(stats),
         "command": f"snakemake --cores 2 --config budget={budget} claims={claim.id}",
     }
+
+
+def _significant(value: dict[str, float], digits: int = 3) -> str:
+    return f"{value['point']:.{digits}g} [{value['ci_low']:.{digits}g}, {value['ci_high']:.{digits}g}]"
+
+
+def _t_mean(stats: dict[str, Any], scalar: str, condition: str, task: str) -> str:
+    """`mean_t.<scalar>.<condition>.<task>` as 'point [low, high]', or an en dash where it was not computed."""
+    values = {f: stats["statistics"].get(f"mean_t.{scalar}.{condition}.{task}.{f}") for f in ("point", "ci_low", "ci_high")}
+    return "–" if None in values.values() else _significant(values)  # type: ignore[arg-type]
+
+
+def _model_learning_table(stats: dict[str, Any]) -> dict[str, Any] | None:
+    """Per width h: the true dynamics' value-aware error (the noise floor) and each arm's, per realizability; the
+    unrealizable - realizable NLL gap of the MLE fits; the rollouts' mean |s| after steps 1, 20 and 200. Means over
+    seeds with Student-t 95% intervals. The environment depends on (seed, h) only, so its columns are read once."""
+    if stats.get("kind") != "model_learning" or not stats.get("conditions"):
+        return None
+    conditions = list(stats["conditions"])
+    first = conditions[0]
+    columns = ["h"]
+    for realizability in ("realizable", "unrealizable"):
+        columns += [f"{realizability}: true (floor)"] + [f"{realizability}: {stats['conditions'][c]['label']}"
+                                                         for c in conditions]
+    columns += ["NLL gap (MLE fits)" if "mle" in conditions else f"NLL gap ({first})",
+                "mean |s| step 1", "mean |s| step 20", "mean |s| step 200"]
+    rows = []
+    for task in sorted(stats["tasks"], key=lambda t: int(t.rsplit("h", 1)[-1])):
+        row = [task.rsplit("h", 1)[-1]]
+        for realizability in ("realizable", "unrealizable"):
+            row.append(_t_mean(stats, "value_aware_error_true", first, task))
+            row += [_t_mean(stats, f"value_aware_error_{realizability}", c, task) for c in conditions]
+        row.append(_t_mean(stats, "nll_gap", "mle" if "mle" in conditions else first, task))
+        row += [_t_mean(stats, name, first, task) for name in
+                ("mean_abs_state_step_1", "mean_abs_state_step_20", "mean_abs_state_last_step")]
+        rows.append(row)
+    return {"columns": columns, "rows": rows}
 
 
 def _mean_sd(values: list[float]) -> str:
