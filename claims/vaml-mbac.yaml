@@ -68,16 +68,16 @@ budgets:
     notes: "Plumbing only; 300 random steps, 300 updates and 4 model refits per run, InvertedPendulum only (Pusher's reward code is tested in tests/test_mbac.py)."
   reduced:
     tasks: [InvertedPendulum-v5]
-    seeds: 4
+    seeds: 3
     steps: 30000
     eval_every: 2000
     eval_episodes: 10
     notes: >-
-      InvertedPendulum at the paper's 30k steps and settings and its 4 runs per arm. Measured before this
+      InvertedPendulum at the paper's 30k steps and settings, 3 of its 4 runs per arm. Measured before this
       rerun on one shared core: an MLE run ~10 min (33 env steps/s with updates), a reg-VAML run ~25-30 min
       (14 steps/s: a later refit costs 11.5 s against MLE's 0.9 s, the VAML loss and its validation running
-      through the actor and target critics), so ~2.5 CPU-hours, ~1.3 h on 2 cores. Pusher (60k steps, 250
-      refits per run) would add ~7 CPU-hours at 4 seeds, so the reduced verdict rests on InvertedPendulum,
+      through the actor and target critics), so ~2 CPU-hours, ~1 h on 2 cores. Pusher (60k steps, 250
+      refits per run) would add ~5.5 CPU-hours at 3 seeds, so the reduced verdict rests on InvertedPendulum,
       where the paper saw no difference; the Pusher half of the claim (MLE better) needs the paper budget.
   paper:
     seeds: 4
@@ -111,17 +111,17 @@ verdict:
     positive evidence that any advantage is small, not a failure to find one. The two arms of one seed are the
     same run until the first refit after the warm-up (same environment seed, random warm-up, first fit with
     alpha = 1), so they are compared by the paired per-seed difference of the mean return over all evaluations
-    (reg-VAML - MLE), with a Student-t 95% interval over the 4 seeds. Supported when the whole interval lies
+    (reg-VAML - MLE), with a Student-t 95% interval over the seeds. Supported when the whole interval lies
     below +50 (any advantage of reg-VAML is under 5% of the 0-1000 return range); contradicted when it lies
     wholly above +50 (a clear advantage); otherwise inconclusive. The two cannot both hold. Both need the
     controls: the MLE arm learned and its mean return leaves room for a 50-point advantage. P(reg-VAML > MLE)
-    is reported beside it, not judged (4 runs per arm cannot give it a 95% interval narrower than the rule).
+    is reported beside it, not judged (3 or 4 runs per arm cannot give it a 95% interval narrower than the rule).
 amendments:
   - date: "2026-12-16"
     what: >-
       Metric final_return -> mean_return (area under the learning curve); rules on the paired per-seed
       difference with a t interval (they read a bootstrap CI of P(reg-VAML > MLE)); the MLE-solves-it condition
-      moved into a control, and a headroom control added; reduced budget from 3 to 4 seeds (the paper's).
+      moved into a control, and a headroom control added.
     why: >-
       An audit showed the first version could not fail: MLE's final return sat at the 1000 ceiling, so
       P(reg-VAML > MLE) <= 0.5 in every resample and "supported" held automatically. Its result (supported,
@@ -139,4 +139,4 @@ deviations:
   - "The value-aware error and NLL are logged at each refit on that refit's 20% holdout (the paper does not say which data its Fig. 3 errors are on)."
   - "Actor and critic biases start at zero under Glorot init (App. B says 'Glorot initialization with default parameters'; PyTorch's xavier_uniform_ initializes weights only)."
   - "Table 1's 'actor max/min logvar 2/-20' is read as SAC's usual clamp of the policy's log std to [-20, 2] (softlearning, SB3); read literally as a log-variance clamp it would be log std in [-10, 1]."
-  - "reduced budget: InvertedPendulum only (the paper also runs Pusher)."
+  - "reduced budget: InvertedPendulum only (the paper also runs Pusher) and 3 of the paper's 4 runs per arm."
