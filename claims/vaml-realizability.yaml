@@ -141,8 +141,9 @@ deviations:
     same; the predicted-std figure shows each arm's std beside the true dynamics'.
   - >-
     Early stopping follows PyTorch Lightning's EarlyStopping as the authors' script used it (patience 3, any
-    decrease is an improvement, the last weights are kept, not the best); the validation loss is the training
-    loss (Eq. 10) on the 20% holdout.
+    decrease is an improvement, the last weights are kept, not the best; the script's `early_stop_callback=True`
+    is the pre-1.0 Lightning interface, whose default patience is 3); the validation loss is the training loss
+    (Eq. 10) on the 20% holdout.
   - >-
     The models are fit on all 50,000 training transitions only; the authors' script also refits on 10 smaller
     subsets (5,000 to 45,000), which Fig. 1 does not show.
@@ -162,4 +163,12 @@ deviations:
     earlier version of this claim reported states blowing up to 1e4-1e12; that came from our own init (PyTorch's
     default on the output head) and is withdrawn.
   - >-
-    The test value-aware error uses 100 model samples per transition (the report does not say how many).
+    The test value-aware error is the authors' test loss, the training VAML loss with K = 10 model samples
+    (daml-for-ac experiments/models.py:69-78, experiments/experiment2.py:246-255), so it carries the same
+    c sum w^2 sigma^2 / K term as the loss.
+  - >-
+    Each seed builds one environment, value function, data set and initial model per width that all three arms
+    share (the rules read their paired differences). The authors' script builds a fresh, unseeded environment,
+    value function and data set for every Tune trial, i.e. for every arm and realizability separately
+    (experiments/experiment2.py:246-255, :340-345), and resets the initial model only across data sizes within
+    a trial (:342-354).

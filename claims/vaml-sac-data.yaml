@@ -135,8 +135,10 @@ amendments:
       seen. The convergence condition itself had been added after seeing seed 0's Hopper fits at a 20-epoch cap.
 deviations:
   - "Hopper-v5 and Walker2d-v5 (the report used v3); see the tasks' version notes."
-  - The soft value V(s) = E_pi[min Q_target - alpha log pi] uses one policy sample per state in the VAML loss and
-    10 when scoring (the report does not say how it estimates the expectation).
+  - >-
+    The soft value V(s) = E_pi[min Q_target - alpha log pi] uses one policy sample per state, and the test
+    value-aware error is the training VAML loss with K = 10 model samples, as the authors' test loss
+    (daml-for-ac experiments/utils.py:98-108, experiments/models.py:69-78, experiments/experiment1.py:72-76).
   - >-
     The VAML loss and the reported value-aware error are halved as in the authors' code (daml-for-ac
     vmac/policy/losses/vaml.py:38), c = 1/2; Eq. 9 prints c = 1 (`value_gap_scale: 1.0`). The K-sample
@@ -152,5 +154,6 @@ deviations:
   - >-
     Fits stop at the plateau criterion as well as by patience 10 (the authors': patience alone, up to 1000
     epochs, experiment1.py:137-139, :187): at this budget's epoch cap patience alone rarely ends a fit.
-  - Early stopping keeps the last weights (PyTorch Lightning's EarlyStopping, which the authors used, does not
-    restore the best ones).
+  - Early stopping keeps the last weights (PyTorch Lightning's EarlyStopping, which the authors' script used
+    through the pre-1.0 `early_stop_callback` argument, experiments/experiment1.py:139, does not restore the best
+    ones).

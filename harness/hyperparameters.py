@@ -259,8 +259,10 @@ class ModelFitHyperparameters(Hyperparameters):
     patience: int = Field(3, ge=1, description=f"Epochs without a validation decrease before stopping. {VAML}: 3 (Sec. 5.1).")
     vaml_samples: int = Field(10, ge=1, le=10_000, description=f"K, model samples per transition in Eq. 9. {VAML}: 10.")
     eval_samples: int = Field(
-        100, ge=1, le=100_000, description="Model samples per test transition for the value-aware error (Eq. 8). "
-        "The report does not say; 100 keeps the Monte-Carlo part of the error below 1% of the model's variance term."
+        10, ge=1, le=100_000, description="Model samples per test transition for the value-aware error (Eq. 8). "
+        "The authors' test loss is the training loss, K = 10 (daml-for-ac experiments/models.py:69-78, "
+        "experiments/experiment2.py:246-255); its sample mean inside the square adds c sum w^2 sigma^2 / K, so "
+        "more samples score a lower error."
     )
     value_gap_scale: float = Field(
         0.5, gt=0, le=1, description=f"c in the VAML loss and the value-aware error, c (V(s') - mean_k V(s'_k))^2: "
@@ -319,9 +321,10 @@ class SnapshotFitHyperparameters(ModelFitHyperparameters):
         "log pi] while training (the report does not say; one reparameterized sample is the unbiased minimum)."
     )
     eval_value_actions: int = Field(
-        10, ge=1, le=1000, description="Policy samples averaged in V(s') of the observed next state when scoring the "
-        "value-aware error (not in the report; the model's side averages its eval_samples draws, one policy sample "
-        "each, so the policy's own noise stays out of the model's score)."
+        1, ge=1, le=1000, description="Policy samples averaged in V(s') of the observed next state when scoring the "
+        "value-aware error. The authors' test loss is the training loss, one sample (SoftValue with "
+        "deterministic=False, daml-for-ac experiments/utils.py:98-108, experiments/experiment1.py:72-76); more "
+        "keeps the policy's own noise out of the model's score."
     )
 
     @model_validator(mode="after")
@@ -393,6 +396,15 @@ class MBACHyperparameters(SACHyperparameters):
     )
     model_value_gap_scale: float = Field(
         0.5, gt=0, le=1, description=f"c of the model's VAML loss and logged value-aware error: {VALUE_GAP_SCALE_SOURCE}"
+    )
+    model_restore_best: bool = Field(
+        True, description="Each refit ends with the weights of its best validation epoch, as raylab's model trainer "
+        "(raylab 0.14.17, raylab/policy/model_based/lightning.py:226-229, :420-425); false keeps the last weights."
+    )
+    critic_actions: Literal["policy", "replay"] = Field(
+        "policy", description="Actions at which the critic learns: fresh samples a ~ pi(s), as the authors' code "
+        "(daml-for-ac experiments/experiment5.py:20 `old_actions: False`; raylab 0.14.17 "
+        "raylab/policy/losses/dyna.py:110-123), or the replay's, as the report's Eq. 7 ((s, a) ~ D)."
     )
     model_bounded: Literal["log_std", "log_variance"] = Field(
         "log_std", description=f"What the model's bounds hold: the log std ({RAYLAB_NORMAL_PARAMS}:113-118) or, "

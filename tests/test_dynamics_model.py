@@ -9,7 +9,7 @@ import torch
 
 from harness.algorithms.dynamics_model import (
     FIXED_BOUNDS, HALF_SQUARE, LEARNED_BOUNDS, EarlyStopping, FitConfig, GaussianDynamicsModel, Transitions, fit_model,
-    gaussian_nll, mle_loss, model_loss, plateau_reached, score_model, split, value_gaps, vaml_loss,
+    gaussian_nll, mle_loss, model_loss, plateau_reached, score_model, split, validation_loss, value_gaps, vaml_loss,
 )
 
 
@@ -211,3 +211,24 @@ def test_a_fit_stopped_by_the_plateau_counts_as_converged():
     capped = fit_model(GaussianDynamicsModel(3, 2, (32,)), train, validation, None,
                        FitConfig(1.0, patience=1000, max_epochs=2), torch.Generator().manual_seed(1))
     assert not capped.converged and capped.epochs == 2
+
+
+def test_restore_best_ends_with_the_best_validation_epochs_weights():
+    """MLE validation is deterministic, so the restored model's validation loss is the curve's minimum, while the
+    last weights (the supervised scripts' choice) score the last epoch's loss."""
+    torch.manual_seed(0)
+    data = _data(600)
+    train, validation = split(data, (0.8, 0.2), torch.Generator().manual_seed(0))
+    results = {}
+    for restore in (False, True):
+        torch.manual_seed(0)
+        model = GaussianDynamicsModel(3, 2, (32,))
+        config = FitConfig(1.0, learning_rate=3e-2, patience=2, max_epochs=200, restore_best=restore)
+        fit = fit_model(model, train, validation, None, config, torch.Generator().manual_seed(1))
+        final = validation_loss(model, None, validation, config, torch.Generator())
+        results[restore] = (fit, final)
+    (fit_last, final_last), (fit_best, final_best) = results[False], results[True]
+    assert fit_best.validation_losses == fit_last.validation_losses  # the same training either way
+    assert fit_best.stopped_early and fit_best.validation_losses[-1] > min(fit_best.validation_losses)
+    assert final_best == pytest.approx(min(fit_best.validation_losses), rel=1e-6)
+    assert final_last == pytest.approx(fit_last.validation_losses[-1], rel=1e-6)

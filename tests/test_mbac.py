@@ -154,6 +154,26 @@ def test_raylab_init_uses_the_relu_gain_on_hidden_layers_and_keeps_the_critic_ou
     assert head_bound * 0.8 < actor.head.weight.abs().max() <= head_bound and torch.all(actor.head.bias == 0)
 
 
+@pytest.mark.parametrize("critic_actions", ["policy", "replay"])
+def test_the_critic_learns_at_policy_actions_as_the_authors_code(critic_actions: str) -> None:
+    """With `critic_actions: policy` the replay's actions never reach the critic update (the same update from two
+    batches that differ only in their actions); with `replay` they do."""
+    hp = MBACHyperparameters(critic_actions=critic_actions)
+    updated = []
+    for act_seed in (1, 2):
+        torch.manual_seed(0)
+        agent = MBACAgent(4, 1, hp, torch.device("cpu"), known_reward("InvertedPendulum-v5"), 1000, seed=0)
+        g = torch.Generator().manual_seed(0)
+        n = 32
+        obs = torch.randn(n, 4, generator=g)
+        batch = Transitions(obs, torch.rand(n, 1, generator=torch.Generator().manual_seed(act_seed)) * 2 - 1,
+                                  torch.zeros(n), obs + 0.01, torch.zeros(n))
+        torch.manual_seed(5)
+        agent.update(batch)
+        updated.append(torch.cat([p.detach().flatten() for p in agent.critic.parameters()]))
+    assert torch.equal(updated[0], updated[1]) == (critic_actions == "policy")
+
+
 def test_a_vaml_refit_trains_only_the_model() -> None:
     hp = MBACHyperparameters(hidden_sizes=(32, 32), model_hidden_sizes=(16, 16), start_steps=300, update_after=300,
                              model_first_max_epochs=3, mle_coefficient=0.001,

@@ -18,6 +18,7 @@ optionally a plateau criterion that a fit can meet inside a capped budget.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 from typing import Callable, NamedTuple, Optional
@@ -52,7 +53,8 @@ ENCODER_INITS = ("default", "orthogonal", "glorot")
 BOUNDED_QUANTITIES = ("log_std", "log_variance")
 HEAD_GAIN = 0.01
 """raylab 0.14.17, raylab/torch/nn/modules/dist_params.py:106 (`NormalParams`): both head layers orthogonal with
-gain 0.01, zero bias, whatever the encoder's initializer: the model starts close to s' = s + N(0, I)."""
+gain 0.01, zero bias, whatever the encoder's initializer: the model starts close to s' = s + N(0, s0^2 I), s0 the
+soft-bounded exp(0) (0.88 with the fixed bounds)."""
 FIXED_BOUNDS = (-20.0, 2.0)
 """raylab 0.14.17, raylab/policy/modules/model/stochastic/single.py:203-205: with `fix_logvar_bounds` (which every
 VAML script sets) the head's bounds are buffers filled with -20 and 2."""
@@ -261,6 +263,10 @@ class FitConfig:
     """Also stop, as converged, once the best validation loss improved by less than `plateau_tolerance` (relative)
     over the last `plateau_window` epochs (see `Plateau`); None: early stopping by patience alone."""
     plateau_tolerance: float = 0.01
+    restore_best: bool = False
+    """End with the weights of the best validation epoch, as raylab's model trainer does for the model-based
+    actor-critic (raylab 0.14.17, raylab/policy/model_based/lightning.py:226-229, :420-425); the supervised
+    scripts keep the last weights (Lightning's EarlyStopping alone)."""
 
 
 @dataclass
@@ -305,6 +311,7 @@ def fit_model(model: GaussianDynamicsModel, train: Transitions, validation: Tran
         optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
     stopper = EarlyStopping(config.patience)
     result = FitResult(epochs=0, steps=0, best_epoch=-1, stopped_early=False)
+    best_state: Optional[dict[str, torch.Tensor]] = None
     n = len(train)
     for epoch in range(config.max_epochs):
         order = torch.randperm(n, generator=generator, device=generator.device)
@@ -323,7 +330,10 @@ def fit_model(model: GaussianDynamicsModel, train: Transitions, validation: Tran
         result.validation_losses.append(val)
         if on_epoch is not None:
             on_epoch(result.epochs, val)
-        if stopper.update(epoch, val):
+        stop = stopper.update(epoch, val)
+        if config.restore_best and stopper.best_epoch == epoch:
+            best_state = copy.deepcopy(model.state_dict())
+        if stop:
             result.stopped_early = True
             break
         if config.plateau_window is not None and plateau_reached(result.validation_losses, config.plateau_window,
@@ -333,6 +343,8 @@ def fit_model(model: GaussianDynamicsModel, train: Transitions, validation: Tran
         if config.max_steps is not None and result.steps >= config.max_steps:
             break
     result.best_epoch = stopper.best_epoch
+    if best_state is not None:
+        model.load_state_dict(best_state)
     return result
 
 

@@ -128,6 +128,16 @@ class MBACAgent(SACAgent):
         self.model_generator = torch.Generator(device=device).manual_seed(derive_seed(seed, "mbac-model"))
         self.model_fits: list[tuple[int, float, float, float, int, float]] = []
 
+    def critic_batch(self, batch: Transitions) -> Transitions:
+        """The critic learns at fresh policy actions a ~ pi(s) (the authors' code: raylab's DynaQLearning with
+        `old_actions: False`, daml-for-ac experiments/experiment5.py:20, raylab 0.14.17
+        raylab/policy/losses/dyna.py:110-123) unless `critic_actions: replay` (Eq. 7: (s, a) ~ D)."""
+        if self.hp.critic_actions == "replay":
+            return batch
+        with torch.no_grad():
+            action, _ = self.actor.sample(batch.obs)
+        return batch._replace(act=action)
+
     def critic_target_values(self, batch: Transitions, alpha: torch.Tensor) -> torch.Tensor:
         """Eq. 7 with K model samples: mean_k [r(s, a, s'_k) + gamma (1 - done(s'_k)) (min_i Qbar_i(s'_k, a'_k)
         - alpha log pi(a'_k|s'_k))], s'_k ~ P_hat(s, a), a'_k ~ pi(s'_k) (App. B: the average of the clipped
@@ -159,7 +169,7 @@ class MBACAgent(SACAgent):
             mle_coefficient=coefficient, learning_rate=hp.model_learning_rate, weight_decay=hp.model_weight_decay,
             batch_size=hp.model_batch_size, max_epochs=hp.model_first_max_epochs if first else hp.model_max_epochs,
             max_steps=None if first else hp.model_max_steps, patience=hp.model_patience, samples=hp.model_samples,
-            value_gap_scale=hp.model_value_gap_scale,
+            value_gap_scale=hp.model_value_gap_scale, restore_best=hp.model_restore_best,
         )
         with frozen(self.actor):
             value = self.soft_value if coefficient < 1 else None

@@ -73,13 +73,18 @@ class SACAgent:
         next_q = torch.amin(self.critic_target(batch.next_obs, next_action), dim=0)
         return soft_bellman_target(batch.reward, batch.terminated, next_q, next_log_prob, alpha, self.hp.gamma)
 
+    def critic_batch(self, batch: Transitions) -> Transitions:
+        """The transitions the critic learns from: the replay's (the model-based actor-critic may change actions)."""
+        return batch
+
     def update(self, batch: Transitions) -> None:
         hp = self.hp
         alpha = self.alpha()
 
+        critic_batch = self.critic_batch(batch)
         with torch.no_grad():
-            target = self.critic_target_values(batch, alpha)
-        q = self.critic(batch.obs, batch.act)  # (2, batch)
+            target = self.critic_target_values(critic_batch, alpha)
+        q = self.critic(critic_batch.obs, critic_batch.act)  # (2, batch)
         critic_loss = 0.5 * (q - target).pow(2).mean(dim=1).sum()
         self.critic_optimizer.zero_grad(set_to_none=True)
         critic_loss.backward()

@@ -43,8 +43,9 @@ def model_hidden_sizes(width: int, model: str) -> tuple[int, ...]:
 
 
 def make_model(seed: int, width: int, model: str, hp: VAMLRealizabilityHyperparameters) -> GaussianDynamicsModel:
-    """A fresh model whose init depends on (seed, h, model) only: every condition starts from the same weights
-    (the authors' script, too, resets one initial state before every fit)."""
+    """A fresh model whose init depends on (seed, h, model) only: every condition starts from the same weights,
+    so the arms of one seed are paired (the authors' script resets one initial state only across its data sizes,
+    daml-for-ac experiments/experiment2.py:342-354; each of its arms draws its own)."""
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(derive_seed(seed, "vaml-model", width, MODELS.index(model)))
         return GaussianDynamicsModel(OBS_DIM, ACT_DIM, model_hidden_sizes(width, model), hp.log_scale_bounds,
