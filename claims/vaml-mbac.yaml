@@ -35,8 +35,9 @@ experiment:
         mle_coefficient: 0.001
         mle_coefficient_schedule: linear_decay
       notes: >-
-        alpha = 1 for the first fit on the random warm-up data, then 0.001 falling linearly to 0 at the last
-        step (Sec. 5.3); the VAML term under the agent's current soft value, pathwise through model samples.
+        alpha = 1 for the first fit on the random warm-up data, then 0.001 falling linearly to 0 at 60k steps
+        (Sec. 5.3; the authors' schedule); the VAML term under the agent's current soft value, pathwise through
+        model samples.
 metric:
   # The area under the learning curve (mean return over all evaluations): both arms reach InvertedPendulum's
   # maximum of 1000 (Fig. 3), where the final return ties and cannot rank them; how fast they get there can.
@@ -137,7 +138,7 @@ deviations:
   - "The soft value V(s) = E_pi[min Qbar - alpha log pi] in the VAML loss and the logged value-aware error uses the target critics and one policy sample per state; the report does not say how many."
   - "The model is built as the authors' script builds it (daml-for-ac experiments/experiment5.py:55-63 on raylab 0.14.17): 128x128 Swish encoder with Glorot-uniform weights and zero biases (`initializer = xavier_uniform`, raylab/torch/nn/init.py:72-76), raylab's NormalParams head (loc and log-scale layers orthogonal with gain 0.01, zero bias, raylab/torch/nn/modules/dist_params.py:91-106), its log std softly in the fixed [-20, 2] (experiment5.py:59 `fix_logvar_bounds`; raylab/policy/modules/model/stochastic/single.py:203-205). Table 1 calls these 'model max/min logvar 2/-20'; raylab applies them to the log std (dist_params.py:113-118), which is the default here (`model_bounded: log_variance` reads Table 1 literally). An earlier version used Glorot on the head too and learned log-variance bounds."
   - "The VAML loss and the logged value-aware error are halved as in the authors' code (daml-for-ac vmac/policy/losses/vaml.py:38), c = 1/2; Eq. 9 prints c = 1 (`model_value_gap_scale: 1.0`)."
-  - "reg-VAML's MLE coefficient falls linearly from 0.001 to 0 at the run's last step (30k on InvertedPendulum); the authors' schedule reaches 0 at 60k steps whatever the task (experiment5.py:13, :24, timesteps_total = 6e4), so at 30k theirs is still 0.0005."
+  - "reg-VAML's MLE coefficient falls linearly from 0.001 after the warm-up to 0 at 60k steps whatever the task, as the authors' schedule (experiment5.py:13, :24, timesteps_total = 6e4), so at the end of a 30k InvertedPendulum run it is still 0.0006; the report's 'towards 0 throughout training' would reach 0 at the run's last step (`mle_coefficient_decay_end: null`)."
   - "The value-aware error and NLL are logged at each refit on that refit's 20% holdout (the paper does not say which data its Fig. 3 errors are on)."
   - "Table 1's 'actor max/min logvar 2/-20' is read as SAC's usual clamp of the policy's log std to [-20, 2] (softlearning, SB3); read literally as a log-variance clamp it would be log std in [-10, 1]."
   - "reduced budget: InvertedPendulum only (the paper also runs Pusher) and 3 of the paper's 4 runs per arm."

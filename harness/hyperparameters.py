@@ -439,8 +439,13 @@ class MBACHyperparameters(SACHyperparameters):
     )
     mle_coefficient_schedule: Literal["constant", "linear_decay"] = Field(
         "constant", description="'linear_decay': alpha falls linearly from `mle_coefficient` (first refit after "
-        "the warm-up) to 0 at the run's last step, as the report's reg-VAML arm ('0.001, linearly decaying "
-        "towards 0 throughout training', Sec. 5.3)."
+        "the warm-up) to 0 at `mle_coefficient_decay_end`, as the report's reg-VAML arm ('0.001, linearly "
+        "decaying towards 0 throughout training', Sec. 5.3)."
+    )
+    mle_coefficient_decay_end: Optional[int] = Field(
+        60_000, ge=1, description="Env step at which the linear decay reaches 0: 60k whatever the task in the "
+        "authors' code (daml-for-ac experiments/experiment5.py:13, :24, timesteps_total = 6e4); null: the run's "
+        "last step (the report's 'throughout training')."
     )
     warmup_mle_coefficient: float = Field(
         1.0, ge=0, le=1, description="alpha of the first fit, on the random warm-up data before any critic "

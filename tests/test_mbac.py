@@ -101,13 +101,18 @@ def test_with_the_replay_next_state_as_model_the_target_is_sacs_averaged_over_k(
 
 
 def test_reg_vaml_coefficient_is_one_in_the_warm_up_then_decays_linearly_from_0_001_to_zero() -> None:
-    reg = MBACHyperparameters(mle_coefficient=0.001, mle_coefficient_schedule="linear_decay")
+    reg = MBACHyperparameters(mle_coefficient=0.001, mle_coefficient_schedule="linear_decay",
+                              mle_coefficient_decay_end=None)
     total = 30_000  # warm-up: 10k random steps, the first fit at 10k
     assert mle_coefficient(reg, 5_000, total) == 1.0
     assert mle_coefficient(reg, 10_000, total) == 1.0
     assert mle_coefficient(reg, 10_200, total) == pytest.approx(0.001 * (1 - 200 / 20_000))
     assert mle_coefficient(reg, 20_000, total) == pytest.approx(0.0005)
     assert mle_coefficient(reg, 30_000, total) == 0.0
+    # The authors' schedule ends at 60k whatever the run's length: at 30k it is still 0.001 * 30/50.
+    authors = MBACHyperparameters(mle_coefficient=0.001, mle_coefficient_schedule="linear_decay")
+    assert mle_coefficient(authors, 30_000, total) == pytest.approx(0.001 * 30_000 / 50_000)
+    assert mle_coefficient(authors, 70_000, 80_000) == 0.0
     mle = MBACHyperparameters()
     assert {mle_coefficient(mle, s, total) for s in (10_000, 10_200, 20_000, 30_000)} == {1.0}
 

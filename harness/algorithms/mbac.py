@@ -32,13 +32,15 @@ from harness.seeding import derive_seed
 
 def mle_coefficient(hp: MBACHyperparameters, step: int, total_steps: int) -> float:
     """alpha of Eq. 10 for the refit at env step `step`: the warm-up value for fits on random-phase data, then
-    `mle_coefficient`, constant or falling linearly to 0 at `total_steps` (reg-VAML, Sec. 5.3)."""
+    `mle_coefficient`, constant or falling linearly to 0 at `mle_coefficient_decay_end` (default: the authors'
+    60k) or, where that is null, at `total_steps` (reg-VAML, Sec. 5.3)."""
     warmup_end = max(hp.start_steps, hp.update_after)
     if step <= warmup_end:
         return hp.warmup_mle_coefficient
     if hp.mle_coefficient_schedule == "constant":
         return hp.mle_coefficient
-    remaining = (total_steps - step) / max(total_steps - warmup_end, 1)
+    end = hp.mle_coefficient_decay_end or total_steps
+    remaining = (end - step) / max(end - warmup_end, 1)
     return hp.mle_coefficient * max(remaining, 0.0)
 
 
