@@ -68,22 +68,27 @@ budgets:
       reg-vaml: {max_epochs: 3, eval_samples: 10}
     notes: Plumbing only; two snapshots of 300 and 600 steps.
   reduced:
+    conditions: [sac, mle, vaml]
     seeds: 3
     steps: 30000
     eval_every: 2500
     eval_episodes: 5
     snapshot_every: 15000
     overrides:
-      mle: {max_epochs: 60, plateau_window: 10, plateau_tolerance: 0.01}
-      vaml: {max_epochs: 60, plateau_window: 10, plateau_tolerance: 0.01}
-      reg-vaml: {max_epochs: 60, plateau_window: 10, plateau_tolerance: 0.01}
+      mle: {max_epochs: 150, plateau_window: 10, plateau_tolerance: 0.01}
+      vaml: {max_epochs: 150, plateau_window: 10, plateau_tolerance: 0.01}
     notes: >-
       15% of the paper's 200k steps, snapshots at 15k and 30k (the early part of Fig. 2: the report's MLE error
       is still about 3 at 14k and grows after 54k, so the growth half of the claim may not show yet at this
-      budget). The paper fits up to 1000 epochs with patience 10; one VAML gradient step costs about 20 ms on
-      one core here (10 model samples x 128 rows through the policy and both critics), an epoch on 21k training
-      transitions about 3-4 s, so fits stop at the plateau criterion (the best validation loss improved by under
-      1% over the last 10 epochs) or at the cap (provisional: to be sized by measurement).
+      budget); reg-VAML (reported in Fig. 2, not judged by the rules) is left out to save compute. The paper
+      fits up to 1000 epochs with patience 10; here a fit also stops, converged, at the plateau criterion (its
+      best validation loss improved by under 1% over the last 10 epochs), and at 150 epochs at most. The cap
+      was sized by measurement before any fit of this claim was run: on seed 2's Walker2d data at 30k steps,
+      with a 100-epoch cap and patience 10, the VAML fit stopped by patience at epoch 34 (best 23), where the
+      plateau criterion also first held, and the MLE fit at epoch 98 (best 87), the plateau criterion first
+      holding at epoch 64; 150 leaves half as much again over the slowest. One VAML epoch on 21k training
+      transitions costs about 5 s on an idle core (10 model samples x 128 rows through the policy and both
+      critics), an MLE epoch under 1 s.
   paper:
     seeds: 5
     steps: 200000
@@ -125,7 +130,8 @@ amendments:
   - date: "2026-12-16"
     what: >-
       A fit now also converges when its best validation loss improved by under 1% over the last 10 epochs (it
-      stops there); the epoch cap was sized from measured fits; the convergence conditions moved from the rules
+      stops there); the epoch cap (150) was sized from two measured fits; reg-VAML is left out of the reduced
+      budget; the convergence conditions moved from the rules
       into the fits-converged control; the comparison of VAML with MLE is the paired per-seed relative
       difference with a t interval (it was unpaired bootstrap CIs), and MLE's growth uses a t interval; the
       models' head init and bounds follow the authors' code (see deviations).
