@@ -67,7 +67,9 @@ budgets:
     seeds: 5
     notes: >-
       Three of the six widths (the smallest, a middle one and the second largest) at the report's 5 seeds; the
-      full data and training settings of App. C, not cut.
+      full data and training settings of App. C, not cut. Measured: 45 runs, 63 CPU-minutes as recorded with
+      the 2 cores shared by four other jobs (a run takes 35-45 s on an idle core: every fit stops early within
+      4-12 epochs), so about 30 CPU-minutes idle.
   paper:
     seeds: 5
     notes: "App. C and Sec. 5.1: all six widths, 5 repetitions (the authors' script ran 4)."
