@@ -23,7 +23,7 @@ from harness.stats import (
     iqm_difference, normalize, performance_profile, probability_of_improvement, t_interval,
 )
 from harness.tasks import TableSpec, task_slug
-from harness.verdict import T_MEAN, decide, evaluate_controls
+from harness.verdict import PAIRED_BY_SEED, T_MEAN, decide, evaluate_controls
 
 log = logging.getLogger("harness.aggregate")
 STATS_SCHEMA_VERSION = 1
@@ -291,10 +291,10 @@ def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
             for name in sorted(set(claim.scalars_of(x, t)) & set(claim.scalars_of(y, t))):
                 xs, ys = _by_seed(runs[(x, t)], name), _by_seed(runs[(y, t)], name)
                 seeds = sorted(set(xs) & set(ys))
-                differences = [xs[k] - ys[k] for k in seeds]
-                families = [("paired_difference", differences)]
+                absolute, relative = PAIRED_BY_SEED
+                families = [(absolute, [xs[k] - ys[k] for k in seeds])]
                 if all(ys[k] != 0 for k in seeds):
-                    families.append(("paired_relative_difference", [(xs[k] - ys[k]) / abs(ys[k]) for k in seeds]))
+                    families.append((relative, [(xs[k] - ys[k]) / abs(ys[k]) for k in seeds]))
                 for family, values in families:
                     interval = t_interval(values)
                     if interval is None:
