@@ -104,6 +104,7 @@ def test_any_direction_ant_pays_speed_not_forward_progress() -> None:
 
     env = make_env("AntAnyDirection-v5")
     obs, _ = env.reset(seed=0)
+    env.action_space.seed(0)  # unseeded random actions made this test flaky: an Ant that falls earns no survive bonus
     assert obs.shape == (107,)
     total_mismatch = 0.0
     for _ in range(20):
@@ -111,5 +112,8 @@ def test_any_direction_ant_pays_speed_not_forward_progress() -> None:
         expected = (np.hypot(info["x_velocity"], info["y_velocity"]) + info["reward_survive"]
                     + info["reward_ctrl"] + info["reward_contact"])
         total_mismatch += abs(reward - expected)
-        assert info["reward_forward"] == 0.0 and info["reward_survive"] == pytest.approx(0.05)
+        assert info["reward_forward"] == 0.0
+        assert info["reward_survive"] == pytest.approx(0.0 if terminated else 0.05)
+        if terminated:
+            break
     assert total_mismatch < 1e-6
