@@ -20,10 +20,15 @@ from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config
 from harness.power import project_rule, welch_seeds_needed
 from harness.stats import (
     CONFIDENCE, DEFAULT_BOOTSTRAP_REPS, Interval, aggregate_intervals, group_mean_intervals, iqm_curve,
-    iqm_difference, normalize, performance_profile, probability_of_improvement, t_interval,
+    iqm_difference, normalize, performance_profile, t_interval,
+)
+from harness.rank_interval import (
+    design_can_reach, probability_of_improvement_interval, seeds_to_reach, smallest_exact_p,
 )
 from harness.tasks import TableSpec, task_slug
-from harness.verdict import PAIRED_BY_SEED, T_MEAN, decide, evaluate_controls
+from harness.verdict import (
+    NOT_JUDGED, PAIRED_BY_SEED, T_MEAN, ControlResult, decide, evaluate_controls, parse_rule, rule_statistics,
+)
 
 log = logging.getLogger("harness.aggregate")
 STATS_SCHEMA_VERSION = 1
@@ -162,9 +167,11 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
 
     pairs = [(x, y) for x, y in claim.pairs() if x in conditions and y in conditions]
     comparisons = []
+    # Comparisons read "x improves on y": on an error metric that is x scoring lower, so they see -score.
+    better = scores if claim.metric.higher_is_better else {c: -scores[c] for c in conditions}
     for x, y in pairs:
-        poi = probability_of_improvement(scores[x], scores[y], reps, f"{label}/poi/{x}/{y}")
-        diff = iqm_difference(scores[x], scores[y], reps, f"{label}/iqm_difference/{x}/{y}")
+        poi = probability_of_improvement_interval(better[x], better[y])
+        diff = iqm_difference(better[x], better[y], reps, f"{label}/iqm_difference/{x}/{y}")
         comparisons.append({"x": x, "y": y, "probability_of_improvement": poi.as_dict(),
                             "iqm_difference": diff.as_dict()})
         for name, interval in (("probability_of_improvement", poi), ("iqm_difference", diff)):
@@ -189,11 +196,15 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
                                         "ci_high": high.tolist()}
 
     controls = evaluate_controls({name: (c.kind, c.rule) for name, c in claim.controls.items()}, statistics)
+    rationales = {name: c.rationale for name, c in claim.controls.items()}
+    for check in _rank_design_checks(claim, pairs, scores):
+        controls.append(check)
+        rationales[check.name] = RANK_DESIGN_RATIONALE
     verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if, statistics, budget,
                      budget_note(claim, budget), controls)
     power = None
-    if verdict.rules_outcome == "inconclusive":
-        power = _power_analysis(claim, conditions, scores, statistics)
+    if verdict.rules_outcome in ("inconclusive", NOT_JUDGED):  # what would settle it
+        power = _power_analysis(claim, conditions, better, statistics)
     return {
         "schema_version": STATS_SCHEMA_VERSION,
         "claim": claim.id,
@@ -214,7 +225,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
                                else None),
         "statistics": dict(sorted(statistics.items())),
         "verdict": verdict.as_dict(),
-        "controls": [dict(c.as_dict(), rationale=claim.controls[c.name].rationale) for c in controls],
+        "controls": [dict(c.as_dict(), rationale=rationales[c.name]) for c in controls],
         "amendments": [a.model_dump() for a in claim.amendments],
         "paired": paired,
         "rules": {"supported_if": claim.verdict.supported_if, "contradicted_if": claim.verdict.contradicted_if},
@@ -228,6 +239,39 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         "sample_efficiency": sample_efficiency,
         "performance_profile": profile,
     }
+
+
+RANK_DESIGN_RATIONALE = (
+    "built in: a rule reads P(improvement), and with few runs per arm no ranking of the scores can reach the "
+    "interval's confidence (the exact permutation test's smallest p-value, prod over tasks of 1 / C(n_x + n_y, "
+    "n_x), must be at most (1 - confidence) / 2)")
+
+
+def _rank_design_checks(claim: Claim, pairs: list[tuple[str, str]], scores: dict[str, np.ndarray]
+                        ) -> list[ControlResult]:
+    """One check per pair whose P(improvement) a rule reads: can this many runs per arm reach 95% at all?"""
+    named = set()
+    for text in (claim.verdict.supported_if, claim.verdict.contradicted_if):
+        named |= rule_statistics(parse_rule(text))
+    compare = claim.verdict.compare
+    checks = []
+    for x, y in pairs:
+        primary = compare is not None and (x, y) == (compare.x, compare.y)
+        prefixes = [f"probability_of_improvement.{x}.{y}."] + (["probability_of_improvement."] if primary else [])
+        if not any(name.startswith(p) and name.count(".") == p.count(".") for name in named for p in prefixes):
+            continue
+        sizes = [(scores[x].shape[0], scores[y].shape[0])] * scores[x].shape[1]
+        p_min = smallest_exact_p(sizes)
+        needed = (1 - CONFIDENCE) / 2
+        passed = design_can_reach(sizes)
+        reason = "" if passed else (
+            f"{min(scores[x].shape[0], scores[y].shape[0])} seeds per condition on {len(sizes)} task(s) cannot "
+            f"reach {100 * CONFIDENCE:.0f}% on probability_of_improvement (the exact test's smallest p is "
+            f"{p_min:.3g} > {needed:.3g}); {seeds_to_reach(len(sizes))} would")
+        checks.append(ControlResult(
+            f"design-can-reach-{100 * CONFIDENCE:.0f}%-{x}-vs-{y}", "adequacy",
+            f"smallest exact p <= {needed:.3g}", passed, {"smallest_exact_p": p_min}, reason))
+    return checks
 
 
 def _learning_curves(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str],

@@ -124,6 +124,10 @@ class Metric(StrictModel):
     normalize: Optional[dict[str, Normalization]] = Field(
         None, description="Per-task (score - min) / (max - min), applied before aggregating across tasks."
     )
+    higher_is_better: bool = Field(
+        True, description="False for an error metric: comparisons then read 'x improves on y' as x scoring lower, "
+        "P(improvement) = P(x < y) and iqm_difference = IQM(y) - IQM(x)."
+    )
 
 
 class Budget(StrictModel):

@@ -104,7 +104,8 @@ def _own_config(claim: Claim, spec: RunSpec, condition: Any, budget: Any) -> dic
         "steps": run_steps(claim, spec),
         "eval_every": budget.eval_every,
         "eval_episodes": budget.eval_episodes,
-        "metric": claim.metric.model_dump(mode="json", exclude={"normalize"}),
+        # What a run computes; normalization and direction only change how runs are compared.
+        "metric": claim.metric.model_dump(mode="json", exclude={"normalize", "higher_is_better"}),
     }
 
 

@@ -90,14 +90,6 @@ def interquartile_mean(x: np.ndarray, axis: int = 0) -> np.ndarray:
     return np.sort(x, axis=axis).take(range(cut, n - cut), axis=axis).mean(axis=axis)
 
 
-def probability_of_improvement(x: np.ndarray, y: np.ndarray, reps: int, label: str) -> Interval:
-    """P(X > Y) averaged over tasks (Agarwal et al. 2021), with a stratified independent bootstrap 95% CI."""
-    _check_matrix(x)
-    _check_matrix(y)
-    points, bounds = _interval([x, y], lambda a, b: np.array([improvement_probability(a, b)]), reps, label)
-    return Interval(float(points[0]), float(bounds[0, 0]), float(bounds[1, 0]))
-
-
 def iqm_difference(x: np.ndarray, y: np.ndarray, reps: int, label: str) -> Interval:
     """IQM(X) - IQM(Y), runs of X and Y resampled independently within each task."""
     points, bounds = _interval(

@@ -237,12 +237,16 @@ class ControlResult:
     rule: str
     passed: bool
     measured: dict[str, float]
+    reason: str = ""
+    """What a failure means, where the rule text alone would not say (a built-in design check)."""
 
     def as_dict(self) -> dict[str, object]:
         measured = {name: None if math.isnan(value) else value for name, value in sorted(self.measured.items())}
         return {"name": self.name, "kind": self.kind, "rule": self.rule, "passed": self.passed, "measured": measured}
 
     def failure_text(self) -> str:
+        if self.reason:
+            return self.reason
         values = ", ".join(f"{name} = {_short(value)}" for name, value in sorted(self.measured.items()))
         return f"{self.name} failed (measured {values or 'nothing'}; needed {self.rule})"
 

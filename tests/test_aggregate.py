@@ -13,7 +13,7 @@ from harness.aggregate import aggregate_claim
 from harness.claims import load_claim
 from harness.report.render import render_report
 from harness.results import CHECKSUM_FILE, RunOutputError, write_checksums
-from harness.runspec import expand_runs, run_dir
+from harness.runspec import config_hash, expand_runs, resolved_config, run_dir
 from tests.conftest import write_claim
 from harness.synthetic import write_synthetic_runs as fake_runs
 
@@ -21,6 +21,13 @@ from harness.synthetic import write_synthetic_runs as fake_runs
 @pytest.fixture
 def claim(claims_dir: Path):
     return load_claim(claims_dir / "tiny.yaml")
+
+
+@pytest.fixture
+def claim4(tmp_path: Path, claim_data: dict):
+    """The tiny claim with 4 reduced seeds: the fewest at which P(improvement) on one task can reach 95%."""
+    claim_data["budgets"]["reduced"]["seeds"] = 4
+    return load_claim(write_claim(tmp_path / "claims4", claim_data))
 
 
 def test_aggregation_computes_known_numbers_and_is_byte_identical(claim, tmp_path: Path) -> None:
@@ -33,18 +40,34 @@ def test_aggregation_computes_known_numbers_and_is_byte_identical(claim, tmp_pat
     assert stats["scores"]["sac"]["InvertedPendulum-v5"] == [900.0, 1000.0]
     assert stats["aggregates"]["sac"]["mean"]["point"] == pytest.approx(950.0)
     assert stats["comparisons"][0]["probability_of_improvement"]["point"] == pytest.approx(1.0)
-    assert stats["verdict"]["outcome"] == "supported"  # P = 1 with a CI of [1, 1] passes the tiny claim's rule
+    # P = 1, but 2 vs 2 on one task cannot reach 95% (the most extreme ranking has probability 1/6).
+    assert stats["verdict"]["outcome"] == "not judged"
+    assert ("2 seeds per condition on 1 task(s) cannot reach 95% on probability_of_improvement (the exact test's "
+            "smallest p is 0.167 > 0.025); 4 would") in stats["verdict"]["text"]
+    assert [c["passed"] for c in stats["controls"]] == [False]
     assert stats["bootstrap_reps"] == 2000
     assert stats["budget_fraction"]["seeds"] == pytest.approx(2 / 5)
     assert (path.parent / "figures" / "learning_curves.png").stat().st_size > 1000
-    assert stats["power"] is None  # a decided verdict needs no power analysis
     aggregate_claim(claim, "reduced", results)
     assert path.read_bytes() == first
 
 
-def test_a_claim_can_come_out_contradicted(claim, tmp_path: Path) -> None:
-    fake_runs(claim, "reduced", tmp_path, lambda c, s: (100 if c == "sac" else 900) + 100 * s)
-    stats = json.loads(aggregate_claim(claim, "reduced", tmp_path).read_text())
+def test_a_claim_can_come_out_supported_and_contradicted(claim4, tmp_path: Path, claim_data: dict) -> None:
+    fake_runs(claim4, "reduced", tmp_path / "a", lambda c, s: (900 if c == "sac" else 100) + 100 * s)
+    stats = json.loads(aggregate_claim(claim4, "reduced", tmp_path / "a").read_text())
+    assert stats["verdict"]["outcome"] == "supported" and stats["controls"][0]["passed"]
+    assert stats["statistics"]["probability_of_improvement.ci_low"] > 0.5  # a score interval, never [1, 1]
+    assert stats["statistics"]["probability_of_improvement.ci_high"] == 1.0
+    assert stats["power"] is None  # a decided verdict needs no power analysis
+    fake_runs(claim4, "reduced", tmp_path / "b", lambda c, s: (100 if c == "sac" else 900) + 100 * s)
+    stats = json.loads(aggregate_claim(claim4, "reduced", tmp_path / "b").read_text())
+    # P = 0, yet 4 vs 4 cannot show P < 0.3 at 95% (the interval reaches 0.42): honest, so inconclusive.
+    assert stats["verdict"]["outcome"] == "inconclusive"
+    assert 0.3 < stats["statistics"]["probability_of_improvement.ci_high"] < 0.5
+    claim_data["budgets"]["reduced"]["seeds"] = 10
+    claim10 = load_claim(write_claim(tmp_path / "claims10", claim_data))
+    fake_runs(claim10, "reduced", tmp_path / "c", lambda c, s: (100 if c == "sac" else 2000) + 100 * s)
+    stats = json.loads(aggregate_claim(claim10, "reduced", tmp_path / "c").read_text())
     assert stats["verdict"]["outcome"] == "contradicted"
 
 
@@ -127,18 +150,19 @@ def test_report_has_a_row_per_claim_and_every_section_in_the_pdf(tmp_path: Path,
     assert "smoke budget" in text
 
 
-def test_an_inconclusive_verdict_says_how_many_seeds_to_run(claim, tmp_path: Path) -> None:
-    # Overlapping scores: sac {900, 1000} vs sb3 {950, 1050}: neither rule can hold with 2 seeds.
-    fake_runs(claim, "reduced", tmp_path, lambda c, s: (900 if c == "sac" else 950) + 100 * s)
-    stats = json.loads(aggregate_claim(claim, "reduced", tmp_path).read_text())
+def test_an_inconclusive_verdict_says_how_many_seeds_to_run(claim4, tmp_path: Path) -> None:
+    # Overlapping scores: sac {900, ..., 1200} vs sb3 {950, ..., 1250}: P = 6/16, neither rule holds at 4 seeds.
+    fake_runs(claim4, "reduced", tmp_path, lambda c, s: (900 if c == "sac" else 950) + 100 * s)
+    stats = json.loads(aggregate_claim(claim4, "reduced", tmp_path).read_text())
     assert stats["verdict"]["outcome"] == "inconclusive"
-    assert "reduced budget: InvertedPendulum-v5 3% of the paper's env steps; 2 of its 5 seeds" in stats["verdict"]["text"]
+    assert "reduced budget: InvertedPendulum-v5 3% of the paper's env steps; 4 of its 5 seeds" in stats["verdict"]["text"]
+    assert stats["statistics"]["probability_of_improvement.point"] == pytest.approx(6 / 16)
     power = stats["power"]
-    assert power["seeds_now"] == 2
+    assert power["seeds_now"] == 4
     assert [p["statistic"] for p in power["projections"]] == ["probability_of_improvement.ci_low",
                                                               "probability_of_improvement.ci_high"]
     assert power["welch"]["effect"] == pytest.approx(-50.0)  # raw scores: the tiny claim is not normalized
-    assert power["welch"]["seeds_needed"] > 2
+    assert power["welch"]["seeds_needed"] > 4
 
 
 def test_every_declared_pair_gets_a_probability_of_improvement(tmp_path: Path, claim_data: dict) -> None:
@@ -238,3 +262,17 @@ def test_a_claim_without_algorithm_tables_gets_no_model_figure(claim, tmp_path: 
     assert "model_fits" not in json.loads(path.read_text())["tables"]
     figures = json.loads((path.parent / "figures" / "index.json").read_text())
     assert "model_diagnostics" not in [f["name"] for f in figures]
+
+
+def test_on_an_error_metric_improving_means_scoring_lower(tmp_path: Path, claim_data: dict) -> None:
+    claim_data["budgets"]["reduced"]["seeds"] = 4
+    claim_data["metric"]["higher_is_better"] = False
+    error_claim = load_claim(write_claim(tmp_path / "claims", claim_data))
+    plain = load_claim(write_claim(tmp_path / "plain", {**claim_data, "metric": {"name": "final_return"}}))
+    spec = expand_runs(error_claim, "reduced")[0]  # the direction changes comparisons, not what a run computes
+    assert config_hash(resolved_config(error_claim, spec)) == config_hash(resolved_config(plain, spec))
+    fake_runs(error_claim, "reduced", tmp_path, lambda c, s: (100 if c == "sac" else 900) + 100 * s)
+    stats = json.loads(aggregate_claim(error_claim, "reduced", tmp_path).read_text())
+    assert stats["statistics"]["probability_of_improvement.point"] == 1.0  # sac's errors are all lower
+    assert stats["statistics"]["iqm_difference.point"] == pytest.approx(800.0)  # IQM(sb3) - IQM(sac)
+    assert stats["verdict"]["outcome"] == "supported"

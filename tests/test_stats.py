@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from harness.stats import (
-    aggregate_intervals, iqm_curve, iqm_difference, normalize, performance_profile, probability_of_improvement,
+    aggregate_intervals, improvement_probability, iqm_curve, iqm_difference, normalize, performance_profile,
     scalar_interval,
 )
 
@@ -29,13 +29,13 @@ def test_iqm_drops_the_outer_quartiles() -> None:
 def test_probability_of_improvement_examples() -> None:
     low = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
     high = low + 10.0
-    assert probability_of_improvement(high, low, 100, "a").point == pytest.approx(1.0)
-    assert probability_of_improvement(low, high, 100, "a").point == pytest.approx(0.0)
-    assert probability_of_improvement(low, low.copy(), 100, "a").point == pytest.approx(0.5)
+    assert improvement_probability(high, low) == pytest.approx(1.0)
+    assert improvement_probability(low, high) == pytest.approx(0.0)
+    assert improvement_probability(low, low.copy()) == pytest.approx(0.5)
     # Task 1: x wins 2 of 4 pairings ({1,3} vs {2,2}); task 2: x always wins -> mean of 0.5 and 1.0.
     x = np.array([[1.0, 5.0], [3.0, 6.0]])
     y = np.array([[2.0, 0.0], [2.0, 1.0]])
-    assert probability_of_improvement(x, y, 100, "b").point == pytest.approx(0.75)
+    assert improvement_probability(x, y) == pytest.approx(0.75)
 
 
 def test_iqm_difference_point_is_the_difference_of_iqms() -> None:
