@@ -78,7 +78,24 @@ verdict:
     after 100k steps travelled 2 m on average and the headings of its jiggling were spread (R-bar 0.23), which
     the rule without it called "diverse skills"; with it, that run is inconclusive. Everything else was written
     before any run of this claim.
+controls:
+  low-level-is-competent:
+    kind: adequacy
+    rule: mean_distance_fixed.lsp.antanydirection-v5.point >= 10 and moved_fraction_fixed.lsp.antanydirection-v5.point >= 0.5
+    rationale: >-
+      The report's concern is a low level that "attains high velocities" but only one way; an ant that has not
+      yet learned to run has no skills whose diversity could be judged, and the spread headings of its jiggling
+      say nothing about the claim. So the fixed-latent rollouts must net at least 10 m per 1000 steps (0.2 m/s)
+      and at least half of them must move 1 m (the protocol's "non-trivial progress").
 amendments:
+  - date: "2026-12-16"
+    what: >-
+      Control low-level-is-competent added (the rules' distance requirement, and the moved share, as an adequacy
+      control).
+    why: >-
+      An audit found the reduced verdict "inconclusive" where the experiment cannot judge: after 100k steps the
+      ant nets 2.0 m per rollout. A failed control says that, and what would settle it, instead of a verdict.
+      The first reduced result had been seen.
   - date: "2026-12-16"
     what: >-
       contradicted_if gained `concentrated_fixed.lsp.antanydirection-v5.point < 0.8 and` in front.
