@@ -14,7 +14,8 @@ import pytest
 from tests.conftest import REPO
 from tests.projects import make_project, run_snakemake
 
-CLAIMS = ("sac-reference", "s2ac-entropy-estimate")
+# One claim of 16 cheap runs: the SLURM plumbing, not training, is under test (SAC runs would add minutes).
+CLAIMS = ("s2ac-entropy-estimate",)
 SLURM_SCRIPTS = REPO / "tests" / "slurm"
 
 pytestmark = pytest.mark.skipif(
@@ -65,6 +66,6 @@ def test_smoke_pipeline_through_slurm_matches_a_local_run(tmp_path: Path, slurm_
     print(f"smoke pipeline of {len(CLAIMS)} claims through SLURM: {seconds:.0f} s")
 
     submitted = done.stdout.count("has been submitted with SLURM jobid")
-    assert submitted == 4 + 16, done.stdout[-4000:]  # every run was a SLURM job; aggregate/report ran locally
+    assert submitted == 16, done.stdout[-4000:]  # every run was a SLURM job; aggregate/report ran locally
     assert "rule aggregate" in done.stdout and (on_slurm / "report" / "index.html").exists()
     assert _stats(on_slurm) == _stats(local)
