@@ -7,6 +7,7 @@ same runs give the same bytes wherever they were aggregated; provenance.json hol
 from __future__ import annotations
 
 import logging
+import zlib
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -15,6 +16,7 @@ import numpy as np
 
 from harness.algorithms import get_algorithm
 from harness.claims import Claim
+from harness.error_rates import Source, verdict_error_rates
 from harness.results import RunOutputError, RunRecord, dumps_json, read_run, read_table, write_text_atomic
 from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config, run_dir
 from harness.power import project_rule, welch_seeds_needed
@@ -169,8 +171,10 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
     comparisons = []
     # Comparisons read "x improves on y": on an error metric that is x scoring lower, so they see -score.
     better = scores if claim.metric.higher_is_better else {c: -scores[c] for c in conditions}
+    sources: dict[str, Source] = {}  # what each verdict statistic is computed from, for the error rates
     for x, y in pairs:
         poi = probability_of_improvement_interval(better[x], better[y])
+        sources[f"probability_of_improvement.{x}.{y}"] = Source("poi", better[x], better[y])
         diff = iqm_difference(better[x], better[y], reps, f"{label}/iqm_difference/{x}/{y}")
         comparisons.append({"x": x, "y": y, "probability_of_improvement": poi.as_dict(),
                             "iqm_difference": diff.as_dict()})
@@ -178,9 +182,10 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
             _add(statistics, f"{name}.{x}.{y}", interval)
             if claim.verdict.compare and (x, y) == (claim.verdict.compare.x, claim.verdict.compare.y):
                 _add(statistics, name, interval)
+                sources["probability_of_improvement"] = sources[f"probability_of_improvement.{x}.{y}"]
 
-    scalars = _scalar_intervals(claim, runs, conditions, tasks, reps, label, statistics)
-    paired = _paired_intervals(claim, runs, conditions, pairs, tasks, statistics)
+    scalars = _scalar_intervals(claim, runs, conditions, tasks, reps, label, statistics, sources)
+    paired = _paired_intervals(claim, runs, conditions, pairs, tasks, statistics, sources)
     tables = _tables(claim, runs, conditions, tasks, reps, label)
     curves = sample_efficiency = profile = data_curves = None
     data = claim.experiment.data_condition
@@ -202,6 +207,8 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         rationales[check.name] = RANK_DESIGN_RATIONALE
     verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if, statistics, budget,
                      budget_note(claim, budget), controls)
+    rules = {"supported_if": claim.verdict.supported_if, "contradicted_if": claim.verdict.contradicted_if}
+    error_rates = verdict_error_rates(rules, sources, seed=zlib.crc32(f"{label}/error_rates".encode()))
     power = None
     if verdict.rules_outcome in ("inconclusive", NOT_JUDGED):  # what would settle it
         power = _power_analysis(claim, conditions, better, statistics)
@@ -228,7 +235,8 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         "controls": [dict(c.as_dict(), rationale=rationales[c.name]) for c in controls],
         "amendments": [a.model_dump() for a in claim.amendments],
         "paired": paired,
-        "rules": {"supported_if": claim.verdict.supported_if, "contradicted_if": claim.verdict.contradicted_if},
+        "rules": rules,
+        "error_rates": error_rates,
         "power": power,
         "budget_fraction": budget_fraction(claim, budget),
         "scalars": scalars,
@@ -298,7 +306,8 @@ def _learning_curves(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]],
 
 
 def _scalar_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str],
-                      tasks: list[str], reps: int, label: str, statistics: dict[str, float]) -> dict[str, Any]:
+                      tasks: list[str], reps: int, label: str, statistics: dict[str, float],
+                      sources: dict[str, Source]) -> dict[str, Any]:
     """Mean over seeds, with a 95% bootstrap CI, of every per-run scalar, per condition and task."""
     result: dict[str, dict[str, dict[str, Any]]] = {}
     for t in tasks:
@@ -310,6 +319,7 @@ def _scalar_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
                 interval = Interval(float(point[0]), float(low[0]), float(high[0]))
                 result.setdefault(name, {}).setdefault(c, {})[task_slug(t)] = interval.as_dict()
                 _add(statistics, f"{name}.{c}.{task_slug(t)}", interval)
+                sources[f"{name}.{c}.{task_slug(t)}"] = Source("bootstrap", values[:, 0])
     return result
 
 
@@ -318,7 +328,8 @@ def _by_seed(records: list[RunRecord], name: str) -> dict[int, float]:
 
 
 def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str],
-                      pairs: list[tuple[str, str]], tasks: list[str], statistics: dict[str, float]) -> dict[str, Any]:
+                      pairs: list[tuple[str, str]], tasks: list[str], statistics: dict[str, float],
+                      sources: dict[str, Source]) -> dict[str, Any]:
     """Per pair, task and scalar both arms report: the mean over seeds of x - y and of (x - y) / |y| at the same
     seed, with Student-t 95% intervals (paired t). Seeds of one task share the environment, data and initial
     model across arms, so the per-seed difference removes what the seed alone decides. Also every scalar's
@@ -328,9 +339,11 @@ def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
         slug = task_slug(t)
         for c in conditions:
             for name in claim.scalars_of(c, t):
-                interval = t_interval(list(_by_seed(runs[(c, t)], name).values()))
+                values = list(_by_seed(runs[(c, t)], name).values())
+                interval = t_interval(values)
                 if interval is not None:
                     _add(statistics, f"{T_MEAN}.{name}.{c}.{slug}", interval)
+                    sources[f"{T_MEAN}.{name}.{c}.{slug}"] = Source("t", np.array(values))
         for x, y in pairs:
             for name in sorted(set(claim.scalars_of(x, t)) & set(claim.scalars_of(y, t))):
                 xs, ys = _by_seed(runs[(x, t)], name), _by_seed(runs[(y, t)], name)
@@ -344,6 +357,7 @@ def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
                     if interval is None:
                         continue
                     _add(statistics, f"{family}.{name}.{x}.{y}.{slug}", interval)
+                    sources[f"{family}.{name}.{x}.{y}.{slug}"] = Source("t", np.array(values))
                     result.setdefault(family, {}).setdefault(name, {}).setdefault(f"{x}.{y}", {})[slug] = \
                         interval.as_dict()
     return result
