@@ -180,7 +180,8 @@ _ANT_TASKS = [
 _ENTROPY_TABLE = (
     TableSpec("entropy", keys=("setting", "estimator"), values=("estimate", "truth", "error", "headline")),
 )
-_ENTROPY_SCALARS = ("abs_error", "estimate", "truth", "mean_abs_error")
+_ENTROPY_SCALARS = ("abs_error", "abs_error_last", "estimate", "truth", "mean_abs_error")
+"""The first setting's headline error (with its estimate and truth), the last setting's, and their mean over settings."""
 _STUDIES = [
     StudyInfo(f"entropy-{name}", "entropy_estimation", description, _ENTROPY_SCALARS, _ENTROPY_TABLE)
     for name, description in [

@@ -76,3 +76,6 @@ def test_smoke_a_study_writes_a_row_per_setting_and_estimator(tmp_path: Path) ->
     assert scalars["truth"] == pytest.approx(paper_gaussian().entropy())
     assert scalars["abs_error"] == pytest.approx(abs(scalars["estimate"] - scalars["truth"]))
     assert np.isfinite(scalars["mean_abs_error"])
+    last = [r for r in rows if float(r["headline"]) == 1.0][-1]  # the far start, N(4, 0.2 I), on its own
+    assert scalars["abs_error_last"] == pytest.approx(abs(float(last["estimate"]) - float(last["truth"])))
+    assert scalars["mean_abs_error"] == pytest.approx((scalars["abs_error"] + scalars["abs_error_last"]) / 2)

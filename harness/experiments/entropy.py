@@ -250,5 +250,8 @@ def run_study(ctx: StudyContext, hp: SamplerHyperparameters) -> dict[str, float]
         "estimate": estimate,
         "truth": truth,
         "abs_error": abs(estimate - truth),
+        # The last setting on its own: on the paper's Gaussian, the far start N(4, 0.2 I), whose error the
+        # mean over settings would otherwise hide behind the near start's.
+        "abs_error_last": headline_errors[-1],
         "mean_abs_error": float(np.mean(finite)) if finite else float("nan"),
     }
