@@ -24,12 +24,10 @@ from harness.stats import (
     CONFIDENCE, DEFAULT_BOOTSTRAP_REPS, Interval, aggregate_intervals, group_mean_intervals, iqm_curve,
     iqm_difference, normalize, performance_profile, t_interval,
 )
-from harness.rank_interval import (
-    design_can_reach, probability_of_improvement_interval, seeds_to_reach, smallest_exact_p,
-)
+from harness.rank_interval import design_shortfall, probability_of_improvement_interval, smallest_exact_p
 from harness.tasks import TableSpec, task_slug
 from harness.verdict import (
-    NOT_JUDGED, PAIRED_BY_SEED, T_MEAN, ControlResult, decide, evaluate_controls, parse_rule, rule_statistics,
+    NOT_JUDGED, PAIRED_BY_SEED, T_MEAN, ControlResult, decide, evaluate_controls,
 )
 
 log = logging.getLogger("harness.aggregate")
@@ -258,27 +256,16 @@ RANK_DESIGN_RATIONALE = (
 def _rank_design_checks(claim: Claim, pairs: list[tuple[str, str]], scores: dict[str, np.ndarray]
                         ) -> list[ControlResult]:
     """One check per pair whose P(improvement) a rule reads: can this many runs per arm reach 95% at all?"""
-    named = set()
-    for text in (claim.verdict.supported_if, claim.verdict.contradicted_if):
-        named |= rule_statistics(parse_rule(text))
-    compare = claim.verdict.compare
     checks = []
-    for x, y in pairs:
-        primary = compare is not None and (x, y) == (compare.x, compare.y)
-        prefixes = [f"probability_of_improvement.{x}.{y}."] + (["probability_of_improvement."] if primary else [])
-        if not any(name.startswith(p) and name.count(".") == p.count(".") for name in named for p in prefixes):
+    for x, y in claim.pairs_read_by_rules():
+        if (x, y) not in pairs:
             continue
         sizes = [(scores[x].shape[0], scores[y].shape[0])] * scores[x].shape[1]
-        p_min = smallest_exact_p(sizes)
-        needed = (1 - CONFIDENCE) / 2
-        passed = design_can_reach(sizes)
-        reason = "" if passed else (
-            f"{min(scores[x].shape[0], scores[y].shape[0])} seeds per condition on {len(sizes)} task(s) cannot "
-            f"reach {100 * CONFIDENCE:.0f}% on probability_of_improvement (the exact test's smallest p is "
-            f"{p_min:.3g} > {needed:.3g}); {seeds_to_reach(len(sizes))} would")
+        reason = design_shortfall(sizes)
         checks.append(ControlResult(
             f"design-can-reach-{100 * CONFIDENCE:.0f}%-{x}-vs-{y}", "adequacy",
-            f"smallest exact p <= {needed:.3g}", passed, {"smallest_exact_p": p_min}, reason))
+            f"smallest exact p <= {(1 - CONFIDENCE) / 2:.3g}", not reason, {"smallest_exact_p": smallest_exact_p(sizes)},
+            reason))
     return checks
 
 

@@ -17,7 +17,9 @@ from harness.tasks import (
 )
 from harness.validation import FieldError
 from harness.rule_logic import can_fail, can_hold, can_hold_together
-from harness.verdict import Rule, RuleError, check_rule, rule_statistics, statistic_vocabulary
+from harness.verdict import (
+    INTERVAL_FIELDS, Rule, RuleError, check_rule, parse_rule, rule_statistics, statistic_vocabulary,
+)
 
 SCHEMA_VERSION = 1
 BUDGET_NAMES = ("smoke", "reduced", "paper")
@@ -279,6 +281,22 @@ class Claim(StrictModel):
             if (pair.x, pair.y) not in pairs:
                 pairs.append((pair.x, pair.y))
         return pairs
+
+    def pairs_read_by_rules(self) -> list[tuple[str, str]]:
+        """The pairs whose probability of improvement a verdict rule names (as `<x>.<y>` or, for verdict.compare,
+        unqualified): those whose runs per arm must be able to reach the interval's confidence."""
+        named = set()
+        for text in (self.verdict.supported_if, self.verdict.contradicted_if):
+            named |= rule_statistics(parse_rule(text))
+        family = "probability_of_improvement"
+        read = []
+        for x, y in self.pairs():
+            primary = self.verdict.compare is not None and (x, y) == (self.verdict.compare.x, self.verdict.compare.y)
+            names = {f"{family}.{x}.{y}.{f}" for f in INTERVAL_FIELDS}
+            names |= {f"{family}.{f}" for f in INTERVAL_FIELDS} if primary else set()
+            if names & named:
+                read.append((x, y))
+        return read
 
     def label(self, condition: str) -> str:
         return self.experiment.conditions[condition].label or condition

@@ -49,7 +49,24 @@ def cmd_validate(args: argparse.Namespace) -> int:
             failed = True
         else:
             print(f"{path}: ok ({len(claim.experiment.conditions)} conditions, {len(claim.experiment.tasks)} tasks)")
+            for warning in design_warnings(claim):
+                print(f"{path}: warning: {warning}")
     return BAD_INPUT if failed else 0
+
+
+def design_warnings(claim: Claim) -> list[str]:
+    """Budgets at which a rule reading P(improvement) can only give "not judged" (valid, but worth knowing
+    before anything runs)."""
+    from harness.rank_interval import design_shortfall
+
+    warnings = []
+    for budget in ("reduced", "paper"):
+        seeds, tasks = claim.budget(budget).seeds, len(claim.tasks_for(budget))
+        for x, y in claim.pairs_read_by_rules():
+            shortfall = design_shortfall([(seeds, seeds)] * tasks)
+            if shortfall:
+                warnings.append(f"budgets.{budget}: {x} vs {y}: {shortfall}, so its verdict will be not judged")
+    return warnings
 
 
 def cmd_schema(args: argparse.Namespace) -> int:

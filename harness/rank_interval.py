@@ -87,3 +87,13 @@ def seeds_to_reach(tasks: int, confidence: float = CONFIDENCE) -> int:
     while not design_can_reach([(n, n)] * tasks, confidence):
         n += 1
     return n
+
+
+def design_shortfall(sizes: Sequence[tuple[int, int]], confidence: float = CONFIDENCE) -> str:
+    """'' where the design can reach `confidence`; else why not and how many seeds would, in one line."""
+    if design_can_reach(sizes, confidence):
+        return ""
+    seeds = min(min(n_x, n_y) for n_x, n_y in sizes)
+    return (f"{seeds} seeds per condition on {len(sizes)} task(s) cannot reach {100 * confidence:.0f}% on "
+            f"probability_of_improvement (the exact test's smallest p is {smallest_exact_p(sizes):.3g} > "
+            f"{(1 - confidence) / 2:.3g}); {seeds_to_reach(len(sizes), confidence)} would")

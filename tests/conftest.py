@@ -30,7 +30,9 @@ TINY_CLAIM: dict[str, Any] = {
     "metric": {"name": "final_return", "last_evals": 1},
     "budgets": {
         "smoke": {"seeds": 2, "steps": 600, "eval_every": 300, "eval_episodes": 2},
-        "reduced": {"seeds": 2, "steps": 3000, "eval_every": 500, "eval_episodes": 2, "checkpoint_every": 400},
+        # 300 bootstrap replications, not the reduced default 2,000: aggregation tests then take seconds, not tens.
+        "reduced": {"seeds": 2, "steps": 3000, "eval_every": 500, "eval_episodes": 2, "checkpoint_every": 400,
+                    "bootstrap_reps": 300},
         "paper": {"seeds": 5, "steps": 100000, "eval_every": 5000, "eval_episodes": 10},
     },
     "verdict": {

@@ -45,7 +45,7 @@ def test_aggregation_computes_known_numbers_and_is_byte_identical(claim, tmp_pat
     assert ("2 seeds per condition on 1 task(s) cannot reach 95% on probability_of_improvement (the exact test's "
             "smallest p is 0.167 > 0.025); 4 would") in stats["verdict"]["text"]
     assert [c["passed"] for c in stats["controls"]] == [False]
-    assert stats["bootstrap_reps"] == 2000
+    assert stats["bootstrap_reps"] == 300  # the budget's override (the smoke test below checks a default)
     assert stats["budget_fraction"]["seeds"] == pytest.approx(2 / 5)
     assert (path.parent / "figures" / "learning_curves.png").stat().st_size > 1000
     aggregate_claim(claim, "reduced", results)

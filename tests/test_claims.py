@@ -151,6 +151,17 @@ def test_validate_is_a_real_exit_code_and_runs_nothing(tmp_path: Path, claim_dat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["claims"]  # nothing written
 
 
+def test_validate_warns_before_any_run_when_a_budget_can_only_give_not_judged(tmp_path: Path, claim_data: dict,
+                                                                             capsys) -> None:
+    # The tiny claim's rules read P(improvement); 2 reduced seeds on one task cannot reach 95%, its 5 paper seeds can.
+    path = write_claim(tmp_path / "claims", claim_data)
+    assert main(["validate", str(path)]) == 0  # valid: only warned
+    warnings = [line for line in capsys.readouterr().out.splitlines() if "warning" in line]
+    assert warnings == [f"{path}: warning: budgets.reduced: sac vs sb3: 2 seeds per condition on 1 task(s) cannot "
+                        "reach 95% on probability_of_improvement (the exact test's smallest p is 0.167 > 0.025); "
+                        "4 would, so its verdict will be not judged"]
+
+
 def test_run_refuses_a_bad_claim_before_training(tmp_path: Path, claim_data: dict, capsys) -> None:
     claim_data["experiment"]["conditions"]["sac"]["algorithm"] = "ppo"
     folder = tmp_path / "claims"
