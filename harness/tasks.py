@@ -182,8 +182,12 @@ _ENTROPY_TABLE = (
 )
 _ENTROPY_SCALARS = ("abs_error", "abs_error_last", "estimate", "truth", "mean_abs_error")
 """The first setting's headline error (with its estimate and truth), the last setting's, and their mean over settings."""
+_ENTROPY_TRACE = TableSpec("entropy_steps", keys=("setting", "step"), values=("estimate", "truth", "movement"))
+"""Declared by the paper's Gaussian study only: its runs trace the estimate and the particles' movement per step
+(harness/experiments/entropy.py::TRACE_STEPS)."""
 _STUDIES = [
-    StudyInfo(f"entropy-{name}", "entropy_estimation", description, _ENTROPY_SCALARS, _ENTROPY_TABLE)
+    StudyInfo(f"entropy-{name}", "entropy_estimation", description, _ENTROPY_SCALARS,
+              _ENTROPY_TABLE + ((_ENTROPY_TRACE,) if name == "gaussian" else ()))
     for name, description in [
         ("gaussian", "the paper's 2-D Gaussian target from its two initial distributions (S2AC Sec. 4.1, Fig. 4a)"),
         ("kernel-sigma", "kernel sigma in {0.1, 1, 3, 5, 7, 10, 100} on the 2-D Gaussian (Fig. 4c)"),

@@ -12,7 +12,7 @@ import pytest
 import torch
 
 from harness.experiments.entropy import (
-    STUDIES, Mixture, paper_gaussian, per_particle_jacobian, run_baseline, run_study,
+    STUDIES, TRACE_STEPS, Mixture, paper_gaussian, per_particle_jacobian, run_baseline, run_study,
 )
 from harness.hyperparameters import DLDHyperparameters, SVGDSamplerHyperparameters
 from harness.run_context import StudyContext
@@ -79,3 +79,9 @@ def test_smoke_a_study_writes_a_row_per_setting_and_estimator(tmp_path: Path) ->
     last = [r for r in rows if float(r["headline"]) == 1.0][-1]  # the far start, N(4, 0.2 I), on its own
     assert scalars["abs_error_last"] == pytest.approx(abs(float(last["estimate"]) - float(last["truth"])))
     assert scalars["mean_abs_error"] == pytest.approx((scalars["abs_error"] + scalars["abs_error_last"]) / 2)
+    # The continued trajectory retraces the judged one: at SVGD's 30 steps from the wide start, the same estimate.
+    trace = list(csv.DictReader(open(tmp_path / "entropy_steps.csv")))
+    assert len(trace) == len(STUDIES["entropy-gaussian"]) * TRACE_STEPS
+    wide = [r for r in trace if r["setting"] == STUDIES["entropy-gaussian"][0].name]
+    assert float(wide[SVGDSamplerHyperparameters().steps - 1]["estimate"]) == pytest.approx(scalars["estimate"])
+    assert all(float(r["movement"]) > 0 for r in trace)

@@ -26,9 +26,17 @@ from harness.hyperparameters import (
 )
 from harness.run_context import StudyContext
 from harness.seeding import derive_seed
+from harness.tasks import TASKS
 
 TABLE = "entropy"
 COLUMNS = ("setting", "estimator", "estimate", "truth", "error", "headline")
+TRACE_TABLE = "entropy_steps"
+TRACE_COLUMNS = ("setting", "step", "estimate", "truth", "movement")
+TRACE_STEPS = 300
+"""Studies whose task declares the `entropy_steps` table (harness/tasks.py) continue each trajectory to this many
+steps, recording the headline estimate and how far the particles moved at every step: an estimate that keeps
+changing after the particles have stopped is not tracking their distribution."""
+StepHook = Callable[[dict[str, torch.Tensor], torch.Tensor, torch.Tensor], None]
 MONTE_CARLO_SAMPLES = 200_000
 DTYPE = torch.float64
 
@@ -160,8 +168,9 @@ def _initial(setting: Setting, dim: int, particles: int, generator: torch.Genera
 
 
 def run_svgd(target, x: torch.Tensor, log_q0: torch.Tensor, steps: int, hp: SVGDSamplerHyperparameters,
-             kernel_sigma: Optional[float]) -> dict[str, torch.Tensor]:
-    """Final log q per particle under each of the four estimators, along one SVGD trajectory."""
+             kernel_sigma: Optional[float], on_step: Optional[StepHook] = None) -> dict[str, torch.Tensor]:
+    """Final log q per particle under each of the four estimators, along one SVGD trajectory; `on_step` sees
+    the estimates and the particles before and after each step."""
     bandwidth = kernel_sigma if kernel_sigma is not None else hp.bandwidth
     estimates = {name: log_q0.clone() for name in ("authors", "mean_field", "jacobian", "exact")}
     eye = torch.eye(x.shape[1], dtype=DTYPE)
@@ -178,12 +187,15 @@ def run_svgd(target, x: torch.Tensor, log_q0: torch.Tensor, steps: int, hp: SVGD
         estimates["jacobian"] -= hp.step_size * stein_divergence(score, kernel, "jacobian", laplacian)
         jacobian = stein_jacobian(score, kernel, hessian)
         estimates["exact"] -= torch.linalg.slogdet(eye + hp.step_size * jacobian).logabsdet
-        x = x + hp.step_size * stein_direction(score, kernel)
+        moved = x + hp.step_size * stein_direction(score, kernel)
+        if on_step is not None:
+            on_step(estimates, x, moved)
+        x = moved
     return estimates
 
 
 def run_baseline(target, x: torch.Tensor, log_q0: torch.Tensor, steps: int, hp: SamplerHyperparameters,
-                 generator: torch.Generator) -> dict[str, torch.Tensor]:
+                 generator: torch.Generator, on_step: Optional[StepHook] = None) -> dict[str, torch.Tensor]:
     """SGLD, DLD or HMC: each step is a per-particle map (noise drawn first, then held fixed) whose Jacobian
     autograd gives; "trace" is the first-order change of variables, "exact" the log-determinant."""
     estimates = {"trace": log_q0.clone(), "exact": log_q0.clone()}
@@ -207,11 +219,26 @@ def run_baseline(target, x: torch.Tensor, log_q0: torch.Tensor, steps: int, hp: 
         jacobian = per_particle_jacobian(update, x)
         estimates["trace"] -= torch.diagonal(jacobian - eye, dim1=-2, dim2=-1).sum(-1)
         estimates["exact"] -= torch.linalg.slogdet(jacobian).logabsdet
-        x = update(x.detach().requires_grad_(True)).detach()
+        moved = update(x.detach().requires_grad_(True)).detach()
+        if on_step is not None:
+            on_step(estimates, x, moved)
+        x = moved
     return estimates
 
 
 # -- the study --------------------------------------------------------------------------------------------
+
+
+def _trace(setting: str, truth: float, headline: str, sample: Callable[[StepHook], object]) -> list[tuple]:
+    """One row per step of a continued trajectory: the headline estimate and the particles' mean movement."""
+    rows: list[tuple] = []
+
+    def record(estimates: dict[str, torch.Tensor], before: torch.Tensor, after: torch.Tensor) -> None:
+        movement = float((after - before).norm(dim=1).mean())
+        rows.append((setting, len(rows) + 1, float(-estimates[headline].mean()), truth, movement))
+
+    sample(record)
+    return rows
 
 
 def run_study(ctx: StudyContext, hp: SamplerHyperparameters) -> dict[str, float]:
@@ -219,7 +246,8 @@ def run_study(ctx: StudyContext, hp: SamplerHyperparameters) -> dict[str, float]
     settings = STUDIES[ctx.task]
     is_svgd = isinstance(hp, SVGDSamplerHyperparameters)
     headline = hp.headline_estimator if is_svgd else "trace"
-    rows, headline_errors, truths = [], [], {}
+    rows, headline_errors, truths, trace_rows = [], [], {}, []
+    traced = any(table.name == TRACE_TABLE for table in TASKS[ctx.task].tables)
     first: tuple[float, float] | None = None
     for index, setting in enumerate(settings):
         target = setting.target()
@@ -229,12 +257,18 @@ def run_study(ctx: StudyContext, hp: SamplerHyperparameters) -> dict[str, float]
         particles = setting.particles or hp.particles
         steps = setting.steps if setting.steps is not None else (hp.far_steps if setting.far else hp.steps)
         # Initial particles depend on (seed, setting) only: every sampler starts from the same draws.
-        generator = torch.Generator().manual_seed(derive_seed(ctx.seed, "entropy-init", index, zlib.crc32(ctx.task.encode())))
-        x0, log_q0 = _initial(setting, target.dim, particles, generator)
-        if is_svgd:
-            log_q = run_svgd(target, x0, log_q0, steps, hp, setting.kernel_sigma)
-        else:
-            log_q = run_baseline(target, x0, log_q0, steps, hp, generator)
+        init_seed = derive_seed(ctx.seed, "entropy-init", index, zlib.crc32(ctx.task.encode()))
+
+        def sample(n_steps: int, on_step: Optional[StepHook] = None) -> dict[str, torch.Tensor]:
+            generator = torch.Generator().manual_seed(init_seed)  # the same draws and noise on every call
+            x0, log_q0 = _initial(setting, target.dim, particles, generator)
+            if is_svgd:
+                return run_svgd(target, x0, log_q0, n_steps, hp, setting.kernel_sigma, on_step)
+            return run_baseline(target, x0, log_q0, n_steps, hp, generator, on_step)
+
+        log_q = sample(steps)
+        if traced:
+            trace_rows += _trace(setting.name, truth, headline, lambda hook: sample(max(TRACE_STEPS, steps), hook))
         for estimator, values in log_q.items():
             estimate = float(-values.mean())
             rows.append((setting.name, estimator, estimate, truth, estimate - truth, float(estimator == headline)))
@@ -244,6 +278,8 @@ def run_study(ctx: StudyContext, hp: SamplerHyperparameters) -> dict[str, float]
             first = (estimate, truth)
         ctx.log.info("%s | %s: %s estimate %.3f, truth %.3f", ctx.task, setting.name, headline, estimate, truth)
     ctx.write_table(TABLE, COLUMNS, rows)
+    if traced:
+        ctx.write_table(TRACE_TABLE, TRACE_COLUMNS, trace_rows)
     finite = [e for e in headline_errors if math.isfinite(e)]
     estimate, truth = first
     return {

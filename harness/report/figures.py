@@ -238,6 +238,46 @@ def entropy_estimates(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                  "ground truth (black); symmetric-log axis.")
 
 
+def entropy_by_step(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    """Per start: each sampler's estimate at every step of a continued trajectory (top) and how far its
+    particles moved in that step (bottom, log scale)."""
+    tables = stats.get("tables", {}).get("entropy_steps")
+    if not tables:
+        return None
+    conditions = list(stats["conditions"])
+    colors = _palette(conditions)
+    study = next(iter(tables))
+    settings = list(dict.fromkeys(r["setting"] for r in tables[study][conditions[0]]))
+    fig, axes = plt.subplots(2, len(settings), figsize=(5.5 * len(settings), 6.4), squeeze=False, sharex=True,
+                             layout="constrained")
+    for column, setting in enumerate(settings):
+        top, bottom = axes[0, column], axes[1, column]
+        for c in conditions:
+            rows = [r for r in tables[study][c] if r["setting"] == setting]
+            steps = [int(r["step"]) for r in rows]
+            for ax, value in ((top, "estimate"), (bottom, "movement")):
+                _band(ax, steps, [r[value]["point"] for r in rows], [r[value]["ci_low"] for r in rows],
+                      [r[value]["ci_high"] for r in rows], colors[c], _label(stats, c))
+        top.axhline(rows[0]["truth"]["point"], color="black", linestyle="--", linewidth=1, label="ground truth")
+        top.set_title(f"{study}: {setting}")
+        top.set_ylabel("entropy estimate (nats)")
+        top.set_yscale("symlog", linthresh=10)
+        top.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        bottom.set_yscale("log")
+        bottom.set_ylabel("mean particle movement per step")
+        bottom.set_xlabel("sampler step")
+        for ax in (top, bottom):
+            ax.grid(alpha=0.3)
+    axes[0][0].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "entropy_by_step",
+                 "Each sampler's headline entropy estimate along a trajectory continued to "
+                 f"{len(steps)} steps from each start of the paper's Gaussian (top; dashed: the truth), and the "
+                 "mean distance its particles moved in each step (bottom, log scale); means over seeds with "
+                 f"{_ci_percent(stats)}% CIs. The judged estimates are read at each sampler's own step count "
+                 "(SVGD 30 from the wide start, 100 from the far one). An estimate that keeps changing once the "
+                 "particles have stopped moving is no longer tracking their distribution.")
+
+
 def svgd_estimators(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     tables = stats.get("tables", {}).get("entropy")
     svgd = [c for c, info in stats["conditions"].items() if info["algorithm"] == "svgd_sampler"]
@@ -701,7 +741,7 @@ def tabular_bounds(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
 FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
     "rl": [learning_curves, sample_efficiency, interval_estimates, probability_of_improvement, performance_profile,
            goal_trajectories, goal_shares, model_diagnostics, pretrained_then_arms, heading_polar],
-    "entropy_estimation": [entropy_estimates, svgd_estimators, scalar_intervals],
+    "entropy_estimation": [entropy_estimates, entropy_by_step, svgd_estimators, scalar_intervals],
     "model_fit_on_runs": [snapshot_fits, data_run_curves, scalar_intervals],
     # No probability-of-improvement figure: it reads "higher is better", and these metrics are errors.
     "model_learning": [value_aware_error_by_width, paired_differences_by_width, nll_gap_by_width,
