@@ -117,5 +117,6 @@ deviations:
   - "The stacked level uses the code's high-level settings (no squashing, normal action prior, temperature 1/3 = reward scale 3) and starts as the identity (Sec. 3.3); the report does not say whether its stacked level was initialized so."
   - "Arms' curves start at their own step 0 (the figure pretrained_then_arms shifts them by the pretraining steps, as the report's Fig. 8); the continued arm keeps the pretraining replay, optimizers and temperature."
   - "The behaviour policy acts stochastically (h drawn each step), as it did in training; the report does not say which mode it used."
+  - "The behaviour arm's fresh learner has no uniform-random phase: the behaviour episodes replace it (harness/algorithms/off_policy.py), so during the behaviour phase the other half of its episodes are its own untrained policy's, and it never sees the pretraining run's random start steps. The report does not say whether its fresh learner had one."
   - "Evaluation: the best of 100 sampled actions by the critics (the code's deterministic mode), 5-10 episodes every 5k-10k steps; the code evaluated 1 episode per 1000-step epoch."
   - "reduced budget: Ant only, 3 seeds, 50k + 50k steps (about 2-3% of the report's)."
