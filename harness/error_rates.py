@@ -11,7 +11,7 @@ as the aggregation computes it (the same interval method), and the comparison ev
 A rule's rate combines its comparisons' rates: `a and b` can only fire wrongly where a part that is false fires,
 so the rate is at most the largest part's; `a or b` at most the sum (a union bound). Comparisons that exclude
 nothing (`ci_low <= 0.3` beside a `ci_high < 0.5`: "not established") and comparisons of two statistics are not
-simulated: inside `and` they are left out (which can only overstate the rate), inside `or` the rule's rate is
+simulated, nor are statistics whose runs show no spread at all: inside `and` they are left out (which can only overstate the rate), inside `or` the rule's rate is
 unknown. Rates are upper bounds in that sense, estimated from the observed spread, so a design with 3 seeds
 resamples from 3 values: a rough guide, which the report says.
 """
@@ -121,12 +121,23 @@ def _poi_rate(source: Source, field: str, comparator: str, boundary: float, rng:
     return fires / simulations
 
 
+STRICT = {"<=": "<", ">=": ">", "<": "<", ">": ">"}
+
+
 def comparison_rate(source: Source, field: str, comparator: str, boundary: float, seed: int,
-                    simulations: int = SIMULATIONS) -> float:
+                    simulations: int = SIMULATIONS) -> Optional[float]:
+    """How often `field comparator boundary` holds with the truth on the boundary; None where the runs show no
+    spread at all (resampling them cannot say how the statistic varies).
+
+    The comparison is evaluated strictly: `ci_high <= 0` rejects "the mean is above 0", whose least favourable
+    truths lie just above 0, where `<=` and `<` fire alike."""
     rng = np.random.default_rng(seed)
+    values = np.concatenate([np.ravel(source.values), np.ravel(source.other if source.other is not None else [])])
+    if np.ptp(values) == 0:
+        return None
     if source.kind == "poi":
-        return _poi_rate(source, field, comparator, boundary, rng, max(200, simulations // 5))
-    return _mean_rate(source, field, comparator, boundary, rng)
+        return _poi_rate(source, field, STRICT[comparator], boundary, rng, max(200, simulations // 5))
+    return _mean_rate(source, field, STRICT[comparator], boundary, rng)
 
 
 def rule_rate(rule: Rule, sources: Mapping[str, Source], seed: int) -> Optional[float]:

@@ -45,3 +45,12 @@ def test_and_takes_the_largest_part_or_the_sum_and_unknowns_propagate(normal_val
     assert rule_rate(parse_rule("a.x.t.ci_low > 10 and a.x.t.ci_low <= 20"), sources, seed=5) == low
     assert rule_rate(parse_rule("a.x.t.ci_low > 10 or a.x.t.ci_high < b.x.t.ci_low"), sources, seed=5) is None
     assert rule_rate(parse_rule("missing.x.t.ci_low > 1"), sources, seed=5) is None
+
+
+def test_runs_without_spread_give_no_rate_and_non_strict_bounds_are_judged_strictly() -> None:
+    # Identical values: resampling them says nothing about how the statistic varies.
+    assert comparison_rate(Source("t", np.zeros(5)), "ci_high", "<=", 0.0, seed=1) is None
+    assert rule_rate(parse_rule("a.x.t.ci_high <= 0"), {"a.x.t": Source("bootstrap", np.ones(3))}, seed=1) is None
+    values = np.random.default_rng(2).normal(0.0, 1.0, 8)
+    strict = comparison_rate(Source("t", values), "ci_high", "<", 0.0, seed=3)
+    assert comparison_rate(Source("t", values), "ci_high", "<=", 0.0, seed=3) == strict
