@@ -271,7 +271,8 @@ def entropy_by_step(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     axes[0][0].legend(loc="best", fontsize=8)
     return _save(fig, folder, "entropy_by_step",
                  "Each sampler's headline entropy estimate along a trajectory continued to "
-                 f"{len(steps)} steps from each start of the paper's Gaussian (top; dashed: the truth), and the "
+                 f"{len(steps)} steps from each start of the paper's Gaussian (top, a symmetric-log axis, linear within "
+                 "±10 nats, hence the bend at -10; dashed: the truth), and the "
                  "mean distance its particles moved in each step (bottom, log scale); means over seeds with "
                  f"{_ci_percent(stats)}% CIs. The judged estimates are read at each sampler's own step count "
                  "(SVGD 30 from the wide start, 100 from the far one). An estimate that keeps changing once the "
