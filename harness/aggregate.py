@@ -264,8 +264,8 @@ def _rank_design_checks(claim: Claim, pairs: list[tuple[str, str]], scores: dict
         reason = design_shortfall(sizes)
         checks.append(ControlResult(
             f"design-can-reach-{100 * CONFIDENCE:.0f}%-{x}-vs-{y}", "adequacy",
-            f"smallest exact p <= {(1 - CONFIDENCE) / 2:.3g}", not reason, {"smallest_exact_p": smallest_exact_p(sizes)},
-            reason))
+            f"smallest exact p <= {(1 - CONFIDENCE) / 2:.3g}", not reason,
+            {"smallest_exact_p": smallest_exact_p(sizes)}, reason))
     return checks
 
 

@@ -62,10 +62,10 @@ def design_warnings(claim: Claim) -> list[str]:
     warnings = []
     for budget in ("reduced", "paper"):
         seeds, tasks = claim.budget(budget).seeds, len(claim.tasks_for(budget))
-        for x, y in claim.pairs_read_by_rules():
-            shortfall = design_shortfall([(seeds, seeds)] * tasks)
-            if shortfall:
-                warnings.append(f"budgets.{budget}: {x} vs {y}: {shortfall}, so its verdict will be not judged")
+        shortfall = design_shortfall([(seeds, seeds)] * tasks)
+        if shortfall:
+            warnings += [f"budgets.{budget}: {x} vs {y}: {shortfall}, so its verdict will be not judged"
+                         for x, y in claim.pairs_read_by_rules()]
     return warnings
 
 

@@ -11,8 +11,8 @@ as the aggregation computes it (the same interval method), and the comparison ev
 A rule's rate combines its comparisons' rates: `a and b` can only fire wrongly where a part that is false fires,
 so the rate is at most the largest part's; `a or b` at most the sum (a union bound). Comparisons that exclude
 nothing (`ci_low <= 0.3` beside a `ci_high < 0.5`: "not established") and comparisons of two statistics are not
-simulated, nor are statistics whose runs show no spread at all: inside `and` they are left out (which can only overstate the rate), inside `or` the rule's rate is
-unknown. Rates are upper bounds in that sense, estimated from the observed spread, so a design with 3 seeds
+simulated, nor are statistics whose runs show no spread at all: inside `and` they are left out (which can only
+overstate the rate), inside `or` the rule's rate is unknown. Rates are upper bounds in that sense, estimated from the observed spread, so a design with 3 seeds
 resamples from 3 values: a rough guide, which the report says.
 """
 
@@ -27,7 +27,7 @@ from scipy import stats as scipy_stats
 
 from harness.rank_interval import probability_of_improvement_interval
 from harness.stats import CONFIDENCE
-from harness.verdict import COMPARATORS, Comparison, Rule, parse_rule
+from harness.verdict import COMPARATORS, Comparison, Rule, oriented, parse_rule
 
 SIMULATIONS = 1000
 BOOTSTRAP_INNER = 200  # per simulated data set, for the bootstrap-interval families (a cheaper percentile CI)
@@ -41,17 +41,6 @@ class Source:
     kind: str
     values: np.ndarray
     other: Optional[np.ndarray] = None
-
-
-def _normalized(comparison: Comparison) -> tuple[str, str, float] | None:
-    """(statistic, comparator, number) with the statistic on the left; None for statistic-vs-statistic."""
-    flipped = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}
-    left, comparator, right = comparison.left, comparison.comparator, comparison.right
-    if isinstance(left, float) and isinstance(right, str):
-        left, comparator, right = right, flipped[comparator], left
-    if isinstance(left, str) and isinstance(right, float):
-        return left, comparator, right
-    return None
 
 
 def _excludes(field: str, comparator: str) -> bool:
@@ -80,10 +69,11 @@ def _bootstrap_bounds(draws: np.ndarray, rng: np.random.Generator) -> dict[str, 
             "ci_high": np.quantile(means, 1 - tail, axis=1)}
 
 
-def _mean_rate(source: Source, field: str, comparator: str, boundary: float, rng: np.random.Generator) -> float:
+def _mean_rate(source: Source, field: str, comparator: str, boundary: float, rng: np.random.Generator,
+               simulations: int) -> float:
     values = np.asarray(source.values, dtype=float)
     pool = values - values.mean() + boundary  # the shifted pool: its mean is the boundary
-    draws = pool[rng.integers(0, values.size, (SIMULATIONS, values.size))]
+    draws = pool[rng.integers(0, values.size, (simulations, values.size))]
     bounds = _t_bounds(draws) if source.kind == "t" else _bootstrap_bounds(draws, rng)
     return float(np.mean(COMPARATORS[comparator](bounds[field], boundary)))
 
@@ -135,18 +125,17 @@ def comparison_rate(source: Source, field: str, comparator: str, boundary: float
     values = np.concatenate([np.ravel(source.values), np.ravel(source.other if source.other is not None else [])])
     if np.ptp(values) == 0:
         return None
-    if source.kind == "poi":
-        return _poi_rate(source, field, STRICT[comparator], boundary, rng, max(200, simulations // 5))
-    return _mean_rate(source, field, STRICT[comparator], boundary, rng)
+    rate = _poi_rate if source.kind == "poi" else _mean_rate
+    return rate(source, field, STRICT[comparator], boundary, rng, simulations)
 
 
 def rule_rate(rule: Rule, sources: Mapping[str, Source], seed: int) -> Optional[float]:
     """Upper bound on the rule's false-verdict rate (see the module docstring); None where it cannot be bounded."""
     if isinstance(rule, Comparison):
-        normalized = _normalized(rule)
-        if normalized is None:
+        found = oriented(rule)
+        if found is None:
             return None
-        statistic, comparator, boundary = normalized
+        statistic, comparator, boundary = found
         base, _, field = statistic.rpartition(".")
         if base not in sources or not _excludes(field, comparator):
             return None

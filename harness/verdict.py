@@ -186,18 +186,25 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
     return names
 
 
+def oriented(comparison: Comparison) -> tuple[str, str, float] | None:
+    """(statistic, comparator, number) as `statistic OP number` (a `number OP statistic` is turned around);
+    None for a comparison of two statistics."""
+    flipped = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}
+    left, comparator, right = comparison.left, comparison.comparator, comparison.right
+    if isinstance(left, float) and isinstance(right, str):
+        left, comparator, right = right, flipped[comparator], left
+    if isinstance(left, str) and isinstance(right, float):
+        return left, comparator, right
+    return None
+
+
 def interval_thresholds(rule: Rule) -> list[tuple[str, str, float]]:
     """(statistic, comparator, threshold) for every comparison of a CI bound with a number, as written
     `bound OP number` (a `number OP bound` is turned around)."""
     if isinstance(rule, BoolOp):
         return [item for term in rule.terms for item in interval_thresholds(term)]
-    flipped = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}
-    left, comparator, right = rule.left, rule.comparator, rule.right
-    if isinstance(left, float) and isinstance(right, str):
-        left, comparator, right = right, flipped[comparator], left
-    if isinstance(left, str) and isinstance(right, float) and left.endswith((".ci_low", ".ci_high")):
-        return [(left, comparator, right)]
-    return []
+    found = oriented(rule)
+    return [found] if found is not None and found[0].endswith((".ci_low", ".ci_high")) else []
 
 
 def check_rule(text: str, vocabulary: set[str]) -> Rule:
