@@ -54,8 +54,8 @@ budgets:
       about a minute per run).
 verdict:
   supported_if: >-
-    stated_bound_violation_rate.mc-q-learning.tabular-random-mdp.ci_high <= 0
-    and stated_bound_violation_rate.mc-q-learning.tabular-time-indexed.ci_high <= 0
+    stated_bound_violation_rate.mc-q-learning.tabular-random-mdp.point <= 0
+    and stated_bound_violation_rate.mc-q-learning.tabular-time-indexed.point <= 0
     and empirical_mismatch_rate.mc-q-learning.tabular-random-mdp.point <= 0.01
     and empirical_mismatch_rate.mc-q-learning.tabular-time-indexed.point <= 0.01
   contradicted_if: >-
@@ -67,13 +67,22 @@ verdict:
     Written before any run of this claim. A lemma is a universal statement: one MDP and one D where the exact
     probability that the derived policy equals pi* is below the stated bound is a counterexample, so the claim is
     contradicted if the violation rate is above 0 on either task (its mean over seeds is > 0 iff some seed found a
-    violation) and supported only if no seed finds one on either task (a bootstrap upper bound of 0). The exact
+    violation) and supported only if no seed finds one on either task (a mean of 0; the rates are never negative). The exact
     probability is computed, not sampled; the guard on the empirical check (at most 1% of cells where the
     implemented algorithm's success rate is more than 4 standard errors from the exact value, about 0.01% by chance)
     makes sure that the exact formula describes the algorithm as implemented, else nothing is decided. The two
     rules cannot both hold. The bound with Eq. 13's p over reachable states only, the corrected bound (visit
     probabilities over reachable states; it must never be violated, and is tested to be), how far the stated bound
     exceeds the exact probability and how often it leaves [0, 1] are reported, not judged.
+amendments:
+  - date: "2026-12-16"
+    what: >-
+      supported_if reads the violation rates' point (the mean over seeds, 0 only if no seed found a violation)
+      instead of their bootstrap upper bound; the condition is the same, since both are 0 exactly when every
+      seed's rate is 0.
+    why: >-
+      Percentile-bootstrap bounds may no longer decide a verdict (they cover ~77% at 3 seeds; harness validate
+      refuses them). Nothing is judged differently. The first reduced result had been seen.
 deviations:
   - >-
     The report leaves N, M, rho0, T, gamma and R free and gives no instances: the MDPs are random (N = 8 states or

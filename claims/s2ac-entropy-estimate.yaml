@@ -52,24 +52,24 @@ budgets:
     notes: "Protocol A2: 5 seeds."
 verdict:
   supported_if: >-
-    abs_error.svgd.entropy-gaussian.ci_high < 0.34
-    and abs_error_last.svgd.entropy-gaussian.ci_high < 0.34
-    and mean_abs_error.sgld.entropy-gaussian.ci_low > 0.34
-    and mean_abs_error.dld.entropy-gaussian.ci_low > 0.34
-    and mean_abs_error.hmc.entropy-gaussian.ci_low > 0.34
+    mean_t.abs_error.svgd.entropy-gaussian.ci_high < 0.34
+    and mean_t.abs_error_last.svgd.entropy-gaussian.ci_high < 0.34
+    and mean_t.mean_abs_error.sgld.entropy-gaussian.ci_low > 0.34
+    and mean_t.mean_abs_error.dld.entropy-gaussian.ci_low > 0.34
+    and mean_t.mean_abs_error.hmc.entropy-gaussian.ci_low > 0.34
   contradicted_if: >-
-    abs_error.svgd.entropy-gaussian.ci_low > 0.34
-    or abs_error_last.svgd.entropy-gaussian.ci_low > 0.34
-    or mean_abs_error.sgld.entropy-gaussian.ci_high < 0.34
-    or mean_abs_error.dld.entropy-gaussian.ci_high < 0.34
-    or mean_abs_error.hmc.entropy-gaussian.ci_high < 0.34
+    mean_t.abs_error.svgd.entropy-gaussian.ci_low > 0.34
+    or mean_t.abs_error_last.svgd.entropy-gaussian.ci_low > 0.34
+    or mean_t.mean_abs_error.sgld.entropy-gaussian.ci_high < 0.34
+    or mean_t.mean_abs_error.dld.entropy-gaussian.ci_high < 0.34
+    or mean_t.mean_abs_error.hmc.entropy-gaussian.ci_high < 0.34
   rationale: >-
     Fig. 4a is the claim's evidence: the absolute error of each sampler's estimate on the paper's Gaussian
     (analytic entropy 3.41 nats). "Matches" is taken as within 10% of the entropy (0.34 nats), the resolution
     at which the figure's points sit on the line. The statement is that SVGD matches from the wide start
     N(0, 6I) and from the far start N(4, 0.2I), so each start is judged on its own (`abs_error`, the wide
     start; `abs_error_last`, the far one); the baselines' error is averaged over the two starts. Supported when
-    the whole 95% CI of SVGD's error is below 0.34 at both starts and every baseline's is above; contradicted
+    the whole 95% Student-t interval of SVGD's error is below 0.34 at both starts and every baseline's is above; contradicted
     when SVGD's is above at either start or some baseline's is below. The sweeps are reported as measured
     results, not judged.
 amendments:
@@ -82,6 +82,14 @@ amendments:
       see that SVGD matches from the wide start and misses from the far one. The verdict cannot change from
       contradicted on those numbers, but now says which start contradicts. The first reduced result had been
       seen.
+  - date: "2026-12-16"
+    what: >-
+      Every part of both rules reads the Student-t interval (mean_t.*) instead of rliable's percentile
+      bootstrap of the same mean; thresholds unchanged.
+    why: >-
+      A simulation showed the percentile bootstrap covering ~77% at 3 seeds and ~83% at 5, so its bounds may no
+      longer decide a verdict (harness validate refuses them). The t interval covers 95% on normal errors. The
+      reduced result (contradicted by both SVGD starts) had been seen; the runs are unchanged.
 deviations:
   - Ground truth is analytic for Gaussians and a 200,000-sample Monte-Carlo estimate for mixtures (the notebook
     used 500 samples for both, and its mixture density omitted the dimension in the normalizer).

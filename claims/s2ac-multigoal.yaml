@@ -76,20 +76,29 @@ budgets:
 verdict:
   compare: {x: s2ac, y: sac}
   supported_if: >-
-    goals_covered.s2ac.multigoal-v0.ci_low > 3.5
-    and goals_covered.sac.multigoal-v0.ci_high < goals_covered.s2ac.multigoal-v0.ci_low
-    and left_share.s2ac.multigoalasymmetric-v0.ci_low > 0.5
+    mean_t.goals_covered.s2ac.multigoal-v0.ci_low > 3.5
+    and mean_t.goals_covered.sac.multigoal-v0.ci_high < mean_t.goals_covered.s2ac.multigoal-v0.ci_low
+    and mean_t.left_share.s2ac.multigoalasymmetric-v0.ci_low > 0.5
   contradicted_if: >-
-    goals_covered.s2ac.multigoal-v0.ci_high < 3.5
-    or goals_covered.sac.multigoal-v0.ci_low >= goals_covered.s2ac.multigoal-v0.ci_high
-    or left_share.s2ac.multigoalasymmetric-v0.ci_high < 0.5
+    mean_t.goals_covered.s2ac.multigoal-v0.ci_high < 3.5
+    or mean_t.goals_covered.sac.multigoal-v0.ci_low >= mean_t.goals_covered.s2ac.multigoal-v0.ci_high
+    or mean_t.left_share.s2ac.multigoalasymmetric-v0.ci_high < 0.5
   rationale: >-
     Three parts, all on the stochastic policy's rollouts after training. "Reaches every goal": S2AC covers all
-    four goals (each reached by at least 5% of 100 episodes) in every seed, i.e. the 95% CI of its mean
-    goals_covered lies above 3.5. "SAC collapses": SAC's CI lies entirely below S2AC's. "Biased towards the side
+    four goals (each reached by at least 5% of 100 episodes) in every seed, i.e. the 95% Student-t interval of its
+    mean goals_covered lies above 3.5. "SAC collapses": SAC's CI lies entirely below S2AC's. "Biased towards the side
     with more modes": on the asymmetric variant, more than half of S2AC's goal-reaching episodes end on the
     two-goal side (CI above 0.5). Contradicted when any part is clearly reversed: S2AC misses a goal, SAC covers
     at least as many, or S2AC favours the one-goal side.
+amendments:
+  - date: "2026-12-16"
+    what: >-
+      Every bound the rules read is the Student-t interval of the same mean over seeds (mean_t.*) instead of
+      rliable's percentile bootstrap; thresholds and comparisons unchanged.
+    why: >-
+      The percentile bootstrap covers ~77% at 3 seeds and ~83% at 5 (simulated), so harness validate now
+      refuses its bounds in rules. The first reduced result had been seen (its runs are not on this machine, so
+      the verdict has not been re-aggregated).
 deviations:
   - "Start exactly at the origin, goal radius 0.5, +10 at a goal, 30 steps: the S2AC authors' variant (SQL's original: start N(0, 0.1^2 I), radius 1, no bonus)."
   - "Goal coverage is measured on 100 rollouts of the training-time stochastic policy (a random particle for S2AC, a sample for SAC) after training."

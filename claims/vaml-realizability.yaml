@@ -89,32 +89,32 @@ controls:
       the noise's std in every one of the 11 dimensions: below it the two classes fit alike for any purpose.
 verdict:
   supported_if: >-
-    (paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h32.ci_low > -0.1
-     or paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h128.ci_low > -0.1
-     or paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h512.ci_low > -0.1)
+    (paired_log_ratio.value_aware_error_realizable.vaml.mle.vaml-artificial-h32.ci_low > -0.10536
+     or paired_log_ratio.value_aware_error_realizable.vaml.mle.vaml-artificial-h128.ci_low > -0.10536
+     or paired_log_ratio.value_aware_error_realizable.vaml.mle.vaml-artificial-h512.ci_low > -0.10536)
     and
-    (paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h32.ci_low > -0.1
-     or paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h128.ci_low > -0.1
-     or paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h512.ci_low > -0.1)
+    (paired_log_ratio.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h32.ci_low > -0.10536
+     or paired_log_ratio.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h128.ci_low > -0.10536
+     or paired_log_ratio.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h512.ci_low > -0.10536)
   contradicted_if: >-
-    (paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h32.ci_high < -0.1
-     and paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h128.ci_high < -0.1
-     and paired_relative_difference.value_aware_error_realizable.vaml.mle.vaml-artificial-h512.ci_high < -0.1)
+    (paired_log_ratio.value_aware_error_realizable.vaml.mle.vaml-artificial-h32.ci_high < -0.10536
+     and paired_log_ratio.value_aware_error_realizable.vaml.mle.vaml-artificial-h128.ci_high < -0.10536
+     and paired_log_ratio.value_aware_error_realizable.vaml.mle.vaml-artificial-h512.ci_high < -0.10536)
     or
-    (paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h32.ci_high < -0.1
-     and paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h128.ci_high < -0.1
-     and paired_relative_difference.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h512.ci_high < -0.1)
+    (paired_log_ratio.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h32.ci_high < -0.10536
+     and paired_log_ratio.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h128.ci_high < -0.10536
+     and paired_log_ratio.value_aware_error_unrealizable.vaml.mle.vaml-artificial-h512.ci_high < -0.10536)
   rationale: >-
     Rewritten (see amendments) before any run of the corrected code, and before any fit on the corrected
     environment was looked at. Each seed builds one environment, data set and initial model that every arm
-    shares, so each arm is judged by its paired per-seed relative difference (VAML - MLE) / MLE of the test
-    value-aware error, with a Student-t 95% interval over the 5 seeds, per realizability and width (h = 32,
-    128, 512, the widths both the reduced and the paper budget run). A clear advantage is one of more than 10%
-    (the report calls VAML's ~5% edge at h = 1024, 0.042 vs 0.044, narrow); consistent means at every width.
-    Contradicted (VAML has a clear, consistent advantage) when, in either realizability, the whole interval
-    lies below -10% at every width. Supported when, in both realizabilities, at least one width shows VAML's
-    advantage to be under 10% (the interval's lower end above -10%): no advantage that is both clear and
-    consistent. The two cannot both hold (at one width an interval cannot lie both above and below -10%).
+    shares, so each arm is judged by its paired per-seed log ratio ln(VAML / MLE) of the test value-aware
+    error, with a Student-t 95% interval over the 5 seeds, per realizability and width (h = 32, 128, 512, the
+    widths both the reduced and the paper budget run). A clear advantage is one of more than 10%, a ratio below
+    0.9, ln 0.9 = -0.10536 (the report calls VAML's ~5% edge at h = 1024, 0.042 vs 0.044, narrow); consistent
+    means at every width. Contradicted (VAML has a clear, consistent advantage) when, in either realizability,
+    the whole interval lies below ln 0.9 at every width. Supported when, in both realizabilities, at least one
+    width shows VAML's advantage to be under 10% (the interval's lower end above ln 0.9): no advantage that is
+    both clear and consistent. The two cannot both hold (at one width an interval cannot lie both above and below -10%).
     Anything else is inconclusive. reg-VAML (reported beside VAML), the NLL gap (a control) and the predicted
     std (the variance-collapse sub-claim) are not judged.
 amendments:
@@ -130,6 +130,16 @@ amendments:
       arms, so the paired difference is the right statistic; at 3 seeds the percentile bootstrap covers ~77%.
       Nothing of the corrected code's fits had been seen when these rules were written; what had been seen is
       that the corrected environment is close to a random walk (a fresh model already nearly matches it).
+  - date: "2026-12-16"
+    what: >-
+      Both rules read the paired per-seed log ratio ln(VAML / MLE) with its t interval against ln 0.9 =
+      -0.10536, instead of the relative difference (VAML - MLE) / MLE against -0.1; the 10% margin is the same.
+    why: >-
+      A simulation showed the t interval of the mean relative difference covering ~72% on skewed errors: the
+      ratio's mean is ruled by its tail and is not symmetric when the arms are exchangeable. The log ratio is,
+      and its t interval covers 95% at 3-10 seeds on normal, skewed and tied errors (tests/test_t_intervals.py);
+      harness validate now refuses relative-difference bounds. The reduced result (not judged, the
+      misspecification control failed) had been seen; the runs are unchanged.
 deviations:
   - >-
     The VAML loss and the reported value-aware error are the authors' halved mean squared value gap,

@@ -111,19 +111,19 @@ controls:
 verdict:
   supported_if: >-
     mean_t.log_error_growth.mle.hopper-v5.ci_low > 0 and mean_t.log_error_growth.mle.walker2d-v5.ci_low > 0
-    and paired_relative_difference.value_aware_error_last.vaml.mle.hopper-v5.ci_high < 0
-    and paired_relative_difference.value_aware_error_last.vaml.mle.walker2d-v5.ci_high < 0
+    and paired_log_ratio.value_aware_error_last.vaml.mle.hopper-v5.ci_high < 0
+    and paired_log_ratio.value_aware_error_last.vaml.mle.walker2d-v5.ci_high < 0
   contradicted_if: >-
     mean_t.log_error_growth.mle.hopper-v5.ci_high < 0 or mean_t.log_error_growth.mle.walker2d-v5.ci_high < 0
-    or paired_relative_difference.value_aware_error_last.vaml.mle.hopper-v5.ci_low > 0
-    or paired_relative_difference.value_aware_error_last.vaml.mle.walker2d-v5.ci_low > 0
+    or paired_log_ratio.value_aware_error_last.vaml.mle.hopper-v5.ci_low > 0
+    or paired_log_ratio.value_aware_error_last.vaml.mle.walker2d-v5.ci_low > 0
   rationale: >-
     The claim has two parts, both read off Fig. 2: MLE's value-aware error grows over training, and
     value-aware models end with a lower one. The arms of one seed fit the same snapshots on the same split from
-    the same initial model, so VAML is compared with MLE by the paired per-seed relative difference at the last
-    snapshot, (VAML - MLE) / MLE; MLE's growth is ln(error at the last snapshot / error at the first), per run.
+    the same initial model, so VAML is compared with MLE by the paired per-seed log ratio at the last
+    snapshot, ln(VAML / MLE); MLE's growth is ln(error at the last snapshot / error at the first), per run.
     Both use Student-t 95% intervals over seeds. Supported when, on both tasks, MLE's growth interval lies above
-    0 and VAML's paired difference interval below 0. Contradicted when, on some task, MLE's error clearly
+    0 and VAML's paired log-ratio interval below 0. Contradicted when, on some task, MLE's error clearly
     shrinks or VAML's is clearly above MLE's. Otherwise inconclusive; the two cannot both hold. Either needs the
     fits-converged control.
 amendments:
@@ -139,6 +139,15 @@ amendments:
       An audit showed the rules could never fire: only early stopping counted as convergence, and with a
       30-epoch cap and patience 10 no fit stopped early. The first version's numbers (all unconverged) were
       seen. The convergence condition itself had been added after seeing seed 0's Hopper fits at a 20-epoch cap.
+  - date: "2026-12-16"
+    what: >-
+      VAML against MLE reads the paired per-seed log ratio ln(VAML / MLE) instead of the relative difference
+      (VAML - MLE) / MLE; both compare with 0, so "lower" means the same.
+    why: >-
+      The t interval of the mean relative difference covers ~72% on skewed errors (simulated); that of the log
+      ratio covers 95% (tests/test_t_intervals.py), and harness validate now refuses relative-difference
+      bounds. The reduced result (not judged: a VAML fit hit the epoch cap) had been seen; the runs are
+      unchanged.
 deviations:
   - "Hopper-v5 and Walker2d-v5 (the report used v3); see the tasks' version notes."
   - >-

@@ -317,10 +317,13 @@ def _by_seed(records: list[RunRecord], name: str) -> dict[int, float]:
 def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str],
                       pairs: list[tuple[str, str]], tasks: list[str], statistics: dict[str, float],
                       sources: dict[str, Source]) -> dict[str, Any]:
-    """Per pair, task and scalar both arms report: the mean over seeds of x - y and of (x - y) / |y| at the same
-    seed, with Student-t 95% intervals (paired t). Seeds of one task share the environment, data and initial
-    model across arms, so the per-seed difference removes what the seed alone decides. Also every scalar's
-    mean with a t interval (`mean_t`). Nothing is written for fewer than two seeds (no interval exists)."""
+    """Per pair, task and scalar both arms report: the mean over seeds of x - y, of log(x / y) (both arms
+    positive) and of (x - y) / |y| at the same seed, with Student-t 95% intervals (paired t). Seeds of one task
+    share the environment, data and initial model across arms, so the per-seed difference removes what the seed
+    alone decides; and with no effect the two arms of a seed are exchangeable, so x - y and log(x / y) are
+    symmetric about their truth however skewed each arm is, where the t interval holds its coverage (simulated
+    in tests/test_stats.py). (x - y) / |y| is not symmetric, so it stays descriptive. Also every scalar's mean
+    with a t interval (`mean_t`). Nothing is written for fewer than two seeds (no interval exists)."""
     result: dict[str, Any] = {}
     for t in tasks:
         slug = task_slug(t)
@@ -335,8 +338,10 @@ def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
             for name in sorted(set(claim.scalars_of(x, t)) & set(claim.scalars_of(y, t))):
                 xs, ys = _by_seed(runs[(x, t)], name), _by_seed(runs[(y, t)], name)
                 seeds = sorted(set(xs) & set(ys))
-                absolute, relative = PAIRED_BY_SEED
+                absolute, log_ratio, relative = PAIRED_BY_SEED
                 families = [(absolute, [xs[k] - ys[k] for k in seeds])]
+                if all(xs[k] > 0 and ys[k] > 0 for k in seeds):
+                    families.append((log_ratio, [float(np.log(xs[k] / ys[k])) for k in seeds]))
                 if all(ys[k] != 0 for k in seeds):
                     families.append((relative, [(xs[k] - ys[k]) / abs(ys[k]) for k in seeds]))
                 for family, values in families:

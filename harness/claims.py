@@ -18,7 +18,8 @@ from harness.tasks import (
 from harness.validation import FieldError
 from harness.rule_logic import can_fail, can_hold, can_hold_together
 from harness.verdict import (
-    INTERVAL_FIELDS, Rule, RuleError, check_rule, parse_rule, rule_statistics, statistic_vocabulary,
+    CALIBRATED_FAMILIES, INTERVAL_FIELDS, Rule, RuleError, check_rule, parse_rule, rule_statistics,
+    statistic_vocabulary, uncalibrated_bounds,
 )
 
 SCHEMA_VERSION = 1
@@ -520,6 +521,7 @@ def _check_verdict(claim: Claim) -> None:
         try:
             parsed[field] = check_rule(text, vocabulary)
             _check_can_hold_and_fail(parsed[field])
+            _check_calibrated(parsed[field])
         except RuleError as error:
             raise FieldError(field, str(error)) from None
     if can_hold_together(parsed["verdict.supported_if"], parsed["verdict.contradicted_if"]):
@@ -532,6 +534,13 @@ def _check_verdict(claim: Claim) -> None:
             if missing:
                 raise FieldError(field, f"names {missing[0]!r}, which budget {budget_name!r} does not produce "
                                  "(its tasks or conditions leave it out): the rule could not be judged there")
+
+
+def _check_calibrated(rule: Rule) -> None:
+    uncalibrated = uncalibrated_bounds(rule)
+    if uncalibrated:
+        raise RuleError(f"reads {uncalibrated[0]!r}, a bound without calibrated coverage at few seeds: read the "
+                        f"bounds of {', '.join(CALIBRATED_FAMILIES)} (claims/README.md)")
 
 
 def _check_can_hold_and_fail(rule: Rule) -> None:

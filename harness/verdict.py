@@ -27,10 +27,15 @@ OUTCOMES = ("supported", "contradicted", "inconclusive", NOT_JUDGED, "smoke")
 INTERVAL_FIELDS = ("point", "ci_low", "ci_high")
 PER_CONDITION_AGGREGATES = ("iqm", "mean", "median", "optimality_gap")
 PAIRWISE = ("probability_of_improvement", "iqm_difference")
-PAIRED_BY_SEED = ("paired_difference", "paired_relative_difference")
-"""Per-seed x - y and (x - y) / |y| of a per-run scalar, for arms that share each seed's environment and data."""
+PAIRED_BY_SEED = ("paired_difference", "paired_log_ratio", "paired_relative_difference")
+"""Per-seed x - y, log(x / y) and (x - y) / |y| of a per-run scalar, for arms that share each seed's environment
+and data."""
 T_MEAN = "mean_t"
 """A per-run scalar's mean over seeds with a Student-t interval (the plain `<scalar>.<c>.<task>` uses the bootstrap)."""
+CALIBRATED_FAMILIES = ("probability_of_improvement", T_MEAN, "paired_difference", "paired_log_ratio")
+"""The families whose CI bounds a rule may read: their coverage at 3-10 seeds is simulated in the suite
+(tests/test_rank_interval.py, tests/test_stats.py). The rest are percentile-bootstrap CIs (rliable's), which cover
+~77% at n = 3, or the mean relative difference, whose t interval covers ~72% on skewed scores: descriptive only."""
 
 _TOKEN = re.compile(
     r"\s*(?:(?P<number>-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
@@ -169,7 +174,7 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
     Per condition and task, the mean over seeds of every per-run scalar the task reports:
     `<scalar>.<c>.<task slug>.<field>` (`scalars` maps task slug -> its scalar names), the same with a Student-t
     interval `mean_t.<scalar>.<c>.<task slug>.<field>`, and for every pair the paired per-seed difference
-    `paired_difference.<scalar>.<x>.<y>.<task slug>.<field>` (and `paired_relative_difference.…`).
+    `paired_difference.<scalar>.<x>.<y>.<task slug>.<field>` (and `paired_log_ratio.…`, `paired_relative_difference.…`).
     """
     conditions = list(conditions)
     aggregates = PER_CONDITION_AGGREGATES if normalized else PER_CONDITION_AGGREGATES[:3]
@@ -205,6 +210,12 @@ def interval_thresholds(rule: Rule) -> list[tuple[str, str, float]]:
         return [item for term in rule.terms for item in interval_thresholds(term)]
     found = oriented(rule)
     return [found] if found is not None and found[0].endswith((".ci_low", ".ci_high")) else []
+
+
+def uncalibrated_bounds(rule: Rule) -> list[str]:
+    """The CI bounds a rule reads from a family outside CALIBRATED_FAMILIES (point estimates are fine)."""
+    return sorted(name for name in rule_statistics(rule)
+                  if name.endswith((".ci_low", ".ci_high")) and name.split(".")[0] not in CALIBRATED_FAMILIES)
 
 
 def check_rule(text: str, vocabulary: set[str]) -> Rule:

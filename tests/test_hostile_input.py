@@ -15,6 +15,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import harness.rank_interval  # noqa: F401  validate imports it (and scipy) lazily: time validation, not imports
 from harness.cli import main
 from tests.conftest import TINY_CLAIM, write_claim
 

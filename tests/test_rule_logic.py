@@ -101,6 +101,10 @@ def _validate(tmp_path: Path, capsys, **verdict: str) -> tuple[int, str]:  # typ
     ({"supported_if": "iqm.sac.point > 0.5 or iqm.sac.point <= 0.5"}, "verdict.supported_if: can never fail"),
     ({"supported_if": "iqm.sac.ci_low > 0.6 and iqm.sac.ci_high < 0.5"}, "verdict.supported_if: can never hold"),
     ({"contradicted_if": "iqm.sac.point < 1e999"}, "verdict.contradicted_if: the number 1e999 is not finite"),
+    ({"supported_if": "iqm.sac.ci_low > 0.5"},  # a percentile-bootstrap bound: ~77% coverage at 3 seeds
+     "verdict.supported_if: reads 'iqm.sac.ci_low', a bound without calibrated coverage at few seeds"),
+    ({"supported_if": "iqm_difference.ci_low > 0 and probability_of_improvement.ci_low > 0.5"},
+     "verdict.supported_if: reads 'iqm_difference.ci_low'"),
 ])
 def test_validate_refuses_each_defect_in_one_line(tmp_path: Path, capsys, verdict, message) -> None:  # type: ignore[no-untyped-def]
     code, err = _validate(tmp_path, capsys, **verdict)

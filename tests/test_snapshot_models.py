@@ -44,10 +44,10 @@ SNAPSHOT_CLAIM: dict[str, Any] = {
         for name in ("smoke", "reduced", "paper")
     },
     "verdict": {
-        "supported_if": "value_aware_error_last.vaml.invertedpendulum-v5.ci_high < "
-                        "value_aware_error_last.mle.invertedpendulum-v5.ci_low",
-        "contradicted_if": "value_aware_error_last.vaml.invertedpendulum-v5.ci_low > "
-                           "value_aware_error_last.mle.invertedpendulum-v5.ci_high",
+        "supported_if": "mean_t.value_aware_error_last.vaml.invertedpendulum-v5.ci_high < "
+                        "mean_t.value_aware_error_last.mle.invertedpendulum-v5.ci_low",
+        "contradicted_if": "mean_t.value_aware_error_last.vaml.invertedpendulum-v5.ci_low > "
+                           "mean_t.value_aware_error_last.mle.invertedpendulum-v5.ci_high",
         "rationale": "test",
     },
 }

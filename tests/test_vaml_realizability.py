@@ -147,15 +147,15 @@ def test_tasks_name_their_width() -> None:
 _WIDTHS = (32, 128, 512)
 
 
-def _statistics(relative: dict[str, tuple[float, float, float]], gap_low: float = 0.2) -> dict[str, float]:
-    """relative[realizability]: (ci_low, point, ci_high) of VAML's paired relative difference to MLE, the same at
-    every judged width; gap_low: the lower end of MLE's unrealizable - realizable NLL gap at every width."""
+def _statistics(log_ratio: dict[str, tuple[float, float, float]], gap_low: float = 0.2) -> dict[str, float]:
+    """log_ratio[realizability]: (ci_low, point, ci_high) of VAML's paired log ratio to MLE, the same at every
+    judged width; gap_low: the lower end of MLE's unrealizable - realizable NLL gap at every width."""
     stats = {}
     for h in _WIDTHS:
         task = f"vaml-artificial-h{h}"
-        for realizability, interval in relative.items():
+        for realizability, interval in log_ratio.items():
             for field, value in zip(("ci_low", "point", "ci_high"), interval):
-                stats[f"paired_relative_difference.value_aware_error_{realizability}.vaml.mle.{task}.{field}"] = value
+                stats[f"paired_log_ratio.value_aware_error_{realizability}.vaml.mle.{task}.{field}"] = value
         stats[f"mean_t.nll_gap.mle.{task}.ci_low"] = gap_low
     return stats
 
@@ -166,13 +166,14 @@ def _decide(stats: dict[str, float]):  # type: ignore[no-untyped-def]
     return decide(claim.verdict.supported_if, claim.verdict.contradicted_if, stats, "reduced", controls=controls)
 
 
-@pytest.mark.parametrize("relative,expected", [
+@pytest.mark.parametrize("log_ratio,expected", [
     ({"realizable": (-0.4, -0.3, -0.2), "unrealizable": (-0.05, 0.0, 0.05)}, "contradicted"),  # clear, everywhere
-    ({"realizable": (-0.05, 0.0, 0.05), "unrealizable": (-0.08, -0.04, 0.0)}, "supported"),  # any edge under 10%
+    ({"realizable": (-0.05, 0.0, 0.05), "unrealizable": (-0.10, -0.04, 0.0)}, "supported"),  # any edge under 10%
+    ({"realizable": (-0.11, -0.05, 0.0), "unrealizable": (-0.05, 0.0, 0.05)}, "inconclusive"),  # below ln 0.9
     ({"realizable": (-0.3, -0.05, 0.2), "unrealizable": (-0.05, 0.0, 0.05)}, "inconclusive"),  # too wide to say
 ])
-def test_the_claims_rules_decide_as_written(relative, expected) -> None:
-    assert _decide(_statistics(relative)).outcome == expected
+def test_the_claims_rules_decide_as_written(log_ratio, expected) -> None:
+    assert _decide(_statistics(log_ratio)).outcome == expected
 
 
 def test_an_unrealizable_model_that_fits_as_well_means_not_judged() -> None:
@@ -188,7 +189,7 @@ def test_model_learning_figures_are_drawn_from_stats_alone(tmp_path: Path) -> No
     interval = lambda p: {"point": p, "ci_low": p * 0.9, "ci_high": p * 1.1}  # noqa: E731
     scalars = {name: {c: {f"vaml-artificial-h{h}": interval(0.05 + 0.001 * h) for h in _WIDTHS} for c in conditions}
                for name in VAML_REALIZABILITY_SCALARS}
-    paired = {"paired_relative_difference": {
+    paired = {"paired_log_ratio": {
         name: {"vaml.mle": {f"vaml-artificial-h{h}": {"point": -0.02, "ci_low": -0.08, "ci_high": 0.04} for h in _WIDTHS}}
         for name in ("value_aware_error_realizable", "value_aware_error_unrealizable")}}
     stats = {"kind": "model_learning", "confidence": 0.95, "scalars": scalars, "paired": paired,

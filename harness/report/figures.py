@@ -514,9 +514,9 @@ def predicted_std_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figu
 
 
 def paired_differences_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    """Each arm's paired per-seed relative difference to MLE in test value-aware error, per width and
-    realizability: what the verdict rules read."""
-    family = stats.get("paired", {}).get("paired_relative_difference", {})
+    """Each arm's paired per-seed log ratio to MLE in test value-aware error, per width and realizability: what
+    the verdict rules read."""
+    family = stats.get("paired", {}).get("paired_log_ratio", {})
     names = ["value_aware_error_realizable", "value_aware_error_unrealizable"]
     if not all(n in family for n in names):
         return None
@@ -529,15 +529,16 @@ def paired_differences_by_width(stats: dict[str, Any], folder: Path) -> Optional
             _width_errorbars(ax, family[name][pair], colors[x], f"{_label(stats, x)} vs {_label(stats, y)}",
                              shift=(offset - (len(pairs) - 1) / 2) * 0.06)
         ax.axhline(0.0, color="black", lw=0.8)
-        ax.axhline(-0.1, color="grey", lw=0.8, ls="--", label="-10%: a clear advantage")
+        ax.axhline(np.log(0.9), color="grey", lw=0.8, ls="--", label="ln 0.9: a clear (10%) advantage")
         _width_axis(ax)
         ax.set_title(title)
-    axes[0][0].set_ylabel("(arm - MLE) / MLE, same seed")
+    axes[0][0].set_ylabel("ln(arm / MLE), same seed")
     axes[0][1].legend(loc="best", fontsize=8)
     return _save(fig, folder, "paired_differences_by_width",
-                 "Test value-aware error of each arm relative to MLE's at the same seed (same environment, data and "
+                 "Log ratio of each arm's test value-aware error to MLE's at the same seed (same environment, data and "
                  "initial model), mean over seeds with paired Student-t 95% intervals. Below 0: the arm's error is "
-                 "lower than MLE's. The verdict reads the VAML intervals against the dashed -10% line.")
+                 "lower than MLE's. The verdict reads the VAML intervals against the dashed line, ln 0.9 (an error "
+                 "10% below MLE's).")
 
 
 # -- models fit on training runs' snapshots (VAML Sec. 5.2) ---------------------------------------------------
