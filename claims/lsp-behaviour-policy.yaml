@@ -53,9 +53,17 @@ experiment:
       notes: >-
         A fresh one-level LSP whose first 1M steps draw a Bernoulli(0.5) per episode to act with the pretrained
         low level or itself, both filling its replay (Sec. 4.2; the probability is not stated: a claim parameter).
+    fresh:
+      algorithm: lsp
+      label: fresh one level (unaided)
+      notes: >-
+        A fresh one-level LSP trained for the arms' steps with no behaviour policy: what the behaviour arm's
+        learner would do unaided. At the reduced budget it repeats the pretraining run (both 50k steps from
+        scratch); at the paper budget the arms' 3M steps are longer than the 1.5M-step low level.
   comparisons:
     - {x: stacked, y: one-level}
     - {x: behaviour, y: one-level}
+    - {x: behaviour, y: fresh}
 metric:
   name: final_return
   last_evals: 3
@@ -105,7 +113,27 @@ verdict:
     stacked policy is reliably better); otherwise inconclusive. The report's stronger "outperforms" is shown by
     the point estimate and by the comparisons against the continued one-level arm, not judged. Written before
     any run of this claim.
+controls:
+  low-level-is-competent:
+    kind: adequacy
+    rule: mean_t.final_return.pretrain.ant-v5.point >= 1000
+    rationale: >-
+      The report's explanation needs "a good behaviour policy" (Secs. 3.3, 4.2): a low level "close to the
+      optimal policy". An Ant-v5 that stays healthy through the 1000-step episode earns 1000 from the healthy
+      reward alone (1 per step; Gymnasium's Ant-v5 defaults); a low level whose mean final return is below that
+      falls early or spends more on control than it gains by moving, and neither the stacked level nor the
+      behaviour arm can be expected to profit from it, so the comparison would test the budget, not the claim.
+      Checked on Ant, the task every budget runs (the paper budget's Humanoid is not checked by it).
 amendments:
+  - date: "2026-12-16"
+    what: >-
+      Control low-level-is-competent added; an unaided fresh one-level arm (fresh) and the comparison behaviour
+      vs fresh added, reported, not judged; every LSP run also reports its stochastic policy's final return
+      (final_return_stochastic) beside the curve's best-of-100-by-Q one.
+    why: >-
+      An audit found the first reduced result ("contradicted") mostly a matter of budget: the low level had
+      learned little in 50k steps (final return 214), and the behaviour arm's -166 sat below an unaided fresh
+      LSP of equal length, which no rule looked at. Those results were seen; the rules are unchanged.
   - date: "2026-12-16"
     what: >-
       contradicted_if gained `and probability_of_improvement.ci_low < 0.4` (it was `ci_high < 0.5` alone).

@@ -184,6 +184,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
 
     scalars = _scalar_intervals(claim, runs, conditions, tasks, reps, label, statistics, sources)
     paired = _paired_intervals(claim, runs, conditions, pairs, tasks, statistics, sources)
+    _data_condition_means(claim, runs, tasks, statistics, sources)
     tables = _tables(claim, runs, conditions, tasks, reps, label)
     curves = sample_efficiency = profile = data_curves = None
     data = claim.experiment.data_condition
@@ -353,6 +354,22 @@ def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
                     result.setdefault(family, {}).setdefault(name, {}).setdefault(f"{x}.{y}", {})[slug] = \
                         interval.as_dict()
     return result
+
+
+def _data_condition_means(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], tasks: list[str],
+                          statistics: dict[str, float], sources: dict[str, Source]) -> None:
+    """`mean_t.<scalar>.<data condition>.<task>`: what the arms build on, for controls such as "the pretrained
+    low level is competent" (the data condition is not compared, so it has no other statistics)."""
+    data = claim.experiment.data_condition
+    if data is None:
+        return
+    for t in tasks:
+        for name in claim.scalars_of(data, t):
+            values = list(_by_seed(runs[(data, t)], name).values())
+            interval = t_interval(values)
+            if interval is not None:
+                _add(statistics, f"{T_MEAN}.{name}.{data}.{task_slug(t)}", interval)
+                sources[f"{T_MEAN}.{name}.{data}.{task_slug(t)}"] = Source("t", np.array(values))
 
 
 def _tables(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str],

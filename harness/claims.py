@@ -260,7 +260,7 @@ class Claim(StrictModel):
         algorithm = ALGORITHMS[self.experiment.conditions[condition].algorithm]
         if algorithm.kind == "model_fit_on_runs":
             return SNAPSHOT_FIT_SCALARS
-        return TASKS[task].scalars
+        return TASKS[task].scalars + algorithm.scalars
 
     def tables_of(self, condition: str, task: str) -> tuple[TableSpec, ...]:
         """The per-run tables a (condition, task) run writes."""
@@ -556,13 +556,15 @@ def rule_vocabulary(claim: Claim, budget: Optional[str] = None) -> set[str]:
     conditions = [c for c in (claim.conditions_for(budget) if budget else claim.experiment.conditions)
                   if c != claim.experiment.data_condition]
     tasks = claim.tasks_for(budget) if budget else claim.experiment.tasks
-    scalars = {task_slug(t): (SNAPSHOT_FIT_SCALARS if claim.experiment.kind == "model_fit_on_runs"
-                              else TASKS[t].scalars) for t in tasks if t in TASKS}
+    scalars = {task_slug(t): sorted({s for c in conditions for s in claim.scalars_of(c, t)}) for t in tasks
+               if t in TASKS}
     present = lambda x, y: x in conditions and y in conditions  # noqa: E731
+    data = claim.experiment.data_condition
     return statistic_vocabulary(
         conditions, (compare.x, compare.y) if compare and present(compare.x, compare.y) else None,
         [(p.x, p.y) for p in claim.experiment.comparisons if present(p.x, p.y)],
-        normalized=claim.metric.normalize is not None, scalars=scalars,
+        normalized=claim.metric.normalize is not None, scalars=scalars, data_condition=data,
+        data_scalars={task_slug(t): claim.scalars_of(data, t) for t in tasks if t in TASKS} if data else None,
     )
 
 

@@ -83,6 +83,8 @@ class RunContext:
         # Where per-run tables go: the runner's partial directory, which holds the checkpoint too.
         self.out_dir = out_dir if out_dir is not None else checkpoint_path.parent
         self.curve: list[CurvePoint] = []
+        self.scalars: dict[str, float] = {}
+        """Per-run scalars a training loop reports beyond the curve's (its algorithm declares them)."""
         self.timing: list[tuple[int, float]] = []
         self.resumed_from_step: int | None = None
         self.startup_seconds: float | None = None  # process start to the first env step (None off Linux)
@@ -123,6 +125,15 @@ class RunContext:
         self.timing.append((step, self.elapsed()))
         self.progress.evaluation(step, point.return_mean)
         return point
+
+    def final_return_of(self, act: ActFunction, label: str) -> float:
+        """Mean return of `eval_episodes` episodes with `act` on the evaluation env, re-seeded from (seed, label):
+        an evaluation of the final policy in another mode, kept off the learning curve."""
+        if self._eval_env is None:
+            self._eval_env = self.make_env()
+        returns, _ = run_episodes(self._eval_env, act,
+                                  (derive_seed(self.seed, label, episode) for episode in range(self.eval_episodes)))
+        return float(np.mean(returns))
 
     def tick(self, step: int) -> None:
         if not self._startup_measured:  # once: where /proc is missing, not again on every env step

@@ -164,6 +164,11 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
         "best_return": max(p.return_mean for p in ctx.curve),
         "mean_return": sum(p.return_mean for p in ctx.curve) / len(ctx.curve),
     }
+    declared = get_algorithm(claim.experiment.conditions[spec.condition].algorithm).scalars
+    if sorted(ctx.scalars) != sorted(declared):
+        raise RunError(f"{spec.label()}: the training loop reported scalars {sorted(ctx.scalars)}, its algorithm "
+                       f"declares {sorted(declared)}")
+    scalars.update(ctx.scalars)
     analysis = task_info(spec.task).analysis
     if analysis is not None:
         module_name, function_name = analysis.entry_point.split(":")

@@ -14,7 +14,8 @@ from harness.runspec import config_hash, expand_runs, resolved_config, run_dir
 
 def write_synthetic_runs(claim, budget: str, results: Path, final_return: Callable[[str, int], float],
               git_sha: Callable[[str, int], str] = lambda condition, seed: "0" * 40) -> None:
-    """Write run directories whose metric is `final_return(condition, seed)` (the curve rises to it linearly)."""
+    """Write run directories whose metric is `final_return(condition, seed)` (the curve rises to it linearly);
+    every other scalar the run declares takes the same value."""
     for spec in expand_runs(claim, budget):
         config = resolved_config(claim, spec)
         digest = config_hash(config)
@@ -25,7 +26,8 @@ def write_synthetic_runs(claim, budget: str, results: Path, final_return: Callab
         summary = Summary(claim=claim.id, condition=spec.condition, task=spec.task, seed=spec.seed, budget=budget,
                           config_hash=digest, steps=steps, evaluations=len(curve),
                           metric=MetricValue(name="final_return", value=value),
-                          scalars={"final_return": value, "best_return": value,
+                          scalars={**{name: value for name in claim.scalars_of(spec.condition, spec.task)},
+                                   "final_return": value, "best_return": value,
                                    "mean_return": sum(p.return_mean for p in curve) / len(curve)})
         manifest = Manifest(
             claim=claim.id, condition=spec.condition, algorithm="sac", task=spec.task, env_kwargs={}, seed=spec.seed,

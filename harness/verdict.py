@@ -165,7 +165,8 @@ def rule_statistics(rule: Rule) -> set[str]:
 
 def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | None,
                          pairs: Iterable[tuple[str, str]] = (), normalized: bool = False,
-                         scalars: Mapping[str, Iterable[str]] | None = None) -> set[str]:
+                         scalars: Mapping[str, Iterable[str]] | None = None, data_condition: str | None = None,
+                         data_scalars: Mapping[str, Iterable[str]] | None = None) -> set[str]:
     """The statistics stats.json provides for a claim, hence the names its rules may use.
 
     Per condition: `iqm|mean|median.<c>.<field>` (and `optimality_gap.<c>.<field>` on normalized scores).
@@ -175,6 +176,8 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
     `<scalar>.<c>.<task slug>.<field>` (`scalars` maps task slug -> its scalar names), the same with a Student-t
     interval `mean_t.<scalar>.<c>.<task slug>.<field>`, and for every pair the paired per-seed difference
     `paired_difference.<scalar>.<x>.<y>.<task slug>.<field>` (and `paired_log_ratio.…`, `paired_relative_difference.…`).
+    The data condition (not compared) gets only `mean_t.<scalar>.<data condition>.<task slug>.<field>` for each of
+    `data_scalars`.
     """
     conditions = list(conditions)
     aggregates = PER_CONDITION_AGGREGATES if normalized else PER_CONDITION_AGGREGATES[:3]
@@ -185,6 +188,9 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
                   for c in conditions for f in INTERVAL_FIELDS}
         names |= {f"{p}.{s}.{x}.{y}.{task}.{f}" for p in PAIRED_BY_SEED for s in task_scalars for x, y in all_pairs
                   for f in INTERVAL_FIELDS}
+    if data_condition is not None:
+        names |= {f"{T_MEAN}.{s}.{data_condition}.{task}.{f}" for task, task_scalars in (data_scalars or {}).items()
+                  for s in task_scalars for f in INTERVAL_FIELDS}
     names |= {f"{p}.{x}.{y}.{f}" for p in PAIRWISE for x, y in all_pairs for f in INTERVAL_FIELDS}
     if primary:
         names |= {f"{p}.{f}" for p in PAIRWISE for f in INTERVAL_FIELDS}

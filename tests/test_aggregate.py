@@ -276,3 +276,22 @@ def test_on_an_error_metric_improving_means_scoring_lower(tmp_path: Path, claim_
     assert stats["statistics"]["probability_of_improvement.point"] == 1.0  # sac's errors are all lower
     assert stats["statistics"]["iqm_difference.point"] == pytest.approx(800.0)  # IQM(sb3) - IQM(sac)
     assert stats["verdict"]["outcome"] == "supported"
+
+
+def test_controls_read_the_data_condition_and_a_failed_one_means_not_judged(tmp_path: Path) -> None:
+    # lsp-behaviour-policy's arms build on a pretrained low level (its data condition, never compared): the
+    # control reads that run's mean final return, mean_t.final_return.pretrain.ant-v5 (the t interval over seeds).
+    claim = load_claim(Path(__file__).resolve().parent.parent / "claims" / "lsp-behaviour-policy.yaml")
+    results = tmp_path / "results"
+    fake_runs(claim, "reduced", results, lambda c, s: (200.0 + 10 * s) if c == "pretrain" else 500.0 + s)
+    stats = json.loads(aggregate_claim(claim, "reduced", results).read_text())
+    low = stats["statistics"]
+    assert low["mean_t.final_return.pretrain.ant-v5.point"] == pytest.approx(210.0)  # seeds 0, 1, 2
+    half = 4.302653 * 10.0 / 3 ** 0.5  # t_{0.975, 2} s / sqrt(n), s = 10
+    assert low["mean_t.final_return.pretrain.ant-v5.ci_high"] == pytest.approx(210.0 + half, rel=1e-6)
+    assert low["mean_t.final_return_stochastic.fresh.ant-v5.point"] == pytest.approx(501.0)
+    control = next(c for c in stats["controls"] if c["name"] == "low-level-is-competent")
+    assert control["passed"] is False
+    assert stats["verdict"]["outcome"] == "not judged" and "low-level-is-competent" in stats["verdict"]["text"]
+    assert "pretrain" not in stats["conditions"]  # reported for controls only, not compared
+

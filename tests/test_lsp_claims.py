@@ -105,11 +105,16 @@ def test_arms_refuse_a_missing_pretraining_run_then_build_on_it_reproducibly(tmp
         assert (pre / FINAL_STATE_FILE).is_file()
         arms = {arm: run_one(claim, _spec(arm), tmp_path / results, show_progress=False)
                 for arm in ("one-level", "stacked", "behaviour")}
-    for arm, path in arms.items():
+    for arm, path in {"pretrain": pre, **arms}.items():
         record = read_run(path)  # sealed, with the step count of the arms (not the pretraining's)
-        assert record.curve[-1].step == 200 and not (path / FINAL_STATE_FILE).exists()
+        assert record.curve[-1].step == (300 if arm == "pretrain" else 200)
+        assert (path / FINAL_STATE_FILE).exists() == (arm == "pretrain")
         twin = tmp_path / "a" / path.relative_to(tmp_path / "b")
         assert (path / "curve.csv").read_bytes() == (twin / "curve.csv").read_bytes(), arm
+        # The stochastic policy's final return beside the curve's best-of-100-by-Q one, as reproducible.
+        stochastic = record.summary.scalars["final_return_stochastic"]
+        assert stochastic == read_run(twin).summary.scalars["final_return_stochastic"], arm
+        assert stochastic != record.summary.scalars["final_return"], arm  # another mode, another number
 
 
 @pytest.mark.slow

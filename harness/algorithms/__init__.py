@@ -30,6 +30,8 @@ class Algorithm:
     description: str
     tables: tuple[TableSpec, ...] = ()
     """Per-run tables the algorithm writes whatever the task (aggregated with the task's own)."""
+    scalars: tuple[str, ...] = ()
+    """Per-run scalars the algorithm reports whatever the task (through RunContext.scalars)."""
 
     def load_train(self) -> Callable:
         module_name, function_name = self.entry_point.split(":")
@@ -40,6 +42,10 @@ MODEL_FITS_TABLE = TableSpec(
     "model_fits", keys=("step",), values=("value_aware_error", "nll", "mean_std", "epochs", "mle_coefficient"),
 )
 """mbac: one row per model refit, held-out scores under the agent's current soft value (the report's Fig. 3)."""
+
+LSP_SCALARS = ("final_return_stochastic",)
+"""lsp: its curve evaluates the best of 100 sampled actions by the critics (the authors' deterministic mode);
+this is the final policy's own stochastic return, beside it."""
 
 ALGORITHMS: dict[str, Algorithm] = {
     a.name: a
@@ -66,11 +72,13 @@ ALGORITHMS: dict[str, Algorithm] = {
             "lsp", "rl", LSPHyperparameters, "harness.algorithms.lsp:train", True, 60.0,
             "Latent space policy (Haarnoja et al. 2018a): a = tanh(RealNVP(h; s)), h ~ N(0, I), trained with SAC; "
             "fresh, continued from the claim's pretrained run, or with that run as behaviour policy.",
+            scalars=LSP_SCALARS,
         ),
         Algorithm(
             "lsp_stacked", "rl", StackedLSPHyperparameters, "harness.algorithms.lsp:train_stacked", True, 50.0,
             "A new LSP level on the env with the claim's pretrained LSP frozen inside it (its latent is the "
             "action): the LSP report's stacked two-level policy.",
+            scalars=LSP_SCALARS,
         ),
         Algorithm(
             "vaml_snapshot_fit", "model_fit_on_runs", SnapshotFitHyperparameters,

@@ -29,6 +29,7 @@ from harness.algorithms.sac import SACAgent
 from harness.algorithms.tanh_gaussian import tanh_log_det_jacobian
 from harness.hyperparameters import LSPHyperparameters, StackedLSPHyperparameters
 from harness.run_context import FINAL_STATE_FILE, RunContext
+from harness.seeding import derive_seed
 
 _LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
 
@@ -164,8 +165,10 @@ def train(ctx: RunContext, hp: LSPHyperparameters) -> LSPAgent:
         else:
             behaviour = Behaviour(_stochastic_policy(pretrained.frozen_actor(ctx)), hp.behaviour_probability,
                                   hp.behaviour_steps)
-    return train_off_policy(ctx, hp, lambda obs_dim, act_dim: LSPAgent(obs_dim, act_dim, hp, ctx.device), "lsp",
-                            initial_state=initial_state, behaviour=behaviour)
+    agent = train_off_policy(ctx, hp, lambda obs_dim, act_dim: LSPAgent(obs_dim, act_dim, hp, ctx.device), "lsp",
+                             initial_state=initial_state, behaviour=behaviour)
+    _report_stochastic_return(ctx, agent)
+    return agent
 
 
 def train_stacked(ctx: RunContext, hp: StackedLSPHyperparameters) -> LSPAgent:
@@ -173,5 +176,15 @@ def train_stacked(ctx: RunContext, hp: StackedLSPHyperparameters) -> LSPAgent:
 
     low_level = load_pretrained(ctx).frozen_actor(ctx)
     ctx.wrap_env = lambda env: LatentActionWrapper(env, low_level)
-    return train_off_policy(ctx, hp, lambda obs_dim, act_dim: LSPAgent(obs_dim, act_dim, hp, ctx.device),
-                            "lsp-stacked")
+    agent = train_off_policy(ctx, hp, lambda obs_dim, act_dim: LSPAgent(obs_dim, act_dim, hp, ctx.device),
+                             "lsp-stacked")
+    _report_stochastic_return(ctx, agent)
+    return agent
+
+
+def _report_stochastic_return(ctx: RunContext, agent: LSPAgent) -> None:
+    """The curve shows the best of 100 sampled actions by the critics (the authors' deterministic mode); the
+    report does not say which mode its curves show, so the final policy's own stochastic return goes beside it.
+    Its own torch seed, so it does not depend on how training consumed the generator."""
+    torch.manual_seed(derive_seed(ctx.seed, "stochastic-return-torch"))
+    ctx.scalars["final_return_stochastic"] = ctx.final_return_of(agent.act, "stochastic-return")
