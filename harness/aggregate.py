@@ -183,11 +183,12 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
                 sources["probability_of_improvement"] = sources[f"probability_of_improvement.{x}.{y}"]
 
     scalars = _scalar_intervals(claim, runs, conditions, tasks, reps, label, statistics, sources)
-    paired = _paired_intervals(claim, runs, conditions, pairs, tasks, statistics, sources)
-    _data_condition_means(claim, runs, tasks, statistics, sources)
+    paired = _paired_intervals(claim, runs, pairs, tasks, statistics, sources)
+    data = claim.experiment.data_condition
+    # The data condition (what the arms build on) is never compared, but controls may read its means.
+    _t_means(claim, runs, conditions + ([data] if data else []), tasks, statistics, sources)
     tables = _tables(claim, runs, conditions, tasks, reps, label)
     curves = sample_efficiency = profile = data_curves = None
-    data = claim.experiment.data_condition
     if data is not None:  # the training runs behind the models (the VAML report's Fig. 4)
         data_curves, _ = _learning_curves(claim, runs, [data], tasks, None, reps, label)
     if claim.experiment.kind == "rl":
@@ -315,26 +316,32 @@ def _by_seed(records: list[RunRecord], name: str) -> dict[int, float]:
     return {r.summary.seed: float(r.summary.scalars[name]) for r in records}
 
 
-def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str],
-                      pairs: list[tuple[str, str]], tasks: list[str], statistics: dict[str, float],
-                      sources: dict[str, Source]) -> dict[str, Any]:
-    """Per pair, task and scalar both arms report: the mean over seeds of x - y, of log(x / y) (both arms
-    positive) and of (x - y) / |y| at the same seed, with Student-t 95% intervals (paired t). Seeds of one task
-    share the environment, data and initial model across arms, so the per-seed difference removes what the seed
-    alone decides; and with no effect the two arms of a seed are exchangeable, so x - y and log(x / y) are
-    symmetric about their truth however skewed each arm is, where the t interval holds its coverage (simulated
-    in tests/test_stats.py). (x - y) / |y| is not symmetric, so it stays descriptive. Also every scalar's mean
-    with a t interval (`mean_t`). Nothing is written for fewer than two seeds (no interval exists)."""
-    result: dict[str, Any] = {}
+def _t_means(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str],
+             statistics: dict[str, float], sources: dict[str, Source]) -> None:
+    """`mean_t.<scalar>.<c>.<task>`: every scalar's mean over seeds with a Student-t 95% interval; nothing for
+    fewer than two seeds (no interval exists)."""
     for t in tasks:
-        slug = task_slug(t)
         for c in conditions:
             for name in claim.scalars_of(c, t):
                 values = list(_by_seed(runs[(c, t)], name).values())
                 interval = t_interval(values)
                 if interval is not None:
-                    _add(statistics, f"{T_MEAN}.{name}.{c}.{slug}", interval)
-                    sources[f"{T_MEAN}.{name}.{c}.{slug}"] = Source("t", np.array(values))
+                    _add(statistics, f"{T_MEAN}.{name}.{c}.{task_slug(t)}", interval)
+                    sources[f"{T_MEAN}.{name}.{c}.{task_slug(t)}"] = Source("t", np.array(values))
+
+
+def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], pairs: list[tuple[str, str]],
+                      tasks: list[str], statistics: dict[str, float], sources: dict[str, Source]) -> dict[str, Any]:
+    """Per pair, task and scalar both arms report: the mean over seeds of x - y, of log(x / y) (both arms
+    positive) and of (x - y) / |y| at the same seed, with Student-t 95% intervals (paired t). Seeds of one task
+    share the environment, data and initial model across arms, so the per-seed difference removes what the seed
+    alone decides; and with no effect the two arms of a seed are exchangeable, so x - y and log(x / y) are
+    symmetric about their truth however skewed each arm is, where the t interval holds its coverage (simulated
+    in tests/test_t_intervals.py). (x - y) / |y| is not symmetric, so it stays descriptive. Nothing is written
+    for fewer than two seeds (no interval exists)."""
+    result: dict[str, Any] = {}
+    for t in tasks:
+        slug = task_slug(t)
         for x, y in pairs:
             for name in sorted(set(claim.scalars_of(x, t)) & set(claim.scalars_of(y, t))):
                 xs, ys = _by_seed(runs[(x, t)], name), _by_seed(runs[(y, t)], name)
@@ -354,22 +361,6 @@ def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
                     result.setdefault(family, {}).setdefault(name, {}).setdefault(f"{x}.{y}", {})[slug] = \
                         interval.as_dict()
     return result
-
-
-def _data_condition_means(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], tasks: list[str],
-                          statistics: dict[str, float], sources: dict[str, Source]) -> None:
-    """`mean_t.<scalar>.<data condition>.<task>`: what the arms build on, for controls such as "the pretrained
-    low level is competent" (the data condition is not compared, so it has no other statistics)."""
-    data = claim.experiment.data_condition
-    if data is None:
-        return
-    for t in tasks:
-        for name in claim.scalars_of(data, t):
-            values = list(_by_seed(runs[(data, t)], name).values())
-            interval = t_interval(values)
-            if interval is not None:
-                _add(statistics, f"{T_MEAN}.{name}.{data}.{task_slug(t)}", interval)
-                sources[f"{T_MEAN}.{name}.{data}.{task_slug(t)}"] = Source("t", np.array(values))
 
 
 def _tables(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str],

@@ -34,8 +34,9 @@ T_MEAN = "mean_t"
 """A per-run scalar's mean over seeds with a Student-t interval (the plain `<scalar>.<c>.<task>` uses the bootstrap)."""
 CALIBRATED_FAMILIES = ("probability_of_improvement", T_MEAN, "paired_difference", "paired_log_ratio")
 """The families whose CI bounds a rule may read: their coverage at 3-10 seeds is simulated in the suite
-(tests/test_rank_interval.py, tests/test_stats.py). The rest are percentile-bootstrap CIs (rliable's), which cover
-~77% at n = 3, or the mean relative difference, whose t interval covers ~72% on skewed scores: descriptive only."""
+(tests/test_rank_interval.py, tests/test_t_intervals.py). The rest are percentile-bootstrap CIs (rliable's),
+which cover ~77% at n = 3, or the mean relative difference, whose t interval covers ~72% on skewed scores:
+descriptive only."""
 
 _TOKEN = re.compile(
     r"\s*(?:(?P<number>-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
