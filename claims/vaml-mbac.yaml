@@ -80,6 +80,8 @@ budgets:
       through the actor and target critics), so ~2 CPU-hours, ~1 h on 2 cores. Pusher (60k steps, 250
       refits per run) would add ~5.5 CPU-hours at 3 seeds, so the reduced verdict rests on InvertedPendulum,
       where the paper saw no difference; the Pusher half of the claim (MLE better) needs the paper budget.
+      This rerun (corrected model, critic and metric), measured on 2 cores shared with other work: MLE runs
+      19-46 min, reg-VAML 50-75 min (summed wall time of its resumed segments), 4.7 CPU-hours as recorded.
   paper:
     seeds: 4
     steps: {InvertedPendulum-v5: 30000, Pusher-v5: 60000}
