@@ -319,10 +319,13 @@ def _by_seed(records: list[RunRecord], name: str) -> dict[int, float]:
 def _t_means(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str],
              statistics: dict[str, float], sources: dict[str, Source]) -> None:
     """`mean_t.<scalar>.<c>.<task>`: every scalar's mean over seeds with a Student-t 95% interval; nothing for
-    fewer than two seeds (no interval exists)."""
+    fewer than two seeds (no interval exists), nor for a scalar some run lacks (a data run made before its
+    algorithm reported it: a rule reading it then sees it missing)."""
     for t in tasks:
         for c in conditions:
             for name in claim.scalars_of(c, t):
+                if not all(name in r.summary.scalars for r in runs[(c, t)]):
+                    continue
                 values = list(_by_seed(runs[(c, t)], name).values())
                 interval = t_interval(values)
                 if interval is not None:

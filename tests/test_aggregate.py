@@ -294,4 +294,13 @@ def test_controls_read_the_data_condition_and_a_failed_one_means_not_judged(tmp_
     assert control["passed"] is False
     assert stats["verdict"]["outcome"] == "not judged" and "low-level-is-competent" in stats["verdict"]["text"]
     assert "pretrain" not in stats["conditions"]  # reported for controls only, not compared
+    # A data run made before its algorithm reported a scalar: that mean is left out, the rest stay.
+    old_run = next(run_dir(results, s) for s in expand_runs(claim, "reduced") if s.condition == "pretrain")
+    summary = json.loads((old_run / "summary.json").read_text())
+    del summary["scalars"]["final_return_stochastic"]
+    (old_run / "summary.json").write_text(json.dumps(summary))
+    write_checksums(old_run)
+    again = json.loads(aggregate_claim(claim, "reduced", results).read_text())["statistics"]
+    assert "mean_t.final_return_stochastic.pretrain.ant-v5.point" not in again
+    assert again["mean_t.final_return.pretrain.ant-v5.point"] == pytest.approx(210.0)
 
