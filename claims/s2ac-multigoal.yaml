@@ -90,7 +90,27 @@ verdict:
     with more modes": on the asymmetric variant, more than half of S2AC's goal-reaching episodes end on the
     two-goal side (CI above 0.5). Contradicted when any part is clearly reversed: S2AC misses a goal, SAC covers
     at least as many, or S2AC favours the one-goal side.
+controls:
+  exploration-reached-every-goal:
+    kind: adequacy
+    rule: >-
+      mean_t.goals_explored.s2ac.multigoal-v0.point >= 4
+      and mean_t.goals_explored.s2ac.multigoalasymmetric-v0.point >= 3
+    rationale: >-
+      A policy can only favour goals its critic has seen: a goal that training never reached is not in the
+      replay the soft Q-function learns from, so a policy that skips it says nothing about whether S2AC's
+      sampler keeps modes (the claim) and everything about how far exploration got in the budget. So in every
+      S2AC run some training episode must have ended at each goal (goals_explored, from the run's replay: all
+      four on Multi-goal, all three on the asymmetric variant; a mean over seeds at the maximum means every
+      seed). SAC's exploration is not required: its collapse is part of what the claim says.
 amendments:
+  - date: "2026-12-16"
+    what: >-
+      Control exploration-reached-every-goal added (every S2AC run's training reached every goal), with the
+      per-run scalar goals_explored it reads.
+    why: >-
+      An audit asked whether 5k steps (1% of the authors' 500k) can show multimodality at all. The first reduced
+      result ("contradicted": every method reaches one goal per seed) had been seen; the rules are unchanged.
   - date: "2026-12-16"
     what: >-
       Every bound the rules read is the Student-t interval of the same mean over seeds (mean_t.*) instead of

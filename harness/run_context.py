@@ -85,6 +85,9 @@ class RunContext:
         self.curve: list[CurvePoint] = []
         self.scalars: dict[str, float] = {}
         """Per-run scalars a training loop reports beyond the curve's (its algorithm declares them)."""
+        self.replay: Any = None
+        """The finished run's replay (harness.algorithms.replay_buffer.ReplayBuffer), set by the off-policy loop,
+        for an analysis of what training saw (Analysis.reads_replay)."""
         self.timing: list[tuple[int, float]] = []
         self.resumed_from_step: int | None = None
         self.startup_seconds: float | None = None  # process start to the first env step (None off Linux)

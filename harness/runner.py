@@ -174,7 +174,11 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
         module_name, function_name = analysis.entry_point.split(":")
         analyze = getattr(importlib.import_module(module_name), function_name)
         log.info("analysis %s: %d episodes (budget.analysis_episodes)", analysis.name, budget.analysis_episodes)
-        scalars.update(analyze(ctx.make_env, policy, budget.analysis_episodes, spec.seed, work))
+        if analysis.reads_replay and ctx.replay is None:
+            raise RunError(f"{spec.label()}: the analysis {analysis.name} reads the run's replay, which this "
+                           "algorithm's training loop does not keep (only harness/algorithms/off_policy.py's does)")
+        replay = {"replay": ctx.replay} if analysis.reads_replay else {}
+        scalars.update(analyze(ctx.make_env, policy, budget.analysis_episodes, spec.seed, work, **replay))
     steps_run = ctx.total_steps - (ctx.resumed_from_step or 0)
     return Outcome(scalars, ctx.curve, ctx.timing, ctx.elapsed(), steps_run / wall if wall > 0 else 0.0,
                    ctx.resumed_from_step, ctx.startup_seconds)

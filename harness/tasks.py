@@ -43,6 +43,8 @@ class Analysis:
     trained agent (harness.run_context.Policy: `act`, `act_deterministic`, and what else the analysis needs)."""
     scalars: tuple[str, ...]
     tables: tuple[TableSpec, ...] = ()
+    reads_replay: bool = False
+    """Whether the entry point also takes `replay=` (the run's replay buffer: what training saw)."""
 
 
 @dataclass(frozen=True)
@@ -140,8 +142,8 @@ def _goal_coverage(goals: int) -> Analysis:
     return Analysis(
         "goal_coverage", "harness.envs.multigoal:goal_coverage",
         scalars=("reached_fraction", "goal_entropy", "goals_covered", "left_share",
-                 *(f"goal_share_{i}" for i in range(goals))),
-        tables=_GOAL_COVERAGE_TABLES,
+                 *(f"goal_share_{i}" for i in range(goals)), "goals_explored"),
+        tables=_GOAL_COVERAGE_TABLES, reads_replay=True,
     )
 
 

@@ -108,6 +108,7 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
             obs = np.asarray(obs, dtype=np.float32)
             by_behaviour = behaviour_episode(step)
     ctx.save_replay(buffer.state_dict)
+    ctx.replay = buffer
     ctx.save_final_state(lambda: {"agent": agent.state_dict(), "buffer": buffer.state_dict()})
     env.close()
     return agent

@@ -58,14 +58,27 @@ class MultiGoalEnv(gym.Env):
         return self.position.astype(np.float32), reward, terminated, False, {"goal": goal if terminated else -1}
 
 
+def goals_explored(goals: np.ndarray, replay: Any) -> float:
+    """How many goals training reached at least once: the goals within GOAL_RADIUS of a terminal state in the
+    run's replay (an episode terminates only at a goal). A goal never reached in training cannot be in what
+    the critic learned, so a policy that skips it says nothing about whether the algorithm finds modes."""
+    n = replay.size
+    ends = replay.next_obs[:n][replay.terminated[:n] > 0].double().numpy()
+    if ends.size == 0:
+        return 0.0
+    distances = np.linalg.norm(ends[:, None, :] - goals[None, :, :], axis=2)  # (terminal states, goals)
+    return float(np.sum((distances < GOAL_RADIUS + 1e-6).any(axis=0)))
+
+
 def goal_coverage(make_env: Callable[[], gym.Env], policy: Any, episodes: int, seed: int,
-                  out_dir: Path) -> dict[str, float]:
+                  out_dir: Path, replay: Any) -> dict[str, float]:
     """Roll out the stochastic policy: which goals do its episodes end at, and how evenly?
 
     Writes goal_hits.csv (share of episodes ending at each goal) and trajectories.csv (the first
     EXAMPLE_TRAJECTORIES episodes, for the figure). Scalars: reached_fraction, goal_share_<i>, goal_entropy
     (nats, of the distribution over the goals reached), goals_covered (goals with share >= COVERED_SHARE),
-    left_share (of the goal-reaching episodes, those ending at a goal with x < 0; 0.5 when none reach one).
+    left_share (of the goal-reaching episodes, those ending at a goal with x < 0; 0.5 when none reach one);
+    goals_explored (goals that training reached at least once, from the run's replay).
     """
     env = make_env()
     n_goals = len(env.unwrapped.goals)
@@ -102,4 +115,5 @@ def goal_coverage(make_env: Callable[[], gym.Env], policy: Any, episodes: int, s
         "left_share": float(hits[left].sum() / reached) if reached > 0 else 0.5,
     }
     scalars.update({f"goal_share_{i}": float(s) for i, s in enumerate(shares)})
+    scalars["goals_explored"] = goals_explored(env.unwrapped.goals, replay)
     return scalars
