@@ -58,8 +58,9 @@ experiment:
       label: fresh one level (unaided)
       notes: >-
         A fresh one-level LSP trained for the arms' steps with no behaviour policy: what the behaviour arm's
-        learner would do unaided. At the reduced budget it repeats the pretraining run (both 50k steps from
-        scratch); at the paper budget the arms' 3M steps are longer than the 1.5M-step low level.
+        learner would do unaided. Where the arms' steps equal the pretraining's (reduced Ant, 50k; paper
+        Humanoid, 3M) it repeats the pretraining run bit for bit, a cost accepted so that every budget has
+        the arm; on paper Ant the arms' 3M steps are longer than the 1.5M-step low level.
   comparisons:
     - {x: stacked, y: one-level}
     - {x: behaviour, y: one-level}
@@ -91,7 +92,7 @@ budgets:
       behaviour: {behaviour_steps: 16000}
     notes: >-
       Ant only, 3 seeds: a 50k-step low level then 50k steps per arm (the report: 1.5M or 3M, then 3M), the
-      behaviour phase scaled with it (1M of 3M in the report, 16k of 50k here). Four 50k-step runs per seed at
+      behaviour phase scaled with it (1M of 3M in the report, 16k of 50k here). Five 50k-step runs per seed (the pretraining and four arms) at
       about 150 env steps/s on one core (the LSP's 128-unit networks and batch 128 make a step cheaper than
       the harness's 256-unit SAC).
   paper:
@@ -116,14 +117,17 @@ verdict:
 controls:
   low-level-is-competent:
     kind: adequacy
-    rule: mean_t.final_return.pretrain.ant-v5.point >= 1000
+    rule: mean_t.final_return_stochastic.pretrain.ant-v5.point >= 1000
     rationale: >-
       The report's explanation needs "a good behaviour policy" (Secs. 3.3, 4.2): a low level "close to the
       optimal policy". An Ant-v5 that stays healthy through the 1000-step episode earns 1000 from the healthy
       reward alone (1 per step; Gymnasium's Ant-v5 defaults); a low level whose mean final return is below that
       falls early or spends more on control than it gains by moving, and neither the stacked level nor the
       behaviour arm can be expected to profit from it, so the comparison would test the budget, not the claim.
-      Checked on Ant, the task every budget runs (the paper budget's Humanoid is not checked by it).
+      It reads the stochastic policy's return, the mode in which both arms use the low level (the behaviour
+      arm samples it; the stacked level, started as the identity, feeds it a sampled latent), not the curve's
+      best-of-100-by-Q return. Checked on Ant, the task every budget runs (the paper budget's Humanoid is not
+      checked by it).
 amendments:
   - date: "2026-12-16"
     what: >-

@@ -114,7 +114,7 @@ verdict:
     means at every width. Contradicted (VAML has a clear, consistent advantage) when, in either realizability,
     the whole interval lies below ln 0.9 at every width. Supported when, in both realizabilities, at least one
     width shows VAML's advantage to be under 10% (the interval's lower end above ln 0.9): no advantage that is
-    both clear and consistent. The two cannot both hold (at one width an interval cannot lie both above and below -10%).
+    both clear and consistent. The two cannot both hold (at one width an interval cannot lie both above and below ln 0.9).
     Anything else is inconclusive. reg-VAML (reported beside VAML), the NLL gap (a control) and the predicted
     std (the variance-collapse sub-claim) are not judged.
 amendments:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from harness.algorithms import get_algorithm
-from harness.claims import Claim
+from harness.claims import Claim, reads_data_run
 from harness.error_rates import Source, verdict_error_rates
 from harness.results import RunOutputError, RunRecord, dumps_json, read_run, read_table, write_text_atomic
 from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config, run_dir
@@ -57,6 +57,11 @@ def collect_runs(claim: Claim, budget: str, results: Path | str) -> dict[tuple[s
                               f"seed{s.seed}, {s.budget})")
         elif s.config_hash != expected:
             mismatched.append(f"{path}: made with config {s.config_hash}, the claim now gives {expected} (rerun it)")
+        elif spec.condition != claim.experiment.data_condition and (
+                lacking := sorted(set(claim.scalars_of(spec.condition, spec.task)) - set(s.scalars))):
+            # Same configuration, older harness: a scalar added since (the data condition's are read by controls
+            # only, which see a missing one as missing).
+            mismatched.append(f"{path}: made before the harness reported {', '.join(lacking)} (rerun it)")
         else:
             runs[(spec.condition, spec.task)].append(record)
     problems = []
@@ -242,7 +247,8 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         "scalars": scalars,
         "tables": tables,
         "curves": curves,
-        "data_condition": ({"name": data, "label": claim.label(data), "curves": data_curves[data]}
+        "data_condition": ({"name": data, "label": claim.label(data), "curves": data_curves[data],
+                            "readers": [c for c in conditions if reads_data_run(claim, c, budget)]}
                            if data is not None else None),
         "sample_efficiency": sample_efficiency,
         "performance_profile": profile,

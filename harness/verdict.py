@@ -34,8 +34,10 @@ T_MEAN = "mean_t"
 """A per-run scalar's mean over seeds with a Student-t interval (the plain `<scalar>.<c>.<task>` uses the bootstrap)."""
 CALIBRATED_FAMILIES = ("probability_of_improvement", T_MEAN, "paired_difference", "paired_log_ratio")
 """The families whose CI bounds a rule may read: their coverage at 3-10 seeds is simulated in the suite
-(tests/test_rank_interval.py, tests/test_t_intervals.py). The rest are percentile-bootstrap CIs (rliable's),
-which cover ~77% at n = 3, or the mean relative difference, whose t interval covers ~72% on skewed scores:
+(tests/test_rank_interval.py, tests/test_t_intervals.py): 93% or more on normal, skewed and tied scores, except
+the one-sample `mean_t` on skewed values (~83%; exact on normal ones), which no finite distribution-free
+interval for a mean does better. The rest are percentile-bootstrap CIs (rliable's), which cover ~77% at n = 3
+even on normal scores, or the mean relative difference, whose t interval covers ~72% on skewed scores:
 descriptive only."""
 
 _TOKEN = re.compile(
@@ -173,7 +175,7 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
     Per condition: `iqm|mean|median.<c>.<field>` (and `optimality_gap.<c>.<field>` on normalized scores).
     The primary pair (`verdict.compare`): `probability_of_improvement.<field>`, `iqm_difference.<field>`.
     Every pair, primary included: `probability_of_improvement.<x>.<y>.<field>`, `iqm_difference.<x>.<y>.<field>`.
-    Per condition and task, the mean over seeds of every per-run scalar the task reports:
+    Per condition and task, the mean over seeds of every per-run scalar the task or the algorithm reports:
     `<scalar>.<c>.<task slug>.<field>` (`scalars` maps task slug -> its scalar names), the same with a Student-t
     interval `mean_t.<scalar>.<c>.<task slug>.<field>`, and for every pair the paired per-seed difference
     `paired_difference.<scalar>.<x>.<y>.<task slug>.<field>` (and `paired_log_ratio.…`, `paired_relative_difference.…`).

@@ -300,7 +300,16 @@ def test_controls_read_the_data_condition_and_a_failed_one_means_not_judged(tmp_
     del summary["scalars"]["final_return_stochastic"]
     (old_run / "summary.json").write_text(json.dumps(summary))
     write_checksums(old_run)
-    again = json.loads(aggregate_claim(claim, "reduced", results).read_text())["statistics"]
-    assert "mean_t.final_return_stochastic.pretrain.ant-v5.point" not in again
-    assert again["mean_t.final_return.pretrain.ant-v5.point"] == pytest.approx(210.0)
+    again = json.loads(aggregate_claim(claim, "reduced", results).read_text())
+    assert "mean_t.final_return_stochastic.pretrain.ant-v5.point" not in again["statistics"]
+    assert again["statistics"]["mean_t.final_return.pretrain.ant-v5.point"] == pytest.approx(210.0)
+    assert "missing" in again["verdict"]["text"]  # the control reads it: not judged, and says why
+    # A compared arm's run without it is refused, by name: it would leave a hole in every comparison.
+    arm_run = next(run_dir(results, s) for s in expand_runs(claim, "reduced") if s.condition == "fresh")
+    summary = json.loads((arm_run / "summary.json").read_text())
+    del summary["scalars"]["final_return_stochastic"]
+    (arm_run / "summary.json").write_text(json.dumps(summary))
+    write_checksums(arm_run)
+    with pytest.raises(RunOutputError, match="made before the harness reported final_return_stochastic"):
+        aggregate_claim(claim, "reduced", results)
 

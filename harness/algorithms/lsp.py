@@ -185,6 +185,10 @@ def train_stacked(ctx: RunContext, hp: StackedLSPHyperparameters) -> LSPAgent:
 def _report_stochastic_return(ctx: RunContext, agent: LSPAgent) -> None:
     """The curve shows the best of 100 sampled actions by the critics (the authors' deterministic mode); the
     report does not say which mode its curves show, so the final policy's own stochastic return goes beside it.
-    Its own torch seed, so it does not depend on how training consumed the generator."""
-    torch.manual_seed(derive_seed(ctx.seed, "stochastic-return-torch"))
-    ctx.scalars["final_return_stochastic"] = ctx.final_return_of(agent.act, "stochastic-return")
+    Its own torch seed, so it does not depend on how training consumed the generator, inside a forked generator,
+    so what runs after it (an analysis) draws what it drew before this existed. Its episodes are its own
+    (seeded from "stochastic-return"), not the last evaluation's, and final_return averages the last
+    `metric.last_evals` evaluations: compare the two as modes, not episode by episode."""
+    with torch.random.fork_rng():
+        torch.manual_seed(derive_seed(ctx.seed, "stochastic-return-torch"))
+        ctx.scalars["final_return_stochastic"] = ctx.final_return_of(agent.act, "stochastic-return")

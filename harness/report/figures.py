@@ -82,7 +82,7 @@ def _score_axis(stats: dict[str, Any]) -> str:
 def _return_curves(stats: dict[str, Any], folder: Path, name: str, caption: str,
                    pretraining: Optional[dict[str, Any]] = None) -> Figure:
     """Evaluation return per task and condition; with `pretraining` (the data condition's curves) drawn first
-    and every arm shifted to start where it ended."""
+    and every arm that builds on it shifted to start where it ended (an unaided arm starts at 0)."""
     tasks, conditions = stats["tasks"], list(stats["conditions"])
     colors = _palette(conditions)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.4 * len(tasks), 3.4), squeeze=False, layout="constrained")
@@ -95,7 +95,8 @@ def _return_curves(stats: dict[str, Any], folder: Path, name: str, caption: str,
             ax.axvline(offset, color="#444444", lw=0.8, ls=":")
         for c in conditions:
             curve = stats["curves"][c][task]
-            _band(ax, [offset + s for s in curve["steps"]], curve["iqm"], curve["ci_low"], curve["ci_high"],
+            shift = offset if pretraining is None or c in pretraining.get("readers", conditions) else 0
+            _band(ax, [shift + s for s in curve["steps"]], curve["iqm"], curve["ci_low"], curve["ci_high"],
                   colors[c], _label(stats, c))
         ax.set_title(task)
         _steps_axis(ax)
@@ -631,8 +632,9 @@ def pretrained_then_arms(stats: dict[str, Any], folder: Path) -> Optional[Figure
         return None
     return _return_curves(
         stats, folder, "pretrained_then_arms",
-        f"The pretraining run ({data['label']}, grey), then each arm from the step it ended (dotted): the arms' "
-        f"total budgets are equal. IQM over seeds with {_ci_percent(stats)}% CIs (the report's Fig. 8).", data)
+        f"The pretraining run ({data['label']}, grey), then each arm that builds on it from the step it ended "
+        f"(dotted): those arms' total budgets are equal; an unaided arm starts at 0. IQM over seeds with "
+        f"{_ci_percent(stats)}% CIs (the report's Fig. 8).", data)
 
 
 HEADING_MODE_TITLES = {"resampled": "h redrawn every step", "fixed": "h fixed per episode",
