@@ -116,12 +116,10 @@ class RunContext:
 
     def evaluate(self, step: int, act: ActFunction) -> CurvePoint:
         """Run `eval_episodes` episodes with `act` on a separate env re-seeded from (seed, evaluation index)."""
-        if self._eval_env is None:
-            self._eval_env = self.make_env()
-        env = self._eval_env
         index = len(self.curve)
         returns, lengths = run_episodes(
-            env, act, (derive_seed(self.seed, "eval", index, episode) for episode in range(self.eval_episodes))
+            self._evaluation_env(), act,
+            (derive_seed(self.seed, "eval", index, episode) for episode in range(self.eval_episodes)),
         )
         point = CurvePoint(step, float(np.mean(returns)), float(np.std(returns)), float(np.mean(lengths)))
         self.curve.append(point)
@@ -132,11 +130,15 @@ class RunContext:
     def final_return_of(self, act: ActFunction, label: str) -> float:
         """Mean return of `eval_episodes` episodes with `act` on the evaluation env, re-seeded from (seed, label):
         an evaluation of the final policy in another mode, kept off the learning curve."""
-        if self._eval_env is None:
-            self._eval_env = self.make_env()
-        returns, _ = run_episodes(self._eval_env, act,
+        returns, _ = run_episodes(self._evaluation_env(), act,
                                   (derive_seed(self.seed, label, episode) for episode in range(self.eval_episodes)))
         return float(np.mean(returns))
+
+    def _evaluation_env(self):  # type: ignore[no-untyped-def]
+        """The one evaluation env, made on first use (each episode re-seeds it)."""
+        if self._eval_env is None:
+            self._eval_env = self.make_env()
+        return self._eval_env
 
     def tick(self, step: int) -> None:
         if not self._startup_measured:  # once: where /proc is missing, not again on every env step
