@@ -51,6 +51,7 @@ budgets:
     seeds: 5
     notes: "Protocol A2: 5 seeds."
 verdict:
+  confidence: 0.99  # 1 - 0.05 / 5: see the amendment of 2026-12-16
   supported_if: >-
     mean_t.abs_error.svgd.entropy-gaussian.ci_high < 0.34
     and mean_t.abs_error_last.svgd.entropy-gaussian.ci_high < 0.34
@@ -90,6 +91,15 @@ amendments:
       A simulation showed the percentile bootstrap covering ~77% at 3 seeds and ~83% at 5, so its bounds may no
       longer decide a verdict (harness validate refuses them). The t interval covers 95% on normal errors. The
       reduced result (contradicted by both SVGD starts) had been seen; the runs are unchanged.
+  - date: "2026-12-16"
+    what: >-
+      Every interval the rules and controls read is a 99% interval (verdict.confidence:
+      0.99, 1 - 0.05 / 5) instead of a 95% one; the thresholds are unchanged.
+    why: >-
+      Contradicted_if joins five comparisons with `or`, so with each part on its boundary the rule fired wrongly up to 5 times as
+      often as one 95% bound (simulated on normal scores in tests/test_shipped_rule_rates.py: above the 5% aim).
+      Bonferroni's 1 - 0.05 / 5 brings it back under 5%. The reduced results had been seen; the change widens
+      every interval, so it can only turn a verdict into "inconclusive" or "not judged", never into its opposite.
 deviations:
   - Ground truth is analytic for Gaussians and a 200,000-sample Monte-Carlo estimate for mixtures (the notebook
     used 500 samples for both, and its mixture density omitted the dimension in the normalizer).

@@ -74,6 +74,7 @@ budgets:
     analysis_episodes: 500
     notes: The authors' README budget for Multi-goal (500k steps, L = 10).
 verdict:
+  confidence: 0.9833  # 1 - 0.05 / 3: see the amendment of 2026-12-16
   compare: {x: s2ac, y: sac}
   supported_if: >-
     mean_t.goals_covered.s2ac.multigoal-v0.ci_low > 3.5
@@ -119,6 +120,15 @@ amendments:
       The percentile bootstrap covers ~77% at 3 seeds and ~83% at 5 (simulated), so harness validate now
       refuses its bounds in rules. The first reduced result had been seen (its runs are not on this machine, so
       the verdict has not been re-aggregated).
+  - date: "2026-12-16"
+    what: >-
+      Every interval the rules and controls read is a 98.3% interval (verdict.confidence:
+      0.9833, 1 - 0.05 / 3) instead of a 95% one; the thresholds are unchanged.
+    why: >-
+      Contradicted_if joins three comparisons with `or`, so with each part on its boundary the rule fired wrongly up to 3 times as
+      often as one 95% bound (simulated on normal scores in tests/test_shipped_rule_rates.py: above the 5% aim).
+      Bonferroni's 1 - 0.05 / 3 brings it back under 5%. The reduced results had been seen; the change widens
+      every interval, so it can only turn a verdict into "inconclusive" or "not judged", never into its opposite.
 deviations:
   - "Start exactly at the origin, goal radius 0.5, +10 at a goal, 30 steps: the S2AC authors' variant (SQL's original: start N(0, 0.1^2 I), radius 1, no bonus)."
   - "Goal coverage is measured on 100 rollouts of the training-time stochastic policy (a random particle for S2AC, a sample for SAC) after training."

@@ -88,6 +88,7 @@ controls:
       per transition, the whole 95% t-interval over seeds above it. 0.05 nats is the KL of a mean error of 8% of
       the noise's std in every one of the 11 dimensions: below it the two classes fit alike for any purpose.
 verdict:
+  confidence: 0.9833  # 1 - 0.05 / 3: see the amendment of 2026-12-16
   supported_if: >-
     (paired_log_ratio.value_aware_error_realizable.vaml.mle.vaml-artificial-h32.ci_low > -0.10536
      or paired_log_ratio.value_aware_error_realizable.vaml.mle.vaml-artificial-h128.ci_low > -0.10536
@@ -140,6 +141,15 @@ amendments:
       and its t interval covers 95% at 3-10 seeds on normal, skewed and tied errors (tests/test_t_intervals.py);
       harness validate now refuses relative-difference bounds. The reduced result (not judged, the
       misspecification control failed) had been seen; the runs are unchanged.
+  - date: "2026-12-16"
+    what: >-
+      Every interval the rules and controls read is a 98.3% interval (verdict.confidence:
+      0.9833, 1 - 0.05 / 3) instead of a 95% one; the thresholds are unchanged.
+    why: >-
+      Supported_if needs one of three widths with `or`, in each setting, so with each part on its boundary the rule fired wrongly up to 3 times as
+      often as one 95% bound (simulated on normal scores in tests/test_shipped_rule_rates.py: above the 5% aim).
+      Bonferroni's 1 - 0.05 / 3 brings it back under 5%. The reduced results had been seen; the change widens
+      every interval, so it can only turn a verdict into "inconclusive" or "not judged", never into its opposite.
 deviations:
   - >-
     The VAML loss and the reported value-aware error are the authors' halved mean squared value gap,

@@ -109,6 +109,7 @@ controls:
       snapshots, every seed and task) must end by early stopping or by the plateau criterion, not at the epoch
       cap.
 verdict:
+  confidence: 0.9875  # 1 - 0.05 / 4: see the amendment of 2026-12-16
   supported_if: >-
     mean_t.log_error_growth.mle.hopper-v5.ci_low > 0 and mean_t.log_error_growth.mle.walker2d-v5.ci_low > 0
     and paired_log_ratio.value_aware_error_last.vaml.mle.hopper-v5.ci_high < 0
@@ -148,6 +149,15 @@ amendments:
       ratio covers 95% (tests/test_t_intervals.py), and harness validate now refuses relative-difference
       bounds. The reduced result (not judged: a VAML fit hit the epoch cap) had been seen; the runs are
       unchanged.
+  - date: "2026-12-16"
+    what: >-
+      Every interval the rules and controls read is a 98.8% interval (verdict.confidence:
+      0.9875, 1 - 0.05 / 4) instead of a 95% one; the thresholds are unchanged.
+    why: >-
+      Contradicted_if joins four comparisons with `or`, so with each part on its boundary the rule fired wrongly up to 4 times as
+      often as one 95% bound (simulated on normal scores in tests/test_shipped_rule_rates.py: above the 5% aim).
+      Bonferroni's 1 - 0.05 / 4 brings it back under 5%. The reduced results had been seen; the change widens
+      every interval, so it can only turn a verdict into "inconclusive" or "not judged", never into its opposite.
 deviations:
   - "Hopper-v5 and Walker2d-v5 (the report used v3); see the tasks' version notes."
   - >-

@@ -174,10 +174,11 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
     comparisons = []
     # Comparisons read "x improves on y": on an error metric that is x scoring lower, so they see -score.
     better = scores if claim.metric.higher_is_better else {c: -scores[c] for c in conditions}
+    confidence = claim.verdict.confidence  # of the intervals rules read; rliable's descriptive ones stay at 95%
     sources: dict[str, Source] = {}  # what each verdict statistic is computed from, for the error rates
     for x, y in pairs:
-        poi = probability_of_improvement_interval(better[x], better[y])
-        sources[f"probability_of_improvement.{x}.{y}"] = Source("poi", better[x], better[y])
+        poi = probability_of_improvement_interval(better[x], better[y], confidence)
+        sources[f"probability_of_improvement.{x}.{y}"] = Source("poi", better[x], better[y], confidence=confidence)
         diff = iqm_difference(better[x], better[y], reps, f"{label}/iqm_difference/{x}/{y}")
         comparisons.append({"x": x, "y": y, "probability_of_improvement": poi.as_dict(),
                             "iqm_difference": diff.as_dict()})
@@ -188,10 +189,10 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
                 sources["probability_of_improvement"] = sources[f"probability_of_improvement.{x}.{y}"]
 
     scalars = _scalar_intervals(claim, runs, conditions, tasks, reps, label, statistics, sources)
-    paired = _paired_intervals(claim, runs, pairs, tasks, statistics, sources)
+    paired = _paired_intervals(claim, runs, pairs, tasks, statistics, sources, confidence)
     data = claim.experiment.data_condition
     # The data condition (what the arms build on) is never compared, but controls may read its means.
-    _t_means(claim, runs, conditions + ([data] if data else []), tasks, statistics, sources)
+    _t_means(claim, runs, conditions + ([data] if data else []), tasks, statistics, sources, confidence)
     tables = _tables(claim, runs, conditions, tasks, reps, label)
     curves = sample_efficiency = profile = data_curves = None
     if data is not None:  # the training runs behind the models (the VAML report's Fig. 4)
@@ -207,7 +208,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
 
     controls = evaluate_controls({name: (c.kind, c.rule) for name, c in claim.controls.items()}, statistics)
     rationales = {name: c.rationale for name, c in claim.controls.items()}
-    for check in _rank_design_checks(claim, pairs, scores):
+    for check in _rank_design_checks(claim, pairs, scores, confidence):
         controls.append(check)
         rationales[check.name] = RANK_DESIGN_RATIONALE
     verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if, statistics, budget,
@@ -224,6 +225,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         "budget": budget,
         "bootstrap_reps": reps,
         "confidence": CONFIDENCE,
+        "verdict_confidence": confidence,
         "metric": claim.metric.name,
         "normalized": normalized,
         "tasks": tasks,
@@ -261,18 +263,19 @@ RANK_DESIGN_RATIONALE = (
     "n_x), must be at most (1 - confidence) / 2)")
 
 
-def _rank_design_checks(claim: Claim, pairs: list[tuple[str, str]], scores: dict[str, np.ndarray]
-                        ) -> list[ControlResult]:
-    """One check per pair whose P(improvement) a rule reads: can this many runs per arm reach 95% at all?"""
+def _rank_design_checks(claim: Claim, pairs: list[tuple[str, str]], scores: dict[str, np.ndarray],
+                        confidence: float) -> list[ControlResult]:
+    """One check per pair whose P(improvement) a rule reads: can this many runs per arm reach the rules'
+    confidence at all?"""
     checks = []
     for x, y in claim.pairs_read_by_rules():
         if (x, y) not in pairs:
             continue
         sizes = [(scores[x].shape[0], scores[y].shape[0])] * scores[x].shape[1]
-        reason = design_shortfall(sizes)
+        reason = design_shortfall(sizes, confidence)
         checks.append(ControlResult(
-            f"design-can-reach-{100 * CONFIDENCE:.0f}%-{x}-vs-{y}", "adequacy",
-            f"smallest exact p <= {(1 - CONFIDENCE) / 2:.3g}", not reason,
+            f"design-can-reach-{100 * confidence:.3g}%-{x}-vs-{y}", "adequacy",
+            f"smallest exact p <= {(1 - confidence) / 2:.3g}", not reason,
             {"smallest_exact_p": smallest_exact_p(sizes)}, reason))
     return checks
 
@@ -323,8 +326,8 @@ def _by_seed(records: list[RunRecord], name: str) -> dict[int, float]:
 
 
 def _t_means(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str],
-             statistics: dict[str, float], sources: dict[str, Source]) -> None:
-    """`mean_t.<scalar>.<c>.<task>`: every scalar's mean over seeds with a Student-t 95% interval; nothing for
+             statistics: dict[str, float], sources: dict[str, Source], confidence: float) -> None:
+    """`mean_t.<scalar>.<c>.<task>`: every scalar's mean over seeds with a Student-t interval; nothing for
     fewer than two seeds (no interval exists), nor for a scalar some run lacks (a data run made before its
     algorithm reported it: a rule reading it then sees it missing)."""
     for t in tasks:
@@ -333,16 +336,18 @@ def _t_means(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditi
                 if not all(name in r.summary.scalars for r in runs[(c, t)]):
                     continue
                 values = list(_by_seed(runs[(c, t)], name).values())
-                interval = t_interval(values)
+                interval = t_interval(values, confidence)
                 if interval is not None:
                     _add(statistics, f"{T_MEAN}.{name}.{c}.{task_slug(t)}", interval)
-                    sources[f"{T_MEAN}.{name}.{c}.{task_slug(t)}"] = Source("t", np.array(values))
+                    sources[f"{T_MEAN}.{name}.{c}.{task_slug(t)}"] = Source("t", np.array(values),
+                                                                             confidence=confidence)
 
 
 def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], pairs: list[tuple[str, str]],
-                      tasks: list[str], statistics: dict[str, float], sources: dict[str, Source]) -> dict[str, Any]:
+                      tasks: list[str], statistics: dict[str, float], sources: dict[str, Source],
+                      confidence: float) -> dict[str, Any]:
     """Per pair, task and scalar both arms report: the mean over seeds of x - y, of log(x / y) (both arms
-    positive) and of (x - y) / |y| at the same seed, with Student-t 95% intervals (paired t). Seeds of one task
+    positive) and of (x - y) / |y| at the same seed, with Student-t intervals (paired t). Seeds of one task
     share the environment, data and initial model across arms, so the per-seed difference removes what the seed
     alone decides; and with no effect the two arms of a seed are exchangeable, so x - y and log(x / y) are
     symmetric about their truth however skewed each arm is, where the t interval holds its coverage (simulated
@@ -362,11 +367,11 @@ def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
                 if all(ys[k] != 0 for k in seeds):
                     families.append((relative, [(xs[k] - ys[k]) / abs(ys[k]) for k in seeds]))
                 for family, values in families:
-                    interval = t_interval(values)
+                    interval = t_interval(values, confidence)
                     if interval is None:
                         continue
                     _add(statistics, f"{family}.{name}.{x}.{y}.{slug}", interval)
-                    sources[f"{family}.{name}.{x}.{y}.{slug}"] = Source("t", np.array(values))
+                    sources[f"{family}.{name}.{x}.{y}.{slug}"] = Source("t", np.array(values), confidence=confidence)
                     result.setdefault(family, {}).setdefault(name, {}).setdefault(f"{x}.{y}", {})[slug] = \
                         interval.as_dict()
     return result

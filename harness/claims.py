@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import difflib
+import math
 import re
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
@@ -16,7 +17,9 @@ from harness.tasks import (
     CONDITION_NAME, PATH_COMPONENT, SNAPSHOT_FIT_SCALARS, SNAPSHOT_FIT_TABLES, TASKS, TableSpec, task_slug,
 )
 from harness.validation import FieldError
-from harness.rule_logic import can_fail, can_hold, can_hold_together
+from harness.rule_logic import (
+    can_fail, can_hold, can_hold_together, nominal_false_verdict_rate, reads_points_only,
+)
 from harness.verdict import (
     CALIBRATED_FAMILIES, INTERVAL_FIELDS, Rule, RuleError, check_rule, parse_rule, rule_statistics,
     statistic_vocabulary, uncalibrated_bounds,
@@ -190,6 +193,12 @@ class VerdictRules(StrictModel):
     supported_if: str = Field(min_length=1, description="Rule (harness/verdict.py grammar) under which the claim holds.")
     contradicted_if: str = Field(min_length=1, description="Rule under which the claim is contradicted.")
     rationale: str = Field(min_length=1, description="Why these thresholds, written before anything ran.")
+    confidence: float = Field(
+        0.95, gt=0.5, lt=1.0, allow_inf_nan=False,
+        description="Confidence of every interval the rules and controls read (mean_t, paired_difference, "
+        "paired_log_ratio, P(improvement)). A rule whose `or` joins k bounds, each erring at (1 - confidence) / 2 "
+        "on its boundary, errs up to k times as often; validate refuses one above 5%, and 1 - 0.05 / k "
+        "(Bonferroni) keeps it at one bound's 2.5%. The descriptive rliable intervals stay at 95%.")
 
 
 class Control(StrictModel):
@@ -524,6 +533,8 @@ def _check_verdict(claim: Claim) -> None:
             _check_calibrated(parsed[field])
         except RuleError as error:
             raise FieldError(field, str(error)) from None
+    for field in ("verdict.supported_if", "verdict.contradicted_if"):
+        _check_nominal_rate(field, parsed[field], claim.verdict.confidence)
     if can_hold_together(parsed["verdict.supported_if"], parsed["verdict.contradicted_if"]):
         raise FieldError("verdict.contradicted_if", "can hold together with supported_if (some statistics, with "
                          "ci_low <= point <= ci_high, satisfy both): make the rules exclusive")
@@ -534,6 +545,28 @@ def _check_verdict(claim: Claim) -> None:
             if missing:
                 raise FieldError(field, f"names {missing[0]!r}, which budget {budget_name!r} does not produce "
                                  "(its tasks or conditions leave it out): the rule could not be judged there")
+
+
+MAX_NOMINAL_RATE = 0.05
+
+
+def _check_nominal_rate(field: str, rule: Rule, confidence: float) -> None:
+    """Refuse a rule that, with each interval bound erring at its nominal rate, can fire wrongly above 5%:
+    an `or` of several bounds needs a higher verdict.confidence (claims/README.md)."""
+    rate = nominal_false_verdict_rate(rule, confidence)
+    if rate <= MAX_NOMINAL_RATE + 1e-12 or reads_points_only(rule):  # points only: descriptive (a warning)
+        return
+    if rate >= 0.5:
+        raise FieldError(field, f"can fire wrongly {100 * rate:.0f}% of the time: a point estimate on its boundary "
+                         "is a coin flip, so beside interval bounds it must be a bound too (ci_low or ci_high)")
+    low, high = confidence, 0.9999  # the rate falls as the confidence rises: bisect for the least that suffices
+    for _ in range(30):
+        middle = (low + high) / 2
+        low, high = (middle, high) if nominal_false_verdict_rate(rule, middle) > MAX_NOMINAL_RATE else (low, middle)
+    needed = math.ceil(high * 1e4) / 1e4
+    raise FieldError(field, f"can fire wrongly {100 * rate:.1f}% of the time at {100 * confidence:.3g}% intervals "
+                     f"(each bound on its boundary errs {50 * (1 - confidence):.3g}%; its parts join with `or`): "
+                     f"set verdict.confidence to at least {needed:g} (aim: 5%)")
 
 
 def _check_calibrated(rule: Rule) -> None:

@@ -13,8 +13,10 @@ from pathlib import Path
 from typing import Sequence
 
 from harness.claims import BUDGET_NAMES, Claim, ClaimError, claim_paths, load_claim
+from harness.rule_logic import reads_points_only
 from harness.seeding import MATMUL_PRECISIONS
 from harness.tasks import PATH_COMPONENT
+from harness.verdict import parse_rule
 
 BAD_INPUT = 2
 
@@ -55,14 +57,17 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def design_warnings(claim: Claim) -> list[str]:
-    """Budgets at which a rule reading P(improvement) can only give "not judged" (valid, but worth knowing
-    before anything runs)."""
+    """Budgets at which a rule reading P(improvement) can only give "not judged", and rules of point estimates
+    only (valid, but worth knowing before anything runs)."""
     from harness.rank_interval import design_shortfall
 
-    warnings = []
+    warnings = [f"verdict.{name}: reads point estimates only, so no interval guards it against seed noise (a "
+                "noisy point on its boundary is a coin flip): its verdict describes these runs"
+                for name in ("supported_if", "contradicted_if")
+                if reads_points_only(parse_rule(getattr(claim.verdict, name)))]
     for budget in ("reduced", "paper"):
         seeds, tasks = claim.budget(budget).seeds, len(claim.tasks_for(budget))
-        shortfall = design_shortfall([(seeds, seeds)] * tasks)
+        shortfall = design_shortfall([(seeds, seeds)] * tasks, claim.verdict.confidence)
         if shortfall:
             warnings += [f"budgets.{budget}: {x} vs {y}: {shortfall}, so its verdict will be not judged"
                          for x, y in claim.pairs_read_by_rules()]

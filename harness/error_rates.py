@@ -8,12 +8,16 @@ claim's numbers of seeds; for P(improvement) each task's pooled runs are split i
 until P(X > Y) in the resampling world reaches the boundary. The statistic is recomputed on every draw exactly
 as the aggregation computes it (the same interval method), and the comparison evaluated.
 
-A rule's rate combines its comparisons' rates: `a and b` can only fire wrongly where a part that is false fires,
-so the rate is at most the largest part's; `a or b` at most the sum (a union bound). Comparisons that exclude
-nothing (`ci_low <= 0.3` beside a `ci_high < 0.5`: "not established") and comparisons of two statistics are not
-simulated, nor are statistics whose runs show no spread at all: inside `and` they are left out (which can only
-overstate the rate), inside `or` the rule's rate is unknown. Rates are upper bounds in that sense, estimated from the observed spread, so a design with 3 seeds
-resamples from 3 values: a rough guide, which the report says.
+A rule's rate is its worst case over the truths it rejects: each comparison is either true (then it may hold
+every time) or false, at worst on its boundary (then it holds as often as simulated), in any combination that
+makes the rule false; the rule is evaluated on the simulated draws for each combination and the largest share
+kept. So `a and b` fires wrongly about as often as its worse part, `a or b` about as often as either part
+(1 - (1 - r_a)(1 - r_b) where their draws are independent; parts are simulated independently, exact where they
+read different runs). Comparisons that exclude nothing (`ci_low <= 0.3` beside a `ci_high < 0.5`: "not
+established"), comparisons of two statistics and statistics whose runs show no spread at all are taken to hold
+every time, which can only overstate the rate; where that alone makes the rule fire, its rate is unknown.
+Rates are estimated from the observed spread, so a design with 3 seeds resamples from 3 values: a rough guide,
+which the report says.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ from scipy import stats as scipy_stats
 
 from harness.rank_interval import probability_of_improvement_interval
 from harness.stats import CONFIDENCE
+from harness.rule_logic import evaluate, falsifying_truths, leaves, rejects_a_hypothesis
 from harness.verdict import COMPARATORS, Comparison, Rule, oriented, parse_rule
 
 SIMULATIONS = 1000
@@ -36,27 +41,21 @@ BOOTSTRAP_INNER = 200  # per simulated data set, for the bootstrap-interval fami
 @dataclass(frozen=True)
 class Source:
     """What a statistic is computed from: `kind` "t" (Student-t over per-seed values), "bootstrap" (percentile
-    bootstrap of the mean of per-seed values) or "poi" (P(improvement) of two `(runs, tasks)` matrices)."""
+    bootstrap of the mean of per-seed values) or "poi" (P(improvement) of two `(runs, tasks)` matrices).
+    `seeds`: how many seeds each simulated data set has; by default as many as there are values (the claim's
+    design), fewer when the values are a large pool standing for a distribution."""
 
     kind: str
     values: np.ndarray
     other: Optional[np.ndarray] = None
+    seeds: Optional[int] = None
+    confidence: float = CONFIDENCE  # of the t and P(improvement) intervals; the bootstrap's is rliable's 95%
 
 
-def _excludes(field: str, comparator: str) -> bool:
-    """Whether `field comparator number` rejects a hypothesis: a lower bound above it, an upper bound below it,
-    or a point estimate on either side. `ci_low <= b` and `ci_high >= b` reject nothing."""
-    if field == "ci_low":
-        return comparator in (">", ">=")
-    if field == "ci_high":
-        return comparator in ("<", "<=")
-    return field == "point"
-
-
-def _t_bounds(draws: np.ndarray) -> dict[str, np.ndarray]:
+def _t_bounds(draws: np.ndarray, confidence: float) -> dict[str, np.ndarray]:
     n = draws.shape[1]
     mean = draws.mean(axis=1)
-    half = scipy_stats.t.ppf(0.5 + CONFIDENCE / 2, n - 1) * draws.std(axis=1, ddof=1) / math.sqrt(n)
+    half = scipy_stats.t.ppf(0.5 + confidence / 2, n - 1) * draws.std(axis=1, ddof=1) / math.sqrt(n)
     return {"point": mean, "ci_low": mean - half, "ci_high": mean + half}
 
 
@@ -69,25 +68,23 @@ def _bootstrap_bounds(draws: np.ndarray, rng: np.random.Generator) -> dict[str, 
             "ci_high": np.quantile(means, 1 - tail, axis=1)}
 
 
-def _mean_rate(source: Source, field: str, comparator: str, boundary: float, rng: np.random.Generator,
-               simulations: int) -> float:
+def _mean_fires(source: Source, field: str, comparator: str, boundary: float, rng: np.random.Generator,
+                simulations: int) -> np.ndarray:
     values = np.asarray(source.values, dtype=float)
     pool = values - values.mean() + boundary  # the shifted pool: its mean is the boundary
-    draws = pool[rng.integers(0, values.size, (simulations, values.size))]
-    bounds = _t_bounds(draws) if source.kind == "t" else _bootstrap_bounds(draws, rng)
-    return float(np.mean(COMPARATORS[comparator](bounds[field], boundary)))
+    draws = pool[rng.integers(0, values.size, (simulations, source.seeds or values.size))]
+    bounds = _t_bounds(draws, source.confidence) if source.kind == "t" else _bootstrap_bounds(draws, rng)
+    return COMPARATORS[comparator](bounds[field], boundary)
 
 
 def _shift_to(pool: np.ndarray, boundary: float, below: bool) -> float:
     """The shift d for which P(Z > Z' + d) (Z, Z' drawn from the pool, ties half) is nearest the boundary from
     the side the rule's hypothesis holds on: at most it when `below` (a rule rejecting P <= b), else at least."""
-    differences = (pool[:, None] - pool[None, :]).ravel()
+    differences = np.sort((pool[:, None] - pool[None, :]).ravel())
     candidates = np.unique(np.concatenate([differences, differences - 1e-9, differences + 1e-9]))
-
-    def p_at(shift: float) -> float:
-        return float(np.mean(differences > shift) + 0.5 * np.mean(differences == shift))
-
-    achieved = np.array([p_at(s) for s in candidates])
+    above = differences.size - np.searchsorted(differences, candidates, side="right")
+    equal = np.searchsorted(differences, candidates, side="right") - np.searchsorted(differences, candidates)
+    achieved = (above + 0.5 * equal) / differences.size
     allowed = achieved <= boundary + 1e-12 if below else achieved >= boundary - 1e-12
     if not allowed.any():
         return float(candidates[0] if not below else candidates[-1])
@@ -95,29 +92,29 @@ def _shift_to(pool: np.ndarray, boundary: float, below: bool) -> float:
     return float(candidates[index])
 
 
-def _poi_rate(source: Source, field: str, comparator: str, boundary: float, rng: np.random.Generator,
-              simulations: int) -> float:
+def _poi_fires(source: Source, field: str, comparator: str, boundary: float, rng: np.random.Generator,
+               simulations: int) -> np.ndarray:
     x, y = np.asarray(source.values, dtype=float), np.asarray(source.other, dtype=float)
     below = field == "ci_low" or (field == "point" and comparator in (">", ">="))
     pools = [np.concatenate([x[:, t], y[:, t]]) for t in range(x.shape[1])]
     shifts = [_shift_to(pool, boundary, below) for pool in pools]
-    fires = 0
-    for _ in range(simulations):
-        xs = np.column_stack([pool[rng.integers(0, pool.size, x.shape[0])] for pool in pools])
-        ys = np.column_stack([pool[rng.integers(0, pool.size, y.shape[0])] + shift
-                              for pool, shift in zip(pools, shifts)])
-        interval = probability_of_improvement_interval(xs, ys)
-        fires += COMPARATORS[comparator](getattr(interval, field), boundary)
-    return fires / simulations
+    n_x, n_y = (source.seeds, source.seeds) if source.seeds else (x.shape[0], y.shape[0])
+    fires = np.zeros(simulations, dtype=bool)
+    for i in range(simulations):
+        xs = np.column_stack([pool[rng.integers(0, pool.size, n_x)] for pool in pools])
+        ys = np.column_stack([pool[rng.integers(0, pool.size, n_y)] + shift for pool, shift in zip(pools, shifts)])
+        interval = probability_of_improvement_interval(xs, ys, source.confidence)
+        fires[i] = COMPARATORS[comparator](getattr(interval, field), boundary)
+    return fires
 
 
 STRICT = {"<=": "<", ">=": ">", "<": "<", ">": ">"}
 
 
-def comparison_rate(source: Source, field: str, comparator: str, boundary: float, seed: int,
-                    simulations: int = SIMULATIONS) -> Optional[float]:
-    """How often `field comparator boundary` holds with the truth on the boundary; None where the runs show no
-    spread at all (resampling them cannot say how the statistic varies).
+def comparison_fires(source: Source, field: str, comparator: str, boundary: float, seed: int,
+                     simulations: int = SIMULATIONS) -> Optional[np.ndarray]:
+    """Whether `field comparator boundary` holds, on each of `simulations` data sets drawn with the truth on the
+    boundary; None where the runs show no spread at all (resampling them cannot say how the statistic varies).
 
     The comparison is evaluated strictly: `ci_high <= 0` rejects "the mean is above 0", whose least favourable
     truths lie just above 0, where `<=` and `<` fire alike."""
@@ -125,28 +122,77 @@ def comparison_rate(source: Source, field: str, comparator: str, boundary: float
     values = np.concatenate([np.ravel(source.values), np.ravel(source.other if source.other is not None else [])])
     if np.ptp(values) == 0:
         return None
-    rate = _poi_rate if source.kind == "poi" else _mean_rate
-    return rate(source, field, STRICT[comparator], boundary, rng, simulations)
+    fires = _poi_fires if source.kind == "poi" else _mean_fires
+    return fires(source, field, STRICT[comparator], boundary, rng, simulations)
 
 
-def rule_rate(rule: Rule, sources: Mapping[str, Source], seed: int) -> Optional[float]:
-    """Upper bound on the rule's false-verdict rate (see the module docstring); None where it cannot be bounded."""
-    if isinstance(rule, Comparison):
-        found = oriented(rule)
-        if found is None:
-            return None
-        statistic, comparator, boundary = found
-        base, _, field = statistic.rpartition(".")
-        if base not in sources or not _excludes(field, comparator):
-            return None
-        return comparison_rate(sources[base], field, comparator, boundary, seed)
-    parts = [rule_rate(term, sources, seed + i) for i, term in enumerate(rule.terms)]
-    if rule.op == "and":
-        known = [p for p in parts if p is not None]
-        return max(known) if known else None
-    if any(p is None for p in parts):
+def comparison_rate(source: Source, field: str, comparator: str, boundary: float, seed: int,
+                    simulations: int = SIMULATIONS) -> Optional[float]:
+    """The share of `comparison_fires`: how often the comparison holds with the truth on its boundary."""
+    fires = comparison_fires(source, field, comparator, boundary, seed, simulations)
+    return None if fires is None else float(fires.mean())
+
+
+REJECTS_NOTHING = "rejects nothing"
+"""A leaf's outcome for a comparison that holds of the data, not the truth (`ci_low <= 0.3`): never a false
+verdict by itself, it can only stop the rule firing, so it is taken to hold every time."""
+
+
+def combined_rate(rule: Rule, fires: list) -> Optional[float]:
+    """The rule's false-verdict rate from its comparisons' simulated outcomes (`fires`, one per leaf: an array,
+    REJECTS_NOTHING, or None where unknown): the largest share of draws on which the rule holds, over every way of
+    making each comparison true, or false on its boundary, that leaves the rule itself false. A true comparison
+    may hold every time; so may an unknown one, true or false, which makes the rate None wherever it matters."""
+    size = next((f.size for f in fires if isinstance(f, np.ndarray)), 1)
+    always = np.ones(size, dtype=bool)
+    free = [i for i, f in enumerate(fires) if not (isinstance(f, str) and f == REJECTS_NOTHING)]
+    worst = 0.0
+    for truth in falsifying_truths(rule, free):
+        outcomes = [f if isinstance(f, np.ndarray) and not true else always for f, true in zip(fires, truth)]
+        rate = float(evaluate(rule, outcomes, np.logical_and, np.logical_or).mean())
+        if rate == 1.0 and any(fires[i] is None and not truth[i] for i in free):
+            return None  # an unknown comparison, false, is all that makes the rule hold
+        worst = max(worst, rate)
+    return worst
+
+
+def _pair_fires(comparison: Comparison, sources: Mapping[str, Source], seed: int, simulations: int):
+    """`a.f OP b.g` for two mean-type statistics: the truth on the boundary is equal means, so both pools are
+    centred on zero and drawn independently (the arms' runs are separate)."""
+    (left, left_field), (right, right_field) = (str(side).rpartition(".")[::2]
+                                                for side in (comparison.left, comparison.right))
+    if left not in sources or right not in sources or "poi" in (sources[left].kind, sources[right].kind):
         return None
-    return min(1.0, sum(parts))  # type: ignore[arg-type]
+    rng = np.random.default_rng(seed)
+    bounds = []
+    for source in (sources[left], sources[right]):
+        values = np.asarray(source.values, dtype=float)
+        if np.ptp(values) == 0:
+            return None
+        draws = (values - values.mean())[rng.integers(0, values.size, (simulations, source.seeds or values.size))]
+        bounds.append(_t_bounds(draws, source.confidence) if source.kind == "t" else _bootstrap_bounds(draws, rng))
+    return COMPARATORS[STRICT[comparison.comparator]](bounds[0][left_field], bounds[1][right_field])
+
+
+def leaf_fires(comparison: Comparison, sources: Mapping[str, Source], seed: int, simulations: int):
+    """One comparison's simulated outcomes at its boundary, REJECTS_NOTHING, or None where unknown."""
+    if not rejects_a_hypothesis(comparison):
+        return REJECTS_NOTHING
+    found = oriented(comparison)
+    if found is None:
+        return _pair_fires(comparison, sources, seed, simulations)
+    statistic, comparator, boundary = found
+    base, _, field = statistic.rpartition(".")
+    if base not in sources:
+        return None
+    return comparison_fires(sources[base], field, comparator, boundary, seed, simulations)
+
+
+def rule_rate(rule: Rule, sources: Mapping[str, Source], seed: int, simulations: int = SIMULATIONS
+              ) -> Optional[float]:
+    """The rule's false-verdict rate at its worst case (see the module docstring); None where it cannot be bounded."""
+    fires = [leaf_fires(leaf, sources, seed + i, simulations) for i, leaf in enumerate(leaves(rule))]
+    return combined_rate(rule, fires)
 
 
 def verdict_error_rates(rules: Mapping[str, str], sources: Mapping[str, Source], seed: int) -> dict[str, object]:

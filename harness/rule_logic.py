@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import product
-from typing import Iterator, Union
+from typing import Any, Callable, Iterator, Sequence, Union
 
 from harness.verdict import INTERVAL_FIELDS, BoolOp, Comparison, Rule, RuleError
 
@@ -143,3 +143,82 @@ def can_fail(rule: Rule) -> bool:
 
 def can_hold_together(first: Rule, second: Rule) -> bool:
     return can_hold(BoolOp("and", (first, second)))
+
+
+# -- how often a rule can fire wrongly --------------------------------------------------------------------------
+# A rule rejects the truths under which it is false. Its false-verdict rate is the largest chance it holds under
+# any of them: each comparison either true (it may then hold every time) or false, at worst on its boundary
+# (where it holds as often as its interval errs), in every combination that leaves the rule false.
+
+MAX_LEAVES = 16  # the worst case enumerates 2^leaves combinations of true and false comparisons
+
+
+def leaves(rule: Rule) -> list[Comparison]:
+    """The rule's comparisons, left to right: the numbering `evaluate` and `falsifying_truths` use."""
+    return [rule] if isinstance(rule, Comparison) else [leaf for term in rule.terms for leaf in leaves(term)]
+
+
+def evaluate(rule: Rule, outcomes: Sequence[Any], combine_and: Callable, combine_or: Callable) -> Any:
+    """The rule with leaf i replaced by outcomes[i] and `and` / `or` by the given binary functions (booleans,
+    arrays of draws, probabilities of independent events)."""
+    position = iter(range(len(outcomes)))
+
+    def walk(node: Rule) -> Any:
+        if isinstance(node, Comparison):
+            return outcomes[next(position)]
+        parts = [walk(term) for term in node.terms]
+        combine = combine_and if node.op == "and" else combine_or
+        result = parts[0]
+        for part in parts[1:]:
+            result = combine(result, part)
+        return result
+
+    return walk(rule)
+
+
+def rejects_a_hypothesis(comparison: Comparison) -> bool:
+    """Whether the comparison holds of the truth, not only of the data: a lower bound above a number, an upper
+    bound below it, a point on either side, two intervals apart. `ci_low <= b` (not established) rejects
+    nothing: it can only stop a rule firing."""
+    left, op, right = comparison.left, comparison.comparator[0], comparison.right
+    if isinstance(left, float):
+        left, op, right = right, _FLIP[op], left
+    field = str(left).rpartition(".")[2]
+    if isinstance(right, float):
+        return field == "point" or (field, op) in (("ci_low", ">"), ("ci_high", "<"))
+    return (field, op, str(right).rpartition(".")[2]) in (
+        ("ci_high", "<", "ci_low"), ("ci_low", ">", "ci_high"), ("point", "<", "point"), ("point", ">", "point"))
+
+
+def falsifying_truths(rule: Rule, free: Sequence[int]) -> Iterator[list[bool]]:
+    """Every truth value of the comparisons (those not in `free` held true) under which the rule is false."""
+    count = len(leaves(rule))
+    if len(free) > MAX_LEAVES:
+        raise RuleError(f"{len(free)} comparisons are too many to check every way the rule can be wrong "
+                        f"(at most {MAX_LEAVES})")
+    for combination in range(2 ** len(free)):
+        truth = [True] * count
+        for k, leaf in enumerate(free):
+            truth[leaf] = bool(combination >> k & 1)
+        if not evaluate(rule, truth, lambda a, b: a and b, lambda a, b: a or b):
+            yield truth
+
+
+def reads_points_only(rule: Rule) -> bool:
+    """Whether every statistic the rule reads is a point estimate (no interval bound)."""
+    return all(str(side).endswith(".point") for leaf in leaves(rule) for side in (leaf.left, leaf.right)
+               if isinstance(side, str))
+
+
+def nominal_false_verdict_rate(rule: Rule, confidence: float) -> float:
+    """The rule's worst-case false-verdict rate if each interval bound on its boundary errs at (1 - confidence) / 2
+    and each point estimate half the time (a coin flip), independently: exact for normal scores and separate
+    runs. Comparisons that reject nothing add nothing."""
+    parts = leaves(rule)
+    free = [i for i, leaf in enumerate(parts) if rejects_a_hypothesis(leaf)]
+    errs = [0.5 if reads_points_only(leaf) else (1 - confidence) / 2 for leaf in parts]
+    worst = 0.0
+    for truth in falsifying_truths(rule, free):
+        chances = [1.0 if truth[i] else errs[i] for i in range(len(parts))]
+        worst = max(worst, evaluate(rule, chances, lambda a, b: a * b, lambda a, b: 1 - (1 - a) * (1 - b)))
+    return worst

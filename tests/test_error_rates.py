@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.error_rates import Source, comparison_rate, rule_rate
+from harness.error_rates import REJECTS_NOTHING, Source, combined_rate, comparison_fires, comparison_rate, rule_rate
 from harness.verdict import parse_rule
 
 
@@ -34,17 +34,46 @@ def test_probability_of_improvement_rule_at_no_difference() -> None:
     assert rate <= 0.06
 
 
-def test_and_takes_the_largest_part_or_the_sum_and_unknowns_propagate(normal_values: np.ndarray) -> None:
+def test_a_rule_fires_wrongly_as_often_as_its_worst_case_allows() -> None:
+    # Two comparisons' outcomes on four draws. "a and b" is false wherever one part is false; with b true (it may
+    # then hold every time) the rule holds whenever a does: the worse part's rate. "a or b" is false only with both
+    # false, and then holds on any draw where either does.
+    a, b = np.array([True, True, False, False]), np.array([True, False, True, False])
+    assert combined_rate(parse_rule("a.ci_low > 0 and b.ci_low > 0"), [a, b]) == 0.5
+    assert combined_rate(parse_rule("a.ci_low > 0 or b.ci_low > 0"), [a, b]) == 0.75
+    # (a or b) and c with c true every time: as "a or b"; with c on its boundary and rarely firing, lower.
+    c = np.array([False, False, False, True])
+    assert combined_rate(parse_rule("(a.ci_low > 0 or b.ci_low > 0) and c.ci_low > 0"), [a, b, c]) == 0.75
+    # A part that rejects nothing never makes a false verdict: only the other part's rate counts. An unknown part
+    # may hold every time even when false, which leaves either rule's rate unknown.
+    assert combined_rate(parse_rule("a.ci_low > 0 and b.ci_low <= 0"), [a, REJECTS_NOTHING]) == 0.5
+    assert combined_rate(parse_rule("a.ci_low > 0 and b.ci_low > 0"), [a, None]) is None
+    assert combined_rate(parse_rule("a.ci_low > 0 or b.ci_low > 0"), [a, None]) is None
+
+
+def test_rule_rates_come_from_each_comparisons_simulation(normal_values: np.ndarray) -> None:
     sources = {"a.x.t": Source("t", normal_values), "b.x.t": Source("bootstrap", normal_values)}
-    low = rule_rate(parse_rule("a.x.t.ci_low > 10"), sources, seed=5)
-    point = rule_rate(parse_rule("b.x.t.point >= 10"), sources, seed=6)
-    assert rule_rate(parse_rule("a.x.t.ci_low > 10 and b.x.t.point >= 10"), sources, seed=5) == max(low, point)
+    low = comparison_fires(sources["a.x.t"], "ci_low", ">", 10.0, seed=5)
+    point = comparison_fires(sources["b.x.t"], "point", ">=", 10.0, seed=6)  # the second part's seed: 5 + 1
+    assert rule_rate(parse_rule("a.x.t.ci_low > 10 and b.x.t.point >= 10"), sources, seed=5) == \
+        max(low.mean(), point.mean())
     assert rule_rate(parse_rule("a.x.t.ci_low > 10 or b.x.t.point >= 10"), sources, seed=5) == \
-        pytest.approx(min(1.0, low + point))
-    # A comparison that excludes nothing, or of two statistics, is left out of `and` and unknown inside `or`.
-    assert rule_rate(parse_rule("a.x.t.ci_low > 10 and a.x.t.ci_low <= 20"), sources, seed=5) == low
-    assert rule_rate(parse_rule("a.x.t.ci_low > 10 or a.x.t.ci_high < b.x.t.ci_low"), sources, seed=5) is None
-    assert rule_rate(parse_rule("missing.x.t.ci_low > 1"), sources, seed=5) is None
+        pytest.approx((low | point).mean())
+    # A comparison that excludes nothing is left out; one of a statistic the claim does not produce is unknown.
+    assert rule_rate(parse_rule("a.x.t.ci_low > 10 and a.x.t.ci_low <= 20"), sources, seed=5) == low.mean()
+    assert rule_rate(parse_rule("a.x.t.ci_low > 10 and missing.x.t.ci_low > 1"), sources, seed=5) is None
+
+
+def test_two_statistics_compare_at_equal_means() -> None:
+    # Non-overlapping 95% t intervals of two arms with the same mean: rarer than either bound's 2.5%.
+    rng = np.random.default_rng(8)
+    sources = {"a.x.t": Source("t", rng.normal(0.0, 1.0, 400), seeds=5),
+               "b.x.t": Source("t", rng.normal(7.0, 2.0, 400), seeds=5)}
+    separated = rule_rate(parse_rule("a.x.t.ci_high < b.x.t.ci_low"), sources, seed=1, simulations=4000)
+    assert 0.0 < separated < 0.02
+    assert rule_rate(parse_rule("a.x.t.point < b.x.t.point"), sources, seed=1, simulations=4000) == \
+        pytest.approx(0.5, abs=0.04)
+    assert rule_rate(parse_rule("a.x.t.ci_low < b.x.t.ci_high"), sources, seed=1) == 0.0  # rejects nothing
 
 
 def test_runs_without_spread_give_no_rate_and_non_strict_bounds_are_judged_strictly() -> None:

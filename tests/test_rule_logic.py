@@ -11,7 +11,9 @@ from pathlib import Path
 import pytest
 
 from harness.cli import main
-from harness.rule_logic import Atom, can_fail, can_hold, can_hold_together, conjunctions, satisfiable
+from harness.rule_logic import (
+    Atom, can_fail, can_hold, can_hold_together, conjunctions, nominal_false_verdict_rate, satisfiable,
+)
 from harness.verdict import RuleError, parse_rule
 from tests.conftest import TINY_CLAIM, write_claim
 
@@ -105,7 +107,29 @@ def _validate(tmp_path: Path, capsys, **verdict: str) -> tuple[int, str]:  # typ
      "verdict.supported_if: reads 'iqm.sac.ci_low', a bound without calibrated coverage at few seeds"),
     ({"supported_if": "iqm_difference.ci_low > 0 and probability_of_improvement.ci_low > 0.5"},
      "verdict.supported_if: reads 'iqm_difference.ci_low'"),
+    ({"supported_if": "probability_of_improvement.ci_low > 0.5",  # three bounds joined by `or`, at 95% each
+      "contradicted_if": "probability_of_improvement.ci_high < 0.45 or probability_of_improvement.ci_high < 0.4 "
+                         "or probability_of_improvement.ci_high < 0.35"},
+     "verdict.contradicted_if: can fire wrongly 7.3% of the time at 95% intervals (each bound on its boundary errs "
+     "2.5%; its parts join with `or`): set verdict.confidence to at least 0.9661 (aim: 5%)"),
 ])
 def test_validate_refuses_each_defect_in_one_line(tmp_path: Path, capsys, verdict, message) -> None:  # type: ignore[no-untyped-def]
     code, err = _validate(tmp_path, capsys, **verdict)
     assert code == 2 and message in err and len(err.splitlines()) == 1
+
+
+def test_nominal_false_verdict_rate_takes_the_worst_way_to_be_wrong() -> None:
+    rate = lambda text, confidence=0.95: nominal_false_verdict_rate(parse_rule(text), confidence)  # noqa: E731
+    assert rate("a.ci_low > 0") == pytest.approx(0.025)
+    assert rate("a.ci_low > 0 and b.ci_high < 1") == pytest.approx(0.025)  # the other part true: the worse one
+    assert rate("a.ci_low > 0 or b.ci_high < 1") == pytest.approx(1 - 0.975 ** 2)  # both on their boundaries
+    # (a or b) and (c or d): one `or` all on its boundary, the other true.
+    assert rate("(a.ci_low > 0 or b.ci_low > 0) and (c.ci_low > 0 or d.ci_low > 0)") == pytest.approx(1 - 0.975 ** 2)
+    # (a and b) or (c and d): each `and` one false part short.
+    assert rate("(a.ci_low > 0 and b.ci_low > 0) or (c.ci_low > 0 and d.ci_low > 0)") == pytest.approx(1 - 0.975 ** 2)
+    assert rate("a.ci_low > 0 or b.ci_low > 0 or c.ci_low > 0", 1 - 0.05 / 3) < 0.05  # Bonferroni
+    # A point on its boundary is a coin flip; a comparison that rejects nothing adds nothing.
+    assert rate("a.point > 0 or b.ci_low > 0") == pytest.approx(1 - 0.5 * 0.975)
+    assert rate("a.point > 0 and b.point < 1") == pytest.approx(0.5)
+    assert rate("a.ci_high < 0.5 and a.ci_low <= 0.3") == pytest.approx(0.025)
+    assert rate("a.ci_high < b.ci_low or c.ci_low > 0") == pytest.approx(1 - 0.975 ** 2)

@@ -75,6 +75,11 @@ def _ci_percent(stats: dict[str, Any]) -> int:
     return int(round(stats["confidence"] * 100))
 
 
+def _verdict_ci_percent(stats: dict[str, Any]) -> str:
+    """The confidence of the intervals rules read (Student-t, P(improvement)), e.g. "95" or "98.3"."""
+    return f"{100 * stats.get('verdict_confidence', stats['confidence']):.3g}"
+
+
 def _score_axis(stats: dict[str, Any]) -> str:
     return "normalized score" if stats["normalized"] else stats["metric"].replace("_", " ")
 
@@ -171,7 +176,7 @@ def probability_of_improvement(stats: dict[str, Any], folder: Path) -> Optional[
     ax.grid(axis="x", alpha=0.3)
     return _save(fig, folder, "probability_of_improvement",
                  f"Probability that a run of X beats a run of Y on the same task, averaged over tasks, with "
-                 f"{_ci_percent(stats)}% CIs; 0.5 (dashed) means no difference.")
+                 f"{_verdict_ci_percent(stats)}% CIs; 0.5 (dashed) means no difference.")
 
 
 def performance_profile(stats: dict[str, Any], folder: Path) -> Figure:
@@ -235,7 +240,8 @@ def entropy_estimates(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     axes[0][0].legend(loc="best", fontsize=8)
     return _save(fig, folder, "entropy_estimates",
                  "Each sampler's entropy estimate (its headline estimator: the authors' closed form for SVGD, the "
-                 "first-order change of variables for the others), mean over seeds with 95% CIs, against the "
+                 "first-order change of variables for the others), mean over seeds with "
+                 f"{_ci_percent(stats)}% bootstrap CIs, against the "
                  "ground truth (black); symmetric-log axis.")
 
 
@@ -537,7 +543,8 @@ def paired_differences_by_width(stats: dict[str, Any], folder: Path) -> Optional
     axes[0][1].legend(loc="best", fontsize=8)
     return _save(fig, folder, "paired_differences_by_width",
                  "Log ratio of each arm's test value-aware error to MLE's at the same seed (same environment, data and "
-                 "initial model), mean over seeds with paired Student-t 95% intervals. Below 0: the arm's error is "
+                 f"initial model), mean over seeds with paired Student-t {_verdict_ci_percent(stats)}% intervals. "
+                 "Below 0: the arm's error is "
                  "lower than MLE's. The verdict reads the VAML intervals against the dashed line, ln 0.9 (an error "
                  "10% below MLE's).")
 
