@@ -589,8 +589,7 @@ def rule_vocabulary(claim: Claim, budget: Optional[str] = None) -> set[str]:
     conditions = [c for c in (claim.conditions_for(budget) if budget else claim.experiment.conditions)
                   if c != claim.experiment.data_condition]
     tasks = claim.tasks_for(budget) if budget else claim.experiment.tasks
-    scalars = {task_slug(t): sorted({s for c in conditions for s in claim.scalars_of(c, t)}) for t in tasks
-               if t in TASKS}
+    scalars = {task_slug(t): {c: claim.scalars_of(c, t) for c in conditions} for t in tasks if t in TASKS}
     present = lambda x, y: x in conditions and y in conditions  # noqa: E731
     data = claim.experiment.data_condition
     return statistic_vocabulary(

@@ -168,7 +168,8 @@ def rule_statistics(rule: Rule) -> set[str]:
 
 def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | None,
                          pairs: Iterable[tuple[str, str]] = (), normalized: bool = False,
-                         scalars: Mapping[str, Iterable[str]] | None = None, data_condition: str | None = None,
+                         scalars: Mapping[str, Mapping[str, Iterable[str]]] | None = None,
+                         data_condition: str | None = None,
                          data_scalars: Mapping[str, Iterable[str]] | None = None) -> set[str]:
     """The statistics stats.json provides for a claim, hence the names its rules may use.
 
@@ -176,8 +177,9 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
     The primary pair (`verdict.compare`): `probability_of_improvement.<field>`, `iqm_difference.<field>`.
     Every pair, primary included: `probability_of_improvement.<x>.<y>.<field>`, `iqm_difference.<x>.<y>.<field>`.
     Per condition and task, the mean over seeds of every per-run scalar the task or the algorithm reports:
-    `<scalar>.<c>.<task slug>.<field>` (`scalars` maps task slug -> its scalar names), the same with a Student-t
-    interval `mean_t.<scalar>.<c>.<task slug>.<field>`, and for every pair the paired per-seed difference
+    `<scalar>.<c>.<task slug>.<field>`, the same with a Student-t
+    interval `mean_t.<scalar>.<c>.<task slug>.<field>` (`scalars` maps task slug -> condition -> the scalars its
+    runs report), and for every pair and scalar both its arms report the paired per-seed difference
     `paired_difference.<scalar>.<x>.<y>.<task slug>.<field>` (and `paired_log_ratio.…`, `paired_relative_difference.…`).
     The data condition (not compared) gets only `mean_t.<scalar>.<data condition>.<task slug>.<field>` for each of
     `data_scalars`.
@@ -186,11 +188,12 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
     aggregates = PER_CONDITION_AGGREGATES if normalized else PER_CONDITION_AGGREGATES[:3]
     names = {f"{a}.{c}.{f}" for a in aggregates for c in conditions for f in INTERVAL_FIELDS}
     all_pairs = list(pairs) + ([primary] if primary else [])
-    for task, task_scalars in (scalars or {}).items():
-        names |= {f"{prefix}{s}.{c}.{task}.{f}" for prefix in ("", f"{T_MEAN}.") for s in task_scalars
-                  for c in conditions for f in INTERVAL_FIELDS}
-        names |= {f"{p}.{s}.{x}.{y}.{task}.{f}" for p in PAIRED_BY_SEED for s in task_scalars for x, y in all_pairs
-                  for f in INTERVAL_FIELDS}
+    for task, by_condition in (scalars or {}).items():
+        reported = {c: set(by_condition.get(c, ())) for c in conditions}
+        names |= {f"{prefix}{s}.{c}.{task}.{f}" for prefix in ("", f"{T_MEAN}.") for c in conditions
+                  for s in reported[c] for f in INTERVAL_FIELDS}
+        names |= {f"{p}.{s}.{x}.{y}.{task}.{f}" for p in PAIRED_BY_SEED for x, y in all_pairs
+                  for s in reported[x] & reported[y] for f in INTERVAL_FIELDS}
     if data_condition is not None:
         names |= {f"{T_MEAN}.{s}.{data_condition}.{task}.{f}" for task, task_scalars in (data_scalars or {}).items()
                   for s in task_scalars for f in INTERVAL_FIELDS}

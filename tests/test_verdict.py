@@ -113,3 +113,12 @@ def test_smoke_budget_is_never_evidence_whatever_the_numbers() -> None:
     assert verdict.outcome == "smoke"
     assert verdict.text.startswith(SMOKE_TEXT)
     assert verdict.supported_rule_held  # what the rule said is kept, for debugging the plumbing
+
+
+def test_scalar_statistics_exist_only_for_the_conditions_that_report_them() -> None:
+    # Condition a reports x and z, b reports z only: a rule naming b's x, or a's and b's paired x, could never
+    # be judged, so it is not in the vocabulary.
+    names = statistic_vocabulary(["a", "b"], primary=None, pairs=[("a", "b")],
+                                 scalars={"t": {"a": ["x", "z"], "b": ["z"]}})
+    assert {"mean_t.x.a.t.point", "x.a.t.ci_low", "mean_t.z.b.t.point", "paired_log_ratio.z.a.b.t.ci_high"} <= names
+    assert not {"mean_t.x.b.t.point", "x.b.t.point", "paired_difference.x.a.b.t.point"} & names
