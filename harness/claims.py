@@ -456,6 +456,13 @@ def _check_conditions(claim: Claim) -> None:
                 f"{condition.algorithm!r} runs {ALGORITHMS[condition.algorithm].kind!r} experiments, "
                 f"not {claim.experiment.kind!r}",
             )
+        for task in claim.experiment.tasks if claim.experiment.kind == "rl" else ():
+            analysis = TASKS[task].analysis  # rl tasks are checked to exist before this (_check_tasks)
+            if analysis is not None and analysis.reads_replay and not ALGORITHMS[condition.algorithm].keeps_replay:
+                raise FieldError(f"experiment.conditions.{name}.algorithm",
+                                 f"{condition.algorithm!r} keeps no replay buffer, which {task}'s analysis "
+                                 f"{analysis.name} reads (algorithms with keeps_replay: "
+                                 f"{', '.join(a.name for a in ALGORITHMS.values() if a.keeps_replay)})")
 
 
 def _check_subset(field: str, values: list[str] | None, allowed: list[str], what: str) -> None:

@@ -174,9 +174,9 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
         module_name, function_name = analysis.entry_point.split(":")
         analyze = getattr(importlib.import_module(module_name), function_name)
         log.info("analysis %s: %d episodes (budget.analysis_episodes)", analysis.name, budget.analysis_episodes)
-        if analysis.reads_replay and ctx.replay is None:
-            raise RunError(f"{spec.label()}: the analysis {analysis.name} reads the run's replay, which this "
-                           "algorithm's training loop does not keep (only harness/algorithms/off_policy.py's does)")
+        if analysis.reads_replay and ctx.replay is None:  # validate refuses the claim unless keeps_replay says so
+            raise RunError(f"{spec.label()}: the analysis {analysis.name} reads the run's replay, which the "
+                           "training loop did not keep, though its algorithm declares keeps_replay")
         replay = {"replay": ctx.replay} if analysis.reads_replay else {}
         scalars.update(analyze(ctx.make_env, policy, budget.analysis_episodes, spec.seed, work, **replay))
     steps_run = ctx.total_steps - (ctx.resumed_from_step or 0)

@@ -105,6 +105,9 @@ def _mutations():
         ("path traversal id", set_path(["id"], "../escape"), "id: must match [a-z0-9][a-z0-9._-]*"),
         ("eval after the end", set_path(["budgets", "smoke", "eval_every"], 10_000),
          "budgets.smoke.eval_every: is larger than the steps"),
+        ("analysis reads a replay the algorithm does not keep", set_path(["experiment", "tasks"], ["MultiGoal-v0"]),
+         "experiment.conditions.sb3.algorithm: 'sb3_sac' keeps no replay buffer, which MultiGoal-v0's analysis "
+         "goal_coverage reads"),
     ]
 
 

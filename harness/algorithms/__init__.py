@@ -32,6 +32,9 @@ class Algorithm:
     """Per-run tables the algorithm writes whatever the task (aggregated with the task's own)."""
     scalars: tuple[str, ...] = ()
     """Per-run scalars the algorithm reports whatever the task (through RunContext.scalars)."""
+    keeps_replay: bool = False
+    """Whether its training loop leaves its replay buffer on the context (RunContext.replay) for an analysis of
+    what training saw (Analysis.reads_replay): the loops of harness/algorithms/off_policy.py do."""
 
     def load_train(self) -> Callable:
         module_name, function_name = self.entry_point.split(":")
@@ -52,7 +55,7 @@ ALGORITHMS: dict[str, Algorithm] = {
     for a in [
         Algorithm(
             "sac", "rl", SACHyperparameters, "harness.algorithms.sac:train", True, 60.0,
-            "Soft Actor-Critic (Haarnoja et al. 2018b), the harness's own implementation.",
+            "Soft Actor-Critic (Haarnoja et al. 2018b), the harness's own implementation.", keeps_replay=True,
         ),
         Algorithm(
             "sb3_sac", "rl", SB3SACHyperparameters, "harness.algorithms.sb3_sac:train", False, 45.0,
@@ -61,24 +64,25 @@ ALGORITHMS: dict[str, Algorithm] = {
         Algorithm(
             "s2ac", "rl", S2ACHyperparameters, "harness.algorithms.s2ac:train", True, 8.0,
             "Stein Soft Actor-Critic (Messaoud et al. 2024): an SVGD sampler on exp(Q) as the policy.",
+            keeps_replay=True,
         ),
         Algorithm(
             "mbac", "rl", MBACHyperparameters, "harness.algorithms.mbac:train", True, 10.0,
             "Value-aware model-based actor-critic (VAML report, Algorithm 1): SAC with model-sampled critic "
             "targets and an MLE / VAML dynamics model.",
-            tables=(MODEL_FITS_TABLE,),
+            tables=(MODEL_FITS_TABLE,), keeps_replay=True,
         ),
         Algorithm(
             "lsp", "rl", LSPHyperparameters, "harness.algorithms.lsp:train", True, 60.0,
             "Latent space policy (Haarnoja et al. 2018a): a = tanh(RealNVP(h; s)), h ~ N(0, I), trained with SAC; "
             "fresh, continued from the claim's pretrained run, or with that run as behaviour policy.",
-            scalars=LSP_SCALARS,
+            scalars=LSP_SCALARS, keeps_replay=True,
         ),
         Algorithm(
             "lsp_stacked", "rl", StackedLSPHyperparameters, "harness.algorithms.lsp:train_stacked", True, 50.0,
             "A new LSP level on the env with the claim's pretrained LSP frozen inside it (its latent is the "
             "action): the LSP report's stacked two-level policy.",
-            scalars=LSP_SCALARS,
+            scalars=LSP_SCALARS, keeps_replay=True,
         ),
         Algorithm(
             "vaml_snapshot_fit", "model_fit_on_runs", SnapshotFitHyperparameters,
