@@ -40,7 +40,8 @@ def _report(harness_rate: float, sb3_rate: float) -> dict:
         "updates": {"sac_update_ms": 7.0, "sac_floor_ms": 5.0, "sac_at_s2ac_batch_update_ms": 4.0,
                     "s2ac_update_ms": 40.0, "floor_target_ms": 1.0, "floor_critic_ms": 2.0, "floor_actor_ms": 2.0,
                     "s2ac_m": 10.0, "s2ac_svgd_steps": 3.0, "s2ac_batch": 100.0, "gemm_gflops": 100.0,
-                    "sac_update_gflop": 0.5, "sac_at_s2ac_batch_update_gflop": 0.2, "s2ac_update_gflop": 4.0},
+                    "sac_update_gflop": 0.5, "sac_at_s2ac_batch_update_gflop": 0.2, "s2ac_update_gflop": 4.0,
+                    "s2ac_act_ms": 2.0, "s2ac_amortized_act_ms": 0.5},
         "overheads": {"dag_build_s": 2.0, "startup_s": {"median": 2.5}, "aggregate_s": 12.0,
                       "aggregate_shape": "test"},
     }
@@ -55,6 +56,8 @@ def test_checks_compare_each_measurement_with_its_target() -> None:
     assert rows["s2ac_update_over_sac"]["value"] == pytest.approx(40 / 7) and rows["s2ac_update_over_sac"]["met"]
     assert rows["s2ac_update_over_sac_same_batch"]["value"] == pytest.approx(10.0)
     assert not rows["s2ac_update_over_sac_same_batch"]["met"]
+    assert rows["s2ac_unrolled_over_amortized_acting"]["value"] == pytest.approx(4.0)
+    assert rows["s2ac_unrolled_over_amortized_acting"]["met"]  # higher is better: 4x against the paper's 3x
     slower = {row["check"]: row for row in checks(_report(harness_rate=90.0, sb3_rate=80.0))}
     assert not slower["sac_vs_sb3_1_thread"]["met"]
     assert set(rows) == set(TARGETS) - {"sac_vs_sb3_2_threads"}
@@ -80,6 +83,7 @@ def test_bench_runs_end_to_end_and_the_report_shows_it(tmp_path: Path) -> None:
     # Counted, not estimated: S2AC's matmuls (1,000 particle rows, 3 SVGD steps, second derivatives) outnumber
     # SAC's several times over, and both are positive.
     assert bench["updates"]["s2ac_update_gflop"] > 4 * bench["updates"]["sac_update_gflop"] > 0
+    assert bench["updates"]["s2ac_act_ms"] > 0 and bench["updates"]["s2ac_amortized_act_ms"] > 0
     assert 0 < bench["overheads"]["startup_s"]["median"] < 60
     assert "| harness-sac | 1 |" in (out / "bench.md").read_text() and "| check |" in done.stdout
 

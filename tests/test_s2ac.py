@@ -1,10 +1,10 @@
 """S2AC's sampler-policy: the initial-particle constraint, the density bookkeeping, gradients through the
-unrolled SVGD steps (against finite differences), action selection, and the amortized network's speed."""
+unrolled SVGD steps (against finite differences), and action selection. (The amortized network's speed is a
+measurement, not a unit test: `harness bench`.)"""
 
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -160,21 +160,3 @@ def test_an_update_runs_and_changes_the_critic(overrides) -> None:
     restored = _agent(**overrides)
     restored.load_state_dict(agent.state_dict())
     assert all(torch.equal(a, b) for a, b in zip(agent.critic.parameters(), restored.critic.parameters()))
-
-
-def test_amortized_acting_is_at_least_three_times_faster_than_unrolled() -> None:
-    # The paper reports about 3x faster inference; with the code's m = 10 and L = 3 it is ~10x here.
-    hp = dict(n_particles=10, svgd_steps=3)
-    unrolled, amortized = _agent(**hp), _agent(amortized=True, **hp)
-    obs = np.zeros(3, dtype=np.float32)
-
-    def best_time(agent: S2ACAgent) -> float:
-        times = []
-        for _ in range(5):
-            start = time.perf_counter()
-            for _ in range(50):
-                agent.act_deterministic(obs)
-            times.append(time.perf_counter() - start)
-        return min(times)
-
-    assert best_time(unrolled) > 3 * best_time(amortized)

@@ -19,6 +19,7 @@ from torch import nn
 from torch.utils.flop_counter import FlopCounterMode
 
 from harness.algorithms.replay_buffer import ReplayBuffer
+from harness.algorithms.s2ac import S2ACAgent
 from harness.algorithms.sac import SACAgent
 from harness.hyperparameters import SACHyperparameters, SB3SACHyperparameters
 from harness.tasks import make_env
@@ -235,7 +236,6 @@ def update_costs(repeats: int, seed: int, compile_networks: bool = False) -> dic
     """Milliseconds per update of SAC and of S2AC (the s2ac-vs-sac-mujoco claim's conditions, Hopper sizes), the
     floor of a SAC update (its network passes, forward and backward, each timed on its own), and each update's
     arithmetic: its matmul GFLOP and this machine's matmul speed, which bound any implementation from below."""
-    from harness.algorithms.s2ac import S2ACAgent
     from harness.claims import load_claim
     from harness.tasks import task_info
 
@@ -273,8 +273,22 @@ def update_costs(repeats: int, seed: int, compile_networks: bool = False) -> dic
     costs["s2ac_svgd_steps"] = float(s2ac_hp.svgd_steps)
     costs["s2ac_batch"] = float(s2ac_hp.batch_size)
     costs.update(_sac_floor(agents["sac"][0], buffer, sac_hp.batch_size, repeats, rng))
+    costs.update(_s2ac_acting(obs_dim, act_dim, s2ac_hp, repeats, seed))
     if compile_networks:
         costs.update(_sac_compiled_update(obs_dim, act_dim, sac_hp, buffer, repeats, rng))
+    return costs
+
+
+def _s2ac_acting(obs_dim: int, act_dim: int, hp: Any, repeats: int, seed: int) -> dict[str, float]:
+    """Milliseconds per evaluation-time action of S2AC: the unrolled sampler (m particles, L SVGD steps) and the
+    amortized network (the paper's Sec. 3.4, which reports it about 3x faster)."""
+    device = torch.device("cpu")
+    obs = np.zeros(obs_dim, dtype=np.float32)
+    costs = {}
+    for name, amortized in (("s2ac_act_ms", False), ("s2ac_amortized_act_ms", True)):
+        torch.manual_seed(seed)
+        agent = S2ACAgent(obs_dim, act_dim, hp.model_copy(update={"amortized": amortized}), device)
+        costs[name] = _median_ms(lambda: agent.act_deterministic(obs), repeats)
     return costs
 
 

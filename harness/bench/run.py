@@ -33,6 +33,7 @@ TARGETS = {
     "startup_s": 3.0,
     "dag_build_s": 10.0,
     "aggregate_s": 30.0,
+    "s2ac_unrolled_over_amortized_acting": 3.0,  # S2AC paper Sec. 3.4: amortized inference about 3x faster
 }
 
 
@@ -130,8 +131,9 @@ def checks(report: dict[str, Any]) -> list[dict[str, Any]]:
         "startup_s": overheads["startup_s"]["median"],
         "dag_build_s": overheads["dag_build_s"],
         "aggregate_s": overheads["aggregate_s"],
+        "s2ac_unrolled_over_amortized_acting": updates["s2ac_act_ms"] / updates["s2ac_amortized_act_ms"],
     }
-    higher_is_better = {"sac_vs_sb3_1_thread", "sac_vs_sb3_2_threads"}
+    higher_is_better = {"sac_vs_sb3_1_thread", "sac_vs_sb3_2_threads", "s2ac_unrolled_over_amortized_acting"}
     rows = []
     for name, target in TARGETS.items():
         value = measured[name]
@@ -170,6 +172,10 @@ def markdown(report: dict[str, Any]) -> str:
         f"| SAC, batch {int(u['s2ac_batch'])} (the S2AC authors' baseline) | {u['sac_at_s2ac_batch_update_ms']:.2f} |",
         f"| S2AC, m = {int(u['s2ac_m'])}, L = {int(u['s2ac_svgd_steps'])}, batch {int(u['s2ac_batch'])} | "
         f"{u['s2ac_update_ms']:.2f} |",
+    ]
+    lines += [
+        f"| S2AC acting (evaluation), unrolled sampler | {u['s2ac_act_ms']:.2f} |",
+        f"| S2AC acting, amortized network (Sec. 3.4) | {u['s2ac_amortized_act_ms']:.2f} |",
     ]
     if "sac_update_bf16_ms" in u:  # options measured, not defaults
         lines.append(f"| SAC, batch 256, bf16 matmuls (`--matmul-precision medium`) | {u['sac_update_bf16_ms']:.2f} |")
