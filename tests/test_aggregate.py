@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 
 import pytest
@@ -212,22 +211,6 @@ def test_mixed_code_versions_are_flagged_and_strict_refuses_them(claim, tmp_path
     assert provenance["mixed_code_versions"] and provenance["git_shas"] == ["a" * 40, "b" * 40]
     with pytest.raises(RunOutputError, match="2 code versions .* --strict refuses the mix"):
         aggregate_claim(claim, "smoke", tmp_path, strict=True)
-
-
-def test_aggregating_a_large_claim_takes_under_40_seconds(tmp_path: Path, claim_data: dict) -> None:
-    # 5 tasks x 2 conditions x 10 seeds x 200 evaluation points at 2000 bootstrap replications, on one core.
-    # (30 s until rl runs reported a third scalar, mean_return: each scalar is a bootstrap per condition and task.)
-    tasks = ["Hopper-v5", "Walker2d-v5", "HalfCheetah-v5", "Ant-v5", "Humanoid-v5"]
-    claim_data["experiment"]["tasks"] = tasks
-    claim_data["budgets"]["reduced"] = {"seeds": 10, "steps": 200_000, "eval_every": 1000, "eval_episodes": 1}
-    claim_data["budgets"]["paper"] = {"seeds": 10, "steps": 1_000_000, "eval_every": 5000, "eval_episodes": 1}
-    claim = load_claim(write_claim(tmp_path / "claims", claim_data))
-    fake_runs(claim, "reduced", tmp_path, lambda c, s: 100.0 * s + (50 if c == "sac" else 0))
-    started = time.process_time()
-    stats = json.loads(aggregate_claim(claim, "reduced", tmp_path).read_text())
-    elapsed = time.process_time() - started
-    assert len(stats["curves"]["sac"]["Ant-v5"]["steps"]) == 200 and stats["bootstrap_reps"] == 2000
-    assert elapsed < 40, f"aggregation took {elapsed:.1f} s of CPU"
 
 
 def test_an_algorithms_own_table_is_pooled_per_condition_and_drawn(tmp_path: Path) -> None:

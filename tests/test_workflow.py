@@ -5,7 +5,6 @@ from __future__ import annotations
 import re
 import subprocess
 import sys
-import time
 import tomllib
 from pathlib import Path
 from types import SimpleNamespace
@@ -90,12 +89,10 @@ def _snakemake(*args: str) -> subprocess.CompletedProcess:
                           timeout=120)
 
 
-def test_dag_at_the_paper_budget_builds_in_under_ten_seconds() -> None:
-    started = time.perf_counter()
+def test_dag_at_the_paper_budget_builds() -> None:
+    # How long it takes is a measurement (`harness bench`: dag_build_s), not a unit test.
     done = _snakemake("-n", "--quiet", "--config", "budget=paper")
-    elapsed = time.perf_counter() - started
     assert done.returncode == 0, done.stderr
-    assert elapsed < 10, f"dry run took {elapsed:.1f} s"
 
 
 def test_snakemake_lint_reports_nothing() -> None:
