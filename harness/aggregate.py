@@ -14,7 +14,6 @@ from typing import Any
 
 import numpy as np
 
-from harness.algorithms import get_algorithm
 from harness.claims import Claim, reads_data_run
 from harness.error_rates import Source, verdict_error_rates
 from harness.results import RunOutputError, RunRecord, dumps_json, read_run, read_table, write_text_atomic

@@ -140,7 +140,7 @@ class S2ACHyperparameters(Hyperparameters):
     gradient_steps: int = Field(50, ge=1, description=f"Gradient steps per update phase. {S2AC_CODE}.")
     n_particles: int = Field(10, ge=2, le=1000, description=f"SVGD particles per state (m). {S2AC_CODE}.")
     svgd_steps: int = Field(
-        3, ge=0, le=100, description=f"SVGD steps (L): 3 in the authors' MuJoCo README (code default 5; Multi-goal 10)."
+        3, ge=0, le=100, description="SVGD steps (L): 3 in the authors' MuJoCo README (code default 5; Multi-goal 10)."
     )
     svgd_step_size: float = Field(0.1, gt=0, description=f"SVGD step size (epsilon). {S2AC_CODE}.")
     bandwidth: Union[Literal["authors", "median"], float] = Field(
@@ -502,7 +502,7 @@ class LSPHyperparameters(SACHyperparameters):
         None, description=f"Hidden layers (tanh) of each coupling's scale and shift nets; None = one layer of |A| "
         f"units. {LSP_CODE}: policy_s_t_layers 1, policy_s_t_units = |A|."
     )
-    squash: bool = Field(True, description=f"a = tanh(f(h; s)), as the code's RealNVPPolicy(squash=True).")
+    squash: bool = Field(True, description="a = tanh(f(h; s)), as the code's RealNVPPolicy(squash=True).")
     action_prior: Literal["uniform", "normal"] = Field(
         "uniform", description=f"The max-ent objective's action prior: 'uniform' (plain entropy) for an env's "
         f"bounded actions; 'normal' for a higher level whose actions are latents h ~ N(0, I) ({LSP_PROTOCOL})."

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import logging
 
 import numpy as np
 import pytest
 
 from harness.hyperparameters import SACHyperparameters
-from harness.run_context import RunContext
 from harness.seeding import configure_torch, seed_everything
-from tests.stop_at_target import StopAtTarget, TargetReached
+from tests.contexts import StopAtTarget, TargetReached, make_context
 
 pytestmark = pytest.mark.slow
 
@@ -24,12 +22,7 @@ def test_sac_balances_the_inverted_pendulum_within_20k_steps(tmp_path) -> None:
 
     configure_torch(1)
     seed_everything(0)
-    ctx = StopAtTarget(
-        target=950.0,
-        seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=20_000, eval_every=1000, eval_episodes=5,
-        checkpoint_every=10**9, checkpoint_path=tmp_path / "checkpoint.pt", config_hash="learning-test",
-        device="cpu", log=logging.getLogger("test"), show_progress=False,
-    )
+    ctx = make_context(tmp_path, 20_000, context=StopAtTarget, target=950.0, eval_every=1000, eval_episodes=5)
     # Haarnoja et al. 2018b defaults, with the short random start the sac-reference claim uses.
     with pytest.raises(TargetReached) as reached:
         train(ctx, SACHyperparameters(start_steps=1000, update_after=1000))
@@ -48,11 +41,7 @@ def test_s2ac_learns_to_reach_a_multigoal_goal(tmp_path) -> None:
 
     configure_torch(1)
     seed_everything(0)
-    ctx = RunContext(
-        seed=0, env_id="MultiGoal-v0", env_kwargs={}, total_steps=5000, eval_every=1000, eval_episodes=5,
-        checkpoint_every=10**9, checkpoint_path=tmp_path / "checkpoint.pt", config_hash="learning-test",
-        device="cpu", log=logging.getLogger("test"), show_progress=False,
-    )
+    ctx = make_context(tmp_path, 5000, env_id="MultiGoal-v0", eval_every=1000, eval_episodes=5)
     hp = S2ACHyperparameters(start_steps=500, update_after=500, svgd_steps=3, critic_hidden_sizes=(64, 64),
                              q0_hidden_sizes=(64, 64, 64))
     agent = train(ctx, hp)

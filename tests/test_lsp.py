@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import logging
 
 import numpy as np
 import pytest
@@ -13,7 +12,7 @@ from harness.algorithms.off_policy import Behaviour, train_off_policy
 from harness.algorithms.realnvp import ConditionalRealNVP
 from harness.algorithms.replay_buffer import ReplayBuffer
 from harness.hyperparameters import LSPHyperparameters, StackedLSPHyperparameters
-from harness.run_context import RunContext
+from tests.contexts import make_context
 
 
 def _flow(dim: int, seed: int = 0) -> ConditionalRealNVP:
@@ -131,19 +130,11 @@ def test_replay_extend_from_keeps_fifo_order_of_a_wrapped_replay() -> None:
     assert big.reward[:4].tolist() == [2.0, 3.0, 4.0, 5.0]
 
 
-def _context(tmp_path, total_steps: int, env_id: str = "InvertedPendulum-v5", **kwargs) -> RunContext:  # type: ignore[no-untyped-def]
-    return RunContext(
-        seed=0, env_id=env_id, env_kwargs={}, total_steps=total_steps, eval_every=total_steps, eval_episodes=1,
-        checkpoint_every=10**9, checkpoint_path=tmp_path / "checkpoint.pt", config_hash="test", device="cpu",
-        log=logging.getLogger("test"), show_progress=False, **kwargs,
-    )
-
-
 def test_behaviour_phase_mixes_episodes_and_then_stops(tmp_path) -> None:
     hp = LSPHyperparameters(embedding_sizes=(8,), hidden_sizes=(8,), update_after=10**9)  # no updates: fast
     marker = np.full(1, 0.123, dtype=np.float32)  # the behaviour policy's constant action, recognizable in the replay
     behaviour = Behaviour(lambda obs: marker, probability=0.5, steps=400)
-    ctx = _context(tmp_path, 2000, keep_final_state=True)
+    ctx = make_context(tmp_path, 2000, keep_final_state=True)
     train_off_policy(ctx, hp, lambda o, a: LSPAgent(o, a, hp, ctx.device), "lsp", behaviour=behaviour)
     state = torch.load(tmp_path / "final_state.pt", weights_only=False)
     by_behaviour = np.isclose(state["buffer"]["act"][:, 0].numpy(), 0.123)
@@ -160,11 +151,11 @@ def test_behaviour_phase_mixes_episodes_and_then_stops(tmp_path) -> None:
 
 def test_continued_run_starts_from_the_pretrained_agent_and_replay(tmp_path) -> None:
     hp = LSPHyperparameters(embedding_sizes=(8,), hidden_sizes=(8,), start_steps=100, update_after=100)
-    first = _context(tmp_path, 300, keep_final_state=True)
+    first = make_context(tmp_path, 300, keep_final_state=True)
     agent = train_off_policy(first, hp, lambda o, a: LSPAgent(o, a, hp, first.device), "lsp")
     state = torch.load(tmp_path / "final_state.pt", weights_only=False)
     (tmp_path / "next").mkdir()
-    second = _context(tmp_path / "next", 200)
+    second = make_context(tmp_path / "next", 200)
     continued = LSPHyperparameters(embedding_sizes=(8,), hidden_sizes=(8,), initialize_from_pretrained=True)
     seen = {}
 
@@ -195,11 +186,7 @@ def test_a_behaviour_run_resumed_from_its_checkpoint_gives_the_uninterrupted_cur
     def run(folder, crash_at=None):  # type: ignore[no-untyped-def]
         folder.mkdir()
         seed_everything(0)
-        ctx = RunContext(
-            seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=600, eval_every=300, eval_episodes=1,
-            checkpoint_every=200, checkpoint_path=folder / "checkpoint.pt", config_hash="test", device="cpu",
-            log=logging.getLogger("test"), show_progress=False, keep_final_state=True,
-        )
+        ctx = make_context(folder, 600, eval_every=300, checkpoint_every=200, keep_final_state=True)
 
         def crash(agent, step, buffer):  # type: ignore[no-untyped-def]
             if step == crash_at:
@@ -215,11 +202,7 @@ def test_a_behaviour_run_resumed_from_its_checkpoint_gives_the_uninterrupted_cur
         run(tmp_path / "resumed", crash_at=450)
     assert (tmp_path / "resumed" / "checkpoint.pt").exists()
     seed_everything(123)  # whatever the process did since, the checkpoint restores every generator
-    resumed = RunContext(
-        seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=600, eval_every=300, eval_episodes=1,
-        checkpoint_every=200, checkpoint_path=tmp_path / "resumed" / "checkpoint.pt", config_hash="test",
-        device="cpu", log=logging.getLogger("test"), show_progress=False, keep_final_state=True,
-    )
+    resumed = make_context(tmp_path / "resumed", 600, eval_every=300, checkpoint_every=200, keep_final_state=True)
     behaviour = Behaviour(lambda obs: marker, probability=0.5, steps=400)
     train_off_policy(resumed, hp, lambda o, a: LSPAgent(o, a, hp, resumed.device), "lsp", behaviour=behaviour)
     assert resumed.resumed_from_step is not None and resumed.resumed_from_step >= 200

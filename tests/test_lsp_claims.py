@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-import logging
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -128,15 +127,11 @@ def test_lsp_balances_the_inverted_pendulum_within_20k_steps(tmp_path: Path) -> 
     from harness.algorithms.lsp import train
     from harness.hyperparameters import LSPHyperparameters
     from harness.seeding import configure_torch, seed_everything
-    from tests.stop_at_target import StopAtTarget, TargetReached
+    from tests.contexts import StopAtTarget, TargetReached, make_context
 
     configure_torch(1)
     seed_everything(0)
-    ctx = StopAtTarget(
-        target=950.0, seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=20_000, eval_every=1000,
-        eval_episodes=5, checkpoint_every=10**9, checkpoint_path=tmp_path / "checkpoint.pt",
-        config_hash="learning-test", device="cpu", log=logging.getLogger("test"), show_progress=False,
-    )
+    ctx = make_context(tmp_path, 20_000, context=StopAtTarget, target=950.0, eval_every=1000, eval_episodes=5)
     with pytest.raises(TargetReached) as reached:
         train(ctx, LSPHyperparameters(start_steps=1000, update_after=1000, coupling_hidden_sizes=(64,)))
     assert reached.value.mean_return >= 950.0 and reached.value.step <= 20_000

@@ -3,7 +3,6 @@ determinism and resume. (The learning test is tests/test_mbac_learning.py.)"""
 
 from __future__ import annotations
 
-import logging
 import math
 from pathlib import Path
 
@@ -19,6 +18,7 @@ from harness.hyperparameters import MBACHyperparameters
 from harness.run_context import RunContext
 from harness.seeding import configure_torch, seed_everything
 from harness.tasks import make_env
+from tests.contexts import make_context
 
 configure_torch(1)
 
@@ -219,11 +219,8 @@ def _run(folder: Path, hp: MBACHyperparameters, context: type[RunContext] = RunC
          checkpoint_every: int = 10**9) -> tuple[list, str]:
     folder.mkdir(parents=True, exist_ok=True)
     seed_everything(0)
-    ctx = context(
-        seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=700, eval_every=350, eval_episodes=2,
-        checkpoint_every=checkpoint_every, checkpoint_path=folder / "checkpoint.pt", config_hash="mbac-test",
-        device="cpu", log=logging.getLogger("test"), show_progress=False,
-    )
+    ctx = make_context(folder, 700, context=context, eval_every=350, eval_episodes=2,
+                       checkpoint_every=checkpoint_every)
     try:
         train(ctx, hp)
     finally:

@@ -9,7 +9,7 @@ import pytest
 
 from harness.hyperparameters import MBACHyperparameters
 from harness.seeding import configure_torch, seed_everything
-from tests.stop_at_target import StopAtTarget, TargetReached
+from tests.contexts import StopAtTarget, TargetReached, make_context
 
 pytestmark = pytest.mark.slow
 
@@ -26,12 +26,7 @@ def test_mbac_mle_balances_the_inverted_pendulum_within_30k_steps(tmp_path) -> N
 
     configure_torch(1)
     seed_everything(0)
-    ctx = StopAtTarget(
-        target=900.0,
-        seed=0, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=30_000, eval_every=2000, eval_episodes=10,
-        checkpoint_every=10**9, checkpoint_path=tmp_path / "checkpoint.pt", config_hash="learning-test",
-        device="cpu", log=logging.getLogger("test"), show_progress=False,
-    )
+    ctx = make_context(tmp_path, 30_000, context=StopAtTarget, target=900.0, eval_every=2000, eval_episodes=10)
     started = time.perf_counter()
     with pytest.raises(TargetReached) as reached:
         train(ctx, MBACHyperparameters(mle_coefficient=1.0))

@@ -4,8 +4,6 @@ measurement, not a unit test: `harness bench`.)"""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 import torch

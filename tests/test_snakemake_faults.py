@@ -55,6 +55,6 @@ def test_a_run_that_always_fails_is_retried_then_fails_with_its_log_shown(claims
     failed = run_snakemake(project, "--cores", "1", TARGET)
     assert failed.returncode != 0
     assert failed.stdout.count("Trying to restart job") == 2, failed.stdout[-4000:]  # the rule's retries: 2
-    assert f"Logfile results/reduced/logs/tiny/sac/invertedpendulum-v5/seed0.log" in failed.stdout
+    assert "Logfile results/reduced/logs/tiny/sac/invertedpendulum-v5/seed0.log" in failed.stdout
     assert str(blocker.name) in failed.stdout.split("Logfile", 1)[1]  # the run's own error, shown
     assert not (project / TARGET).exists()
