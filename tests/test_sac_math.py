@@ -11,8 +11,17 @@ from torch.distributions import Normal, TanhTransform, TransformedDistribution
 from harness.algorithms.critic_ensemble import EnsembleQ, polyak_update, soft_bellman_target
 from harness.algorithms.replay_buffer import ReplayBuffer
 from harness.algorithms.sac import SACAgent
-from harness.algorithms.tanh_gaussian import TanhGaussianActor, tanh_log_det_jacobian
+from harness.algorithms.tanh_gaussian import TanhGaussianActor, gaussian_log_prob, tanh_log_det_jacobian
 from harness.hyperparameters import SACHyperparameters
+
+
+def test_gaussian_log_prob_from_standardized_noise_matches_torch_distributions() -> None:
+    generator = torch.Generator().manual_seed(1)
+    mean, log_std, x = (torch.randn(4, 3, generator=generator, dtype=torch.float64) for _ in range(3))
+    expected = Normal(mean, log_std.exp()).log_prob(x).sum(-1)
+    assert torch.allclose(gaussian_log_prob((x - mean) / log_std.exp(), log_std), expected, atol=1e-12)
+    assert torch.allclose(gaussian_log_prob(x / 0.5, np.log(0.5)), Normal(0.0, 0.5).log_prob(x).sum(-1), atol=1e-12)
+    assert torch.allclose(gaussian_log_prob(x), Normal(0.0, 1.0).log_prob(x).sum(-1), atol=1e-12)
 
 
 def test_tanh_gaussian_log_prob_matches_torch_distributions() -> None:

@@ -15,7 +15,6 @@ the stacked level are the arms of the report's Sec. 4.2; hyperparameters and sou
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -26,16 +25,11 @@ from torch import nn
 from harness.algorithms.off_policy import Behaviour, train_off_policy
 from harness.algorithms.realnvp import ConditionalRealNVP
 from harness.algorithms.sac import SACAgent
-from harness.algorithms.tanh_gaussian import tanh_log_det_jacobian
+from harness.algorithms.tanh_gaussian import gaussian_log_prob, tanh_log_det_jacobian
 from harness.hyperparameters import LSPHyperparameters, StackedLSPHyperparameters
 from harness.run_context import FINAL_STATE_FILE, RunContext
 from harness.seeding import derive_seed
 
-_LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
-
-
-def standard_normal_log_prob(x: torch.Tensor) -> torch.Tensor:
-    return (-0.5 * x.pow(2) - _LOG_SQRT_2PI).sum(-1)
 
 
 class LatentSpaceActor(nn.Module):
@@ -61,8 +55,8 @@ class LatentSpaceActor(nn.Module):
         return torch.tanh(x), log_det + tanh_log_det_jacobian(x)
 
     def _log_prob(self, latent: torch.Tensor, action: torch.Tensor, log_det: torch.Tensor) -> torch.Tensor:
-        log_prob = standard_normal_log_prob(latent) - log_det
-        return log_prob - standard_normal_log_prob(action) if self.normal_prior else log_prob
+        log_prob = gaussian_log_prob(latent) - log_det
+        return log_prob - gaussian_log_prob(action) if self.normal_prior else log_prob
 
     def sample(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Reparameterized actions (batch, act_dim) and their log-probability (relative to the prior)."""

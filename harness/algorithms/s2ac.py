@@ -25,11 +25,10 @@ from harness.algorithms.off_policy import train_off_policy
 from harness.algorithms.replay_buffer import Transitions
 from harness.algorithms.sac import make_adam
 from harness.algorithms.svgd import rbf_kernel, svgd_unroll
-from harness.algorithms.tanh_gaussian import tanh_log_det_jacobian
+from harness.algorithms.tanh_gaussian import gaussian_log_prob, tanh_log_det_jacobian
 from harness.hyperparameters import S2ACHyperparameters
 from harness.run_context import RunContext
 
-_LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
 
 
 class MLP(nn.Module):
@@ -91,13 +90,13 @@ class S2ACAgent:
         if hp.initial_distribution == "fixed":
             std = math.sqrt(hp.fixed_initial_variance)
             noise = torch.randn(batch, m, d, device=obs.device)
-            log_q0 = (-0.5 * noise.pow(2) - math.log(std) - _LOG_SQRT_2PI).sum(-1)
+            log_q0 = gaussian_log_prob(noise, math.log(std))
             return std * noise, log_q0
         mean, log_std = self.q0(obs).chunk(2, dim=-1)
         std = log_std.clamp(*hp.q0_log_std_bounds).exp().clamp(*hp.q0_std_bounds)
         noise = self._constrained_noise(batch, obs.device)  # (batch, m, d), |noise| < 3 everywhere
         u0 = mean.unsqueeze(1) + std.unsqueeze(1) * noise
-        log_q0 = (-0.5 * noise.pow(2) - torch.log(std).unsqueeze(1) - _LOG_SQRT_2PI).sum(-1)
+        log_q0 = gaussian_log_prob(noise, torch.log(std).unsqueeze(1))
         return u0, log_q0
 
     def _constrained_noise(self, batch: int, device: torch.device) -> torch.Tensor:

@@ -17,9 +17,14 @@ def tanh_log_det_jacobian(pre_tanh: torch.Tensor) -> torch.Tensor:
     return (2.0 * (math.log(2.0) - pre_tanh - nn.functional.softplus(-2.0 * pre_tanh))).sum(-1)
 
 
-def gaussian_log_prob(x: torch.Tensor, mean: torch.Tensor, log_std: torch.Tensor) -> torch.Tensor:
-    """Log-density of a diagonal Gaussian, summed over the last dimension."""
-    return (-0.5 * ((x - mean) / log_std.exp()) ** 2 - log_std - _LOG_SQRT_2PI).sum(-1)
+def gaussian_log_prob(noise: torch.Tensor, log_std: torch.Tensor | float | None = None) -> torch.Tensor:
+    """log N(x; mean, std) of a diagonal Gaussian, summed over the last dimension, from the standardized
+    noise = (x - mean) / std (which samplers have exactly, so no division is needed) and log std (a tensor
+    broadcasting with noise or one number; None for the standard normal)."""
+    log_density = -0.5 * noise.pow(2)
+    if log_std is not None:
+        log_density = log_density - log_std
+    return (log_density - _LOG_SQRT_2PI).sum(-1)
 
 
 class TanhGaussianActor(nn.Module):
@@ -50,8 +55,7 @@ class TanhGaussianActor(nn.Module):
         mean, log_std = self.distribution(obs)
         noise = torch.randn_like(mean)
         pre_tanh = mean + log_std.exp() * noise
-        # log N(u; mean, std) with (u - mean)/std = noise exactly, so no division is needed.
-        log_prob = (-0.5 * noise.pow(2) - log_std - _LOG_SQRT_2PI).sum(-1) - tanh_log_det_jacobian(pre_tanh)
+        log_prob = gaussian_log_prob(noise, log_std) - tanh_log_det_jacobian(pre_tanh)
         return torch.tanh(pre_tanh), log_prob
 
     def deterministic(self, obs: torch.Tensor) -> torch.Tensor:

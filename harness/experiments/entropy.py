@@ -21,6 +21,7 @@ import numpy as np
 import torch
 
 from harness.algorithms.svgd import rbf_kernel, stein_direction, stein_divergence, stein_jacobian
+from harness.algorithms.tanh_gaussian import gaussian_log_prob
 from harness.hyperparameters import (
     DLDHyperparameters, HMCHyperparameters, SamplerHyperparameters, SGLDHyperparameters, SVGDSamplerHyperparameters,
 )
@@ -163,7 +164,7 @@ def _initial(setting: Setting, dim: int, particles: int, generator: torch.Genera
     std = math.sqrt(setting.init_variance)
     noise = torch.randn(particles, dim, generator=generator, dtype=DTYPE)
     x0 = setting.init_mean + std * noise
-    log_q0 = (-0.5 * noise.pow(2) - math.log(std) - 0.5 * math.log(2 * math.pi)).sum(-1)
+    log_q0 = gaussian_log_prob(noise, math.log(std))
     return x0, log_q0
 
 
