@@ -5,11 +5,12 @@ from __future__ import annotations
 import hashlib
 import io
 import logging
-import os
 from pathlib import Path
 from typing import Any
 
 import torch
+
+from harness.results import write_bytes_atomic, write_text_atomic
 
 log = logging.getLogger(__name__)
 
@@ -19,16 +20,11 @@ def _sidecar(path: Path) -> Path:
 
 
 def write_torch_file(path: Path, state: Any) -> str:
-    """torch.save to a temp file, fsync, rename (a reader never sees half a file); returns the SHA-256."""
+    """torch.save, written atomically (write_bytes_atomic); returns the SHA-256."""
     buffer = io.BytesIO()
     torch.save(state, buffer)
     payload = buffer.getvalue()
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "wb") as handle:
-        handle.write(payload)
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(tmp, path)
+    write_bytes_atomic(path, payload)
     return hashlib.sha256(payload).hexdigest()
 
 
@@ -38,9 +34,7 @@ def save_checkpoint(path: Path, state: dict[str, Any]) -> None:
     # Remove the old sidecar first: a checkpoint without a matching sidecar is never trusted.
     sidecar.unlink(missing_ok=True)
     digest = write_torch_file(path, state)
-    tmp_sidecar = sidecar.with_name(f".{sidecar.name}.tmp")
-    tmp_sidecar.write_text(f"{digest}  {path.name}\n")
-    os.replace(tmp_sidecar, sidecar)
+    write_text_atomic(sidecar, f"{digest}  {path.name}\n")
 
 
 def load_checkpoint(path: Path) -> dict[str, Any] | None:

@@ -101,14 +101,19 @@ def dumps_json(data: Any) -> str:
     return json.dumps(data, sort_keys=True, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write via a temporary file and rename, so a reader never sees half a file."""
+def write_bytes_atomic(path: Path, payload: bytes) -> None:
+    """Write to a temporary file beside it, fsync, rename: a reader (or a resumed run) never sees half a file."""
     tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "w", encoding="utf-8", newline="") as handle:
-        handle.write(text)
+    with open(tmp, "wb") as handle:
+        handle.write(payload)
         handle.flush()
         os.fsync(handle.fileno())
     os.replace(tmp, path)
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """write_bytes_atomic of the UTF-8 text, newlines as given."""
+    write_bytes_atomic(path, text.encode("utf-8"))
 
 
 def _format(value: float | int) -> str:
