@@ -1,4 +1,5 @@
-"""`harness validate | schema | run | aggregate | report | random-score` (also `python -m harness`).
+"""`harness validate | schema | run | aggregate | report | random-score | bench | bench-parity` (also
+`python -m harness`; `bench-one` is bench's own one-measurement worker).
 
 Exit codes: 0 success, 2 bad input (a claim file, a run directory, an argument), 1 anything else.
 """
@@ -166,7 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
         if results:
             p.add_argument("--results", default="results", help="results folder (default: results)")
 
-    p = sub.add_parser("validate", help="check claim files; exit 2 on the first bad one")
+    p = sub.add_parser("validate", help="check claim files; report every bad one, exit 2 if any")
     p.add_argument("paths", nargs="*", help="claim files (default: claims/*.yaml)")
     common(p, results=False)
     p.set_defaults(func=cmd_validate)
