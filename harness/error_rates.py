@@ -2,10 +2,10 @@
 
 A rule such as `probability_of_improvement.ci_low > 0.3` rejects "P <= 0.3"; its false-verdict rate is how often
 it holds when the truth sits on that boundary, the least favourable case. Each comparison of a statistic with a
-number is simulated under its boundary from the runs behind it (pooled-run resampling, as the verdicts issue
-asks): the per-seed values are recentred on the boundary (a shifted pool) and redrawn with replacement at the
-claim's numbers of seeds; for P(improvement) each task's pooled runs are split into an arm and a copy shifted
-until P(X > Y) in the resampling world reaches the boundary. The statistic is recomputed on every draw exactly
+number is simulated under its boundary from the runs behind it (pooled-run resampling): the per-seed values are
+recentred on the boundary (a shifted pool) and redrawn with replacement at the claim's numbers of seeds; for
+P(improvement) each task's pooled runs are split into an arm and a copy shifted until P(X > Y) in the
+resampling world reaches the boundary. The statistic is recomputed on every draw exactly
 as the aggregation computes it (the same interval method), and the comparison evaluated.
 
 A rule's rate is its worst case over the truths it rejects: each comparison is either true (then it may hold
@@ -13,10 +13,11 @@ every time) or false, at worst on its boundary (then it holds as often as simula
 makes the rule false; the rule is evaluated on the simulated draws for each combination and the largest share
 kept. So `a and b` fires wrongly about as often as its worse part, `a or b` about as often as either part
 (1 - (1 - r_a)(1 - r_b) where their draws are independent; parts are simulated independently, exact where they
-read different runs). Comparisons that exclude nothing (`ci_low <= 0.3` beside a `ci_high < 0.5`: "not
-established"), comparisons of two statistics and statistics whose runs show no spread at all are taken to hold
-every time, which can only overstate the rate; where that alone makes the rule fire, its rate is unknown.
-Rates are estimated from the observed spread, so a design with 3 seeds resamples from 3 values: a rough guide,
+read different runs; the enumeration is harness/rule_logic.py's). Two intervals compared with each other are
+simulated at equal means. Comparisons that reject nothing (`ci_low <= 0.3` beside a `ci_high < 0.5`: "not
+established") are left out: they can only stop a rule firing. A statistic that is missing, or whose runs show
+no spread at all, may hold every time, true or false: where that alone makes the rule fire, its rate is
+unknown (None). Rates are estimated from the observed spread, so a design with 3 seeds resamples from 3 values: a rough guide,
 which the report says.
 """
 

@@ -1,5 +1,5 @@
 """`harness bench-parity`: does SAC learn as well with bf16 matmuls as with fp32? The evidence behind offering
-`--matmul-precision medium` at all (issue 8: a faster precision only as a recorded option, with learning parity).
+`--matmul-precision medium` at all (a faster precision is offered only as a recorded option, with learning parity).
 
 Each (precision, seed) trains the harness's SAC on InvertedPendulum-v5 (the learning test's setting: 20k steps,
 1000 random, evaluation of 5 episodes every 1000 steps) in its own process; the table gives the first step with a

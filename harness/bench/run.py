@@ -23,7 +23,7 @@ LOOP_NAMES = ("harness-sac", "sb3-sac", "cleanrl-style-sac")  # harness/bench/lo
 BENCH_FILE = "bench.json"
 TABLE_FILE = "bench.md"
 
-# What issue 8 asks of the harness; the table says whether each holds on the machine that ran it.
+# The performance the harness aims for; the table says whether each holds on the machine that ran it.
 TARGETS = {
     "sac_vs_sb3_1_thread": 1.25,
     "sac_vs_sb3_2_threads": 1.45,
