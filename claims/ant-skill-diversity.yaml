@@ -1,4 +1,4 @@
-# LSP claim D (shared/protocols/lsp.md; the LSP report's Sec. 4.1, Figs. 4-5): a one-level latent space policy
+# LSP claim D (the LSP report's Sec. 4.1, Figs. 4-5): a one-level latent space policy
 # trained on an Ant rewarded for speed in any direction learns to run, but always the same way. Each trained
 # policy is rolled out in three latent sampling modes; circular statistics of the headings decide.
 schema_version: 1
@@ -6,7 +6,9 @@ id: ant-skill-diversity
 title: The low-level LSP skill on the any-direction Ant moves in one fixed direction
 source:
   document: 002_919fce176658d398.txt
-  reference: The LSP report (shared/seeds/002_*), Sec. 4.1, Figs. 4-5
+  reference: >-
+    The LSP report (10-708 Final Report, Investigating Max-Entropy Latent-Space Policies for HRL), Sec. 4.1,
+    Figs. 4-5
   statement: >-
     "We find that the agent has successfully learned to attain high velocites. However, it only moves in a
     certain fixed direction. On repeated rollouts of the policy with varying random seed, the agent

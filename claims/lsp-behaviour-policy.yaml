@@ -1,4 +1,4 @@
-# LSP claim C (shared/protocols/lsp.md; the LSP report's Secs. 3.3-3.5 and 4.2, Figs. 7-8): a one-level latent
+# LSP claim C (the LSP report's Secs. 3.3-3.5 and 4.2, Figs. 7-8): a one-level latent
 # space policy is pretrained once per seed (the data condition); three arms with equal total budgets build on it:
 # it continues training, a second level is stacked on it frozen, or a fresh policy learns with it as behaviour
 # policy. The report says the gain of stacking comes from the behaviour policy, not from the new dynamics.
@@ -7,7 +7,9 @@ id: lsp-behaviour-policy
 title: A pretrained LSP used as a behaviour policy matches or beats the same LSP with a level stacked on it
 source:
   document: 002_919fce176658d398.txt
-  reference: The LSP report (shared/seeds/002_*), Secs. 3.3-3.4 and 4.2, Figs. 7-8
+  reference: >-
+    The LSP report (10-708 Final Report, Investigating Max-Entropy Latent-Space Policies for HRL), Secs. 3.3-3.4
+    and 4.2, Figs. 7-8
   statement: >-
     "We observe that with the help of behavior policy, our policy converges quickly and outperforms its
     behavior policy and the high level policy whose low-level policy is the same as the behavior policy. This

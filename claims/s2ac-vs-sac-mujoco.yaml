@@ -43,7 +43,10 @@ experiment:
         batch_size: 100
         update_every: 50
         gradient_steps: 50
-      notes: The SpinningUp-style SAC in the S2AC authors' code (shared/protocols/s2ac.md).
+      notes: >-
+        The SpinningUp-style SAC in the S2AC authors' code
+        (SafaMessaoud/S2AC-Energy-Based-RL-with-Stein-Soft-Actor-Critic@07b7e7c STAC/actors/actor_sac.py;
+        fixed alpha STAC/main.py:39-40).
   comparisons:
     - {x: s2ac, y: sac-fixed}
     - {x: s2ac-amortized, y: sac}

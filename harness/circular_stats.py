@@ -1,4 +1,4 @@
-"""Circular statistics of movement headings (the skill-diversity claim, shared/protocols/lsp.md, Claim D).
+"""Circular statistics of movement headings (the skill-diversity claim: the LSP report, Sec. 4.1, Figs. 4-5).
 
 Headings are angles of displacement vectors. R-bar = |mean of e^{i theta}| is 1 when every heading is the same
 and about sqrt(pi / 4N) for N uniform headings; the Rayleigh test asks whether headings are uniform.

@@ -55,7 +55,7 @@ PathName = Annotated[str, Field(pattern=PATH_COMPONENT.pattern, max_length=64)]
 
 class Source(StrictModel):
     document: Optional[str] = Field(
-        description="The source document's file name in shared/seeds/, or null for the harness's own checks."
+        description="The source document's file name, or null for the harness's own checks."
     )
     reference: str = Field(min_length=1, description="Citation, with the figure/table/section the claim is from.")
     statement: str = Field(min_length=1, description="The claim in the source's own words (or a faithful summary).")

@@ -36,7 +36,8 @@ class SACHyperparameters(Hyperparameters):
 
     Defaults are Haarnoja et al. 2018b. The S2AC authors' fixed-temperature baseline is the same model with
     `alpha: 0.2, learning_rate: 1e-3, batch_size: 100, update_every: 50, gradient_steps: 50`
-    (see shared/protocols/s2ac.md).
+    (the S2AC authors' code, SafaMessaoud/S2AC-Energy-Based-RL-with-Stein-Soft-Actor-Critic@07b7e7c:
+    STAC/main.py:39-40, 47, 52-54 and STAC/core.py:297-300).
     """
 
     learning_rate: float = Field(3e-4, gt=0, description=f"Adam step size for actor, critics and alpha. {HAARNOJA}.")
@@ -109,8 +110,12 @@ class SB3SACHyperparameters(SACHyperparameters):
         return self
 
 
-S2AC_CODE = "the S2AC authors' code defaults (shared/protocols/s2ac.md)"
-S2AC_PROTOCOL = "shared/protocols/s2ac.md"
+S2AC_REPO = "SafaMessaoud/S2AC-Energy-Based-RL-with-Stein-Soft-Actor-Critic@07b7e7c"
+S2AC_CODE = f"the S2AC authors' code defaults ({S2AC_REPO}, STAC/main.py:31-64)"
+S2AC_TRACE = f"the S2AC code's estimator: {S2AC_REPO} STAC/actors/actor_svgd.py:77-78"
+S2AC_FIXED_Q0 = ("the S2AC code's svgd_sigma_p0 = 0.5 (STAC/main.py:62), a variance in its log-density "
+                 "(STAC/actors/actor_svgd.py:134; it samples with 0.5 as the std, L34: the harness uses the variance "
+                 "consistently)")
 
 
 class S2ACHyperparameters(Hyperparameters):
@@ -148,13 +153,13 @@ class S2ACHyperparameters(Hyperparameters):
         "'median' = the median heuristic; a number fixes sigma."
     )
     divergence_estimator: Literal["authors", "mean_field", "jacobian"] = Field(
-        "authors", description=f"Trace estimator of the log-density update (harness/algorithms/svgd.py). {S2AC_PROTOCOL}: "
+        "authors", description=f"Trace estimator of the log-density update (harness/algorithms/svgd.py). {S2AC_TRACE}: "
         "the MuJoCo runs use the authors' (j != i, over m - 1)."
     )
     initial_distribution: Literal["parametrized", "fixed"] = Field(
         "parametrized", description="q0 = N(mu(s), sigma(s)) learned (S2AC(phi, theta)) or fixed N(0, v I) (S2AC(phi))."
     )
-    fixed_initial_variance: float = Field(0.5, gt=0, description=f"v of the fixed q0 = N(0, v I). {S2AC_PROTOCOL}.")
+    fixed_initial_variance: float = Field(0.5, gt=0, description=f"v of the fixed q0 = N(0, v I). {S2AC_FIXED_Q0}.")
     q0_hidden_sizes: IntTuple = Field((256, 256, 256), min_length=1, description=f"q0 network layers. {S2AC_CODE}.")
     q0_activation: Literal["relu", "elu", "tanh"] = Field("elu", description=f"q0 nonlinearity. {S2AC_CODE}.")
     q0_log_std_bounds: FloatPair = Field((-20.0, 2.0), description=f"Clamp of q0's log std. {S2AC_CODE}.")
@@ -196,7 +201,8 @@ class S2ACHyperparameters(Hyperparameters):
         return self
 
 
-A2 = "S2AC Sec. 4.1 / Fig. 4 (shared/protocols/s2ac.md, claim A2)"
+A2 = (f"S2AC Sec. 4.1 / Fig. 4 and the authors' ToyExperiments.ipynb ({S2AC_REPO}: lr = 0.5, "
+      "num_particles = 20, num_steps = [30, 20, 15], sigma_init = 6)")
 
 
 class SamplerHyperparameters(Hyperparameters):
@@ -466,9 +472,12 @@ class MBACHyperparameters(SACHyperparameters):
         return self
 
 
-LSP_CODE = "haarnoja/sac (the LSP authors' code), examples/mujoco_all_sac_real_nvp.py"
-LSP_PROTOCOL = "shared/protocols/lsp.md"
-LSP_REPORT = "the LSP report (shared/seeds/002_*)"
+LSP_CODE = "haarnoja/sac@b23478e (the LSP authors' code), examples/mujoco_all_sac_real_nvp.py (renamed since)"
+LSP_HIGH_LEVEL = ("the code's higher level, haarnoja/sac@8258e33 examples/mujoco_all_sac_lsp_hierarchy.py "
+                  "(squash=False L320, action_prior 'normal' L51, scale_reward 3.0 L149, width, batch and tau L38-40)")
+LSP_MAP_ACTION = ("haarnoja/sac@8258e33 sac/policies/latent_space_policy.py:29, 158-163 "
+                  "(n_map_action_candidates=100, argmax of Q)")
+LSP_REPORT = "the LSP report (10-708 Final Report, Investigating Max-Entropy Latent-Space Policies for HRL)"
 
 
 class LSPHyperparameters(SACHyperparameters):
@@ -505,7 +514,7 @@ class LSPHyperparameters(SACHyperparameters):
     squash: bool = Field(True, description="a = tanh(f(h; s)), as the code's RealNVPPolicy(squash=True).")
     action_prior: Literal["uniform", "normal"] = Field(
         "uniform", description=f"The max-ent objective's action prior: 'uniform' (plain entropy) for an env's "
-        f"bounded actions; 'normal' for a higher level whose actions are latents h ~ N(0, I) ({LSP_PROTOCOL})."
+        f"bounded actions; 'normal' for a higher level whose actions are latents h ~ N(0, I) ({LSP_HIGH_LEVEL})."
     )
     identity_init: bool = Field(
         False, description=f"Start the flow as the identity (last layers of g and t zero): a higher level then "
@@ -514,7 +523,7 @@ class LSPHyperparameters(SACHyperparameters):
     )
     deterministic_candidates: int = Field(
         100, ge=1, le=10_000, description=f"Evaluation action: of this many latent samples, the one the critics "
-        f"rate highest. {LSP_PROTOCOL} ('best of 100 sampled h by Q')."
+        f"rate highest. {LSP_MAP_ACTION}."
     )
     initialize_from_pretrained: bool = Field(
         False, description="Start from the data condition's final agent (networks, optimizers, temperature) and "
@@ -551,16 +560,17 @@ class StackedLSPHyperparameters(LSPHyperparameters):
     """A new LSP level trained on the env with the data condition's final policy frozen inside it: its action is
     the low level's latent h (the report's Sec. 3.3, harness/envs/latent_action.py).
 
-    Defaults: the code's high level (shared/protocols/lsp.md: no squashing, normal action prior, width 128, batch 128,
-    tau 0.01, reward scale 3 = a temperature of 1/3), started as the identity so that it first acts exactly as
-    the low level; for the same reason it has no random-action phase."""
+    Defaults: the code's high level (haarnoja/sac@8258e33 examples/mujoco_all_sac_lsp_hierarchy.py:38-40, 51,
+    149, 320: no squashing, normal action prior, width 128, batch 128, tau 0.01, reward scale 3 = a temperature
+    of 1/3), started as the identity so that it first acts exactly as the low level; for the same reason it has
+    no random-action phase."""
 
-    squash: bool = Field(False, description=f"No tanh: latents are unbounded. {LSP_PROTOCOL} (code high level).")
+    squash: bool = Field(False, description=f"No tanh: latents are unbounded. {LSP_HIGH_LEVEL}.")
     action_prior: Literal["uniform", "normal"] = Field(
-        "normal", description=f"The latents' own prior N(0, I). {LSP_PROTOCOL} (code high level)."
+        "normal", description=f"The latents' own prior N(0, I). {LSP_HIGH_LEVEL}."
     )
     alpha: Union[Literal["auto"], float] = Field(
-        1.0 / 3.0, description=f"Fixed temperature 1/3 = the code's reward scale 3 for a high level ({LSP_PROTOCOL})."
+        1.0 / 3.0, description=f"Fixed temperature 1/3 = the code's reward scale 3 for a high level ({LSP_HIGH_LEVEL})."
     )
     identity_init: bool = Field(True, description=f"Start as the identity. {LSP_REPORT}, Sec. 3.3.")
     start_steps: int = Field(
@@ -579,7 +589,7 @@ class StackedLSPHyperparameters(LSPHyperparameters):
         return self
 
 
-LSP_LEMMA = "the latent-space-policy report (shared/seeds/002_*), Sec. 3.5, Lemma 1"
+LSP_LEMMA = "the latent-space-policy report, Sec. 3.5.2, Lemma 1"
 
 
 class TabularLemmaHyperparameters(Hyperparameters):

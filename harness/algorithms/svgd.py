@@ -6,7 +6,8 @@ Particles `x` have shape (..., m, d): any batch of states in front, m particles 
 
 with the RBF kernel k(x, y) = exp(-gamma |x - y|^2), gamma = 1 / (2 sigma^2). By the change of variables, to first
 order in eps, log q_{l+1}(x_i') = log q_l(x_i) - eps * Tr(d phi(x_i) / d x_i) (Eq. 10-11). Three estimators of
-that trace are implemented (shared/protocols/s2ac.md):
+that trace are implemented (the authors': SafaMessaoud/S2AC-Energy-Based-RL-with-Stein-Soft-Actor-Critic@07b7e7c
+STAC/actors/actor_svgd.py:77-78):
 
 - "authors":    the S2AC code's sum over j != i, divided by m - 1;
 - "mean_field": every j with 1/m, the expectation variable held apart from x_i (the self term adds 2 gamma d / m);

@@ -9,7 +9,8 @@ _ENVIRONMENTS = {
 
 for _env_id, (_entry_point, _kwargs) in _ENVIRONMENTS.items():
     if _env_id not in registry:
-        # 30 steps: the S2AC authors' Multi-goal episode length (shared/protocols/s2ac.md).
+        # 30 steps: the S2AC authors' Multi-goal episode length
+        # (SafaMessaoud/S2AC-Energy-Based-RL-with-Stein-Soft-Actor-Critic@07b7e7c STAC/main.py:48, --max_steps 30).
         register(id=_env_id, entry_point=_entry_point, kwargs=_kwargs, max_episode_steps=30)
 
 if "AntAnyDirection-v5" not in registry:

@@ -1,9 +1,9 @@
 """Ant rewarded for speed in any direction, and the analysis of where its rollouts go (the LSP report's Sec. 4.1).
 
-Reward (shared/protocols/lsp.md, Claim D; the authors' multi-direction ant): r = |v_xy(torso)| + 0.05
-- 0.005 |a|^2 - 0.0005 sum clip(cfrc_ext, -1, 1)^2, terminating when the torso's z leaves [0.2, 1.0]. Built as
-Gymnasium's Ant-v5 with no forward reward, those weights, and the xy speed added from `info`; the torso's x, y
-stay in the observation as in rllab's ant.
+Reward (the authors' multi-direction ant: haarnoja/sac@8258e33 sac/envs/multi_direction_env.py:30-34, 41-51,
+73-78, 110-127): r = |v_xy(torso)| + 0.05 - 0.005 |a|^2 - 0.0005 sum clip(cfrc_ext, -1, 1)^2, terminating when
+the torso's z leaves [0.2, 1.0]. Built as Gymnasium's Ant-v5 with no forward reward, those weights, and the xy
+speed added from `info`; the torso's x, y stay in the observation as in rllab's ant.
 """
 
 from __future__ import annotations
