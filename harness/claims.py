@@ -18,7 +18,8 @@ from harness.tasks import (
 )
 from harness.validation import FieldError
 from harness.rule_logic import (
-    can_fail, can_hold, can_hold_together, nominal_false_verdict_rate, reads_points_only,
+    can_fail, can_hold, can_hold_together, every_branch_tests, leaves, nominal_false_verdict_rate, reads_points_only,
+    rejects_a_hypothesis,
 )
 from harness.verdict import (
     CALIBRATED_FAMILIES, INTERVAL_FIELDS, Rule, RuleError, check_rule, parse_rule, rule_statistics,
@@ -560,12 +561,19 @@ MAX_NOMINAL_RATE = 0.05
 def _check_nominal_rate(field: str, rule: Rule, confidence: float) -> None:
     """Refuse a rule that, with each interval bound erring at its nominal rate, can fire wrongly above 5%:
     an `or` of several bounds needs a higher verdict.confidence (claims/README.md)."""
-    rate = nominal_false_verdict_rate(rule, confidence)
-    if rate <= MAX_NOMINAL_RATE + 1e-12 or reads_points_only(rule):  # points only: descriptive (a warning)
+    parts = leaves(rule)
+    if not every_branch_tests(rule, [rejects_a_hypothesis(leaf) for leaf in parts]):
+        raise FieldError(field, "can hold on comparisons that reject nothing (`ci_low <= b`, `ci_high >= b`, "
+                         "overlapping intervals), whatever the truth: give every `or` branch a bound that excludes "
+                         "its boundary (`ci_low > b`, `ci_high < b`)")
+    if reads_points_only(rule):  # descriptive; validate warns
         return
-    if rate >= 0.5:
-        raise FieldError(field, f"can fire wrongly {100 * rate:.0f}% of the time: a point estimate on its boundary "
-                         "is a coin flip, so beside interval bounds it must be a bound too (ci_low or ci_high)")
+    if any(reads_points_only(leaf) and rejects_a_hypothesis(leaf) for leaf in parts):
+        raise FieldError(field, "mixes point estimates with interval bounds: a point on its boundary is a coin flip "
+                         "(it fires wrongly half the time), so beside bounds it must be a bound too")
+    rate = nominal_false_verdict_rate(rule, confidence)
+    if rate <= MAX_NOMINAL_RATE + 1e-12:
+        return
     low, high = confidence, 0.9999  # the rate falls as the confidence rises: bisect for the least that suffices
     for _ in range(30):
         middle = (low + high) / 2

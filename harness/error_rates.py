@@ -15,7 +15,8 @@ kept. So `a and b` fires wrongly about as often as its worse part, `a or b` abou
 (1 - (1 - r_a)(1 - r_b) where their draws are independent; parts are simulated independently, exact where they
 read different runs; the enumeration is harness/rule_logic.py's). Two intervals compared with each other are
 simulated at equal means. Comparisons that reject nothing (`ci_low <= 0.3` beside a `ci_high < 0.5`: "not
-established") are left out: they can only stop a rule firing. A statistic that is missing, or whose runs show
+established") are left out: joined by `and` to a test they can only stop it firing (a rule with a branch of
+them alone has no rate, and validate refuses it). A statistic that is missing, or whose runs show
 no spread at all, may hold every time, true or false: where that alone makes the rule fire, its rate is
 unknown (None). Rates are estimated from the observed spread, so a design with 3 seeds resamples from 3 values: a rough guide,
 which the report says.
@@ -32,7 +33,7 @@ from scipy import stats as scipy_stats
 
 from harness.rank_interval import probability_of_improvement_interval
 from harness.stats import CONFIDENCE
-from harness.rule_logic import evaluate, falsifying_truths, leaves, rejects_a_hypothesis
+from harness.rule_logic import evaluate, every_branch_tests, falsifying_truths, leaves, rejects_a_hypothesis
 from harness.verdict import COMPARATORS, Comparison, Rule, oriented, parse_rule
 
 SIMULATIONS = 1000
@@ -144,9 +145,13 @@ def combined_rate(rule: Rule, fires: list) -> Optional[float]:
     REJECTS_NOTHING, or None where unknown): the largest share of draws on which the rule holds, over every way of
     making each comparison true, or false on its boundary, that leaves the rule itself false. A true comparison
     may hold every time; so may an unknown one, true or false, which makes the rate None wherever it matters."""
-    size = next((f.size for f in fires if isinstance(f, np.ndarray)), 1)
-    always = np.ones(size, dtype=bool)
+    sizes = {f.size for f in fires if isinstance(f, np.ndarray)}
+    if len(sizes) > 1:
+        raise ValueError(f"comparisons simulated with different numbers of draws: {sorted(sizes)}")
+    always = np.ones(sizes.pop() if sizes else 1, dtype=bool)
     free = [i for i, f in enumerate(fires) if not (isinstance(f, str) and f == REJECTS_NOTHING)]
+    if not every_branch_tests(rule, [i in free for i in range(len(fires))]):
+        return None  # a branch of comparisons that reject nothing fires whatever the truth
     worst = 0.0
     for truth in falsifying_truths(rule, free):
         outcomes = [f if isinstance(f, np.ndarray) and not true else always for f, true in zip(fires, truth)]

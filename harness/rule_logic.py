@@ -178,8 +178,9 @@ def evaluate(rule: Rule, outcomes: Sequence[Any], combine_and: Callable, combine
 
 def rejects_a_hypothesis(comparison: Comparison) -> bool:
     """Whether the comparison holds of the truth, not only of the data: a lower bound above a number, an upper
-    bound below it, a point on either side, two intervals apart. `ci_low <= b` (not established) rejects
-    nothing: it can only stop a rule firing."""
+    bound below it, a point on either side, two intervals apart, two points ordered. The rest (`ci_low <= b`,
+    "not established"; overlapping intervals) reject nothing: joined by `and` to a test they can only stop it
+    firing, but on their own they fire whatever the truth (see `every_branch_tests`)."""
     left, op, right = comparison.left, comparison.comparator[0], comparison.right
     if isinstance(left, float):
         left, op, right = right, _FLIP[op], left
@@ -188,6 +189,21 @@ def rejects_a_hypothesis(comparison: Comparison) -> bool:
         return field == "point" or (field, op) in (("ci_low", ">"), ("ci_high", "<"))
     return (field, op, str(right).rpartition(".")[2]) in (
         ("ci_high", "<", "ci_low"), ("ci_low", ">", "ci_high"), ("point", "<", "point"), ("point", ">", "point"))
+
+
+def every_branch_tests(rule: Rule, rejecting: Sequence[bool]) -> bool:
+    """Whether every way the rule can hold (each conjunction of its disjunctive normal form) includes a comparison
+    that rejects a hypothesis (`rejecting[i]` for leaf i). Otherwise some branch fires on comparisons that
+    reject nothing, whatever the truth, and no false-verdict rate bounds it."""
+    position = iter(range(len(rejecting)))
+
+    def walk(node: Rule) -> bool:
+        if isinstance(node, Comparison):
+            return rejecting[next(position)]
+        parts = [walk(term) for term in node.terms]  # every term walked: the leaf numbering stays in step
+        return any(parts) if node.op == "and" else all(parts)
+
+    return walk(rule)
 
 
 def falsifying_truths(rule: Rule, free: Sequence[int]) -> Iterator[list[bool]]:
@@ -213,9 +229,12 @@ def reads_points_only(rule: Rule) -> bool:
 def nominal_false_verdict_rate(rule: Rule, confidence: float) -> float:
     """The rule's worst-case false-verdict rate if each interval bound on its boundary errs at (1 - confidence) / 2
     and each point estimate half the time (a coin flip), independently: exact for normal scores and separate
-    runs. Comparisons that reject nothing add nothing."""
+    runs. Comparisons that reject nothing add nothing where every branch has a test; where one has not, the rule
+    can fire whatever the truth: 1."""
     parts = leaves(rule)
     free = [i for i, leaf in enumerate(parts) if rejects_a_hypothesis(leaf)]
+    if not every_branch_tests(rule, [i in free for i in range(len(parts))]):
+        return 1.0
     errs = [0.5 if reads_points_only(leaf) else (1 - confidence) / 2 for leaf in parts]
     worst = 0.0
     for truth in falsifying_truths(rule, free):

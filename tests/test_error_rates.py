@@ -47,6 +47,8 @@ def test_a_rule_fires_wrongly_as_often_as_its_worst_case_allows() -> None:
     # A part that rejects nothing never makes a false verdict: only the other part's rate counts. An unknown part
     # may hold every time even when false, which leaves either rule's rate unknown.
     assert combined_rate(parse_rule("a.ci_low > 0 and b.ci_low <= 0"), [a, REJECTS_NOTHING]) == 0.5
+    # ...but under `or` it is a branch without a test, which fires whatever the truth: no rate bounds it.
+    assert combined_rate(parse_rule("a.ci_low > 0 or b.ci_low <= 0"), [a, REJECTS_NOTHING]) is None
     assert combined_rate(parse_rule("a.ci_low > 0 and b.ci_low > 0"), [a, None]) is None
     assert combined_rate(parse_rule("a.ci_low > 0 or b.ci_low > 0"), [a, None]) is None
 
@@ -73,7 +75,8 @@ def test_two_statistics_compare_at_equal_means() -> None:
     assert 0.0 < separated < 0.02
     assert rule_rate(parse_rule("a.x.t.point < b.x.t.point"), sources, seed=1, simulations=4000) == \
         pytest.approx(0.5, abs=0.04)
-    assert rule_rate(parse_rule("a.x.t.ci_low < b.x.t.ci_high"), sources, seed=1) == 0.0  # rejects nothing
+    # Overlapping intervals reject nothing: alone, such a rule fires whatever the truth, so it has no rate.
+    assert rule_rate(parse_rule("a.x.t.ci_low < b.x.t.ci_high"), sources, seed=1) is None
 
 
 def test_runs_without_spread_give_no_rate_and_non_strict_bounds_are_judged_strictly() -> None:

@@ -112,6 +112,11 @@ def _validate(tmp_path: Path, capsys, **verdict: str) -> tuple[int, str]:  # typ
                          "or probability_of_improvement.ci_high < 0.35"},
      "verdict.contradicted_if: can fire wrongly 7.3% of the time at 95% intervals (each bound on its boundary errs "
      "2.5%; its parts join with `or`): set verdict.confidence to at least 0.9661 (aim: 5%)"),
+    ({"supported_if": "probability_of_improvement.ci_low > 0.5",  # the second branch rejects nothing
+      "contradicted_if": "probability_of_improvement.ci_high < 0.4 or probability_of_improvement.ci_low <= 0.2"},
+     "verdict.contradicted_if: can hold on comparisons that reject nothing"),
+    ({"supported_if": "probability_of_improvement.ci_low > 0.5 and iqm.sac.point > 0.1"},
+     "verdict.supported_if: mixes point estimates with interval bounds"),
 ])
 def test_validate_refuses_each_defect_in_one_line(tmp_path: Path, capsys, verdict, message) -> None:  # type: ignore[no-untyped-def]
     code, err = _validate(tmp_path, capsys, **verdict)
@@ -133,3 +138,8 @@ def test_nominal_false_verdict_rate_takes_the_worst_way_to_be_wrong() -> None:
     assert rate("a.point > 0 and b.point < 1") == pytest.approx(0.5)
     assert rate("a.ci_high < 0.5 and a.ci_low <= 0.3") == pytest.approx(0.025)
     assert rate("a.ci_high < b.ci_low or c.ci_low > 0") == pytest.approx(1 - 0.975 ** 2)
+    # A comparison that rejects nothing restricts the branch it is joined to by `and`; as a branch of its own it
+    # fires whatever the truth.
+    assert rate("(a.ci_low > 0 and b.ci_low <= 0.3) or c.ci_high < 1") == pytest.approx(1 - 0.975 ** 2)
+    assert rate("a.ci_low > 0.5 or b.ci_high > 0.2") == 1.0
+    assert rate("a.ci_low < b.ci_high") == 1.0
