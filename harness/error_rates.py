@@ -16,9 +16,9 @@ kept. So `a and b` fires wrongly about as often as its worse part, `a or b` abou
 read different runs; the enumeration is harness/rule_logic.py's). Two intervals compared with each other are
 simulated at equal means. Comparisons that reject nothing (`ci_low <= 0.3` beside a `ci_high < 0.5`: "not
 established") are left out: joined by `and` to a test they can only stop it firing (a rule with a branch of
-them alone has no rate, and validate refuses it). A statistic that is missing, or whose runs show
-no spread at all, may hold every time, true or false: where that alone makes the rule fire, its rate is
-unknown (None). Rates are estimated from the observed spread, so a design with 3 seeds resamples from 3 values: a rough guide,
+them alone has no rate, and validate refuses it). A statistic that is missing, or whose runs show no spread
+at all, may hold every time, true or false: where that alone makes the rule fire, its rate is unknown (None).
+Rates are estimated from the observed spread, so a design with 3 seeds resamples from 3 values: a rough guide,
 which the report says.
 """
 
