@@ -70,12 +70,18 @@ def _bootstrap_bounds(draws: np.ndarray, rng: np.random.Generator) -> dict[str, 
             "ci_high": np.quantile(means, 1 - tail, axis=1)}
 
 
+def _bounds_centred_on(source: Source, centre: float, rng: np.random.Generator,
+                       simulations: int) -> dict[str, np.ndarray]:
+    """The statistic's bounds on `simulations` data sets redrawn from its shifted pool (mean `centre`)."""
+    values = np.asarray(source.values, dtype=float)
+    pool = values - values.mean() + centre
+    draws = pool[rng.integers(0, values.size, (simulations, source.seeds or values.size))]
+    return _t_bounds(draws, source.confidence) if source.kind == "t" else _bootstrap_bounds(draws, rng)
+
+
 def _mean_fires(source: Source, field: str, comparator: str, boundary: float, rng: np.random.Generator,
                 simulations: int) -> np.ndarray:
-    values = np.asarray(source.values, dtype=float)
-    pool = values - values.mean() + boundary  # the shifted pool: its mean is the boundary
-    draws = pool[rng.integers(0, values.size, (simulations, source.seeds or values.size))]
-    bounds = _t_bounds(draws, source.confidence) if source.kind == "t" else _bootstrap_bounds(draws, rng)
+    bounds = _bounds_centred_on(source, boundary, rng, simulations)  # the truth on the boundary
     return COMPARATORS[comparator](bounds[field], boundary)
 
 
@@ -172,11 +178,9 @@ def _pair_fires(comparison: Comparison, sources: Mapping[str, Source], seed: int
     rng = np.random.default_rng(seed)
     bounds = []
     for source in (sources[left], sources[right]):
-        values = np.asarray(source.values, dtype=float)
-        if np.ptp(values) == 0:
+        if np.ptp(np.asarray(source.values, dtype=float)) == 0:
             return None
-        draws = (values - values.mean())[rng.integers(0, values.size, (simulations, source.seeds or values.size))]
-        bounds.append(_t_bounds(draws, source.confidence) if source.kind == "t" else _bootstrap_bounds(draws, rng))
+        bounds.append(_bounds_centred_on(source, 0.0, rng, simulations))
     return COMPARATORS[STRICT[comparison.comparator]](bounds[0][left_field], bounds[1][right_field])
 
 
