@@ -53,11 +53,15 @@ class SB3Policy:
 def train(ctx: RunContext, hp: SB3SACHyperparameters) -> SB3Policy:
     from stable_baselines3 import SAC
     from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.logger import Logger
 
     ctx.restore()  # not resumable: this only clears a stale checkpoint
     env = ctx.make_env()
     model = SAC("MlpPolicy", env, seed=derive_seed(ctx.seed, "sb3"), device=ctx.device, verbose=0,
                 **sb3_keyword_arguments(hp, ctx.total_steps))
+    # SB3's default logger at verbose=0 still makes an empty /tmp/SB3-<date> folder per run; the harness keeps
+    # its own records, so SB3 gets a logger that writes nowhere.
+    model.set_logger(Logger(folder=None, output_formats=[]))
 
     policy = SB3Policy(model)
 
