@@ -179,7 +179,7 @@ class RunContext:
 
     def save_snapshot(self, step: int, networks: dict[str, Any]) -> None:
         """The agent's networks at `step`; the replay is saved once at the end (its first `step` rows are the
-        data the agent had then: data runs never evict, harness/claims.py checks buffer_size)."""
+        data the agent had then: data runs never evict, harness/claims/consistency.py checks buffer_size)."""
         write_torch_file(self.checkpoint_path.parent / snapshot_name(step), {"step": step, "networks": networks})
         self.log.info("snapshot at step %d", step)
 

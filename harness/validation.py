@@ -4,7 +4,8 @@ from __future__ import annotations
 
 
 class FieldError(ValueError):
-    """`field` is relative to the model that raised it (claims.py joins it to the model's own location)."""
+    """`field` is relative to the model that raised it; harness/claims/loading.py joins it to the model's own
+    location."""
 
     def __init__(self, field: str, message: str):
         self.field, self.message = field, message

@@ -248,7 +248,7 @@ def _check_verdict(claim: Claim) -> None:
     if can_hold_together(parsed["verdict.supported_if"], parsed["verdict.contradicted_if"]):
         raise FieldError("verdict.contradicted_if", "can hold together with supported_if (some statistics, with "
                          "ci_low <= point <= ci_high, satisfy both): make the rules exclusive")
-    for budget_name in ("reduced", "paper"):  # smoke is plumbing: its verdict is never read
+    for budget_name in (b for b in BUDGET_NAMES if b != "smoke"):  # smoke is plumbing: its verdict is never read
         produced = rule_vocabulary(claim, budget_name)
         for field, rule in parsed.items():
             missing = sorted(rule_statistics(rule) - produced)
