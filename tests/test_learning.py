@@ -10,9 +10,8 @@ from harness.hyperparameters import SACHyperparameters
 from harness.seeding import configure_torch, seed_everything
 from tests.contexts import StopAtTarget, TargetReached, make_context
 
-pytestmark = pytest.mark.slow
 
-
+@pytest.mark.slow
 def test_sac_balances_the_inverted_pendulum_within_20k_steps(tmp_path) -> None:
     # Why passing is not luck: a uniform-random policy scores 5.1 here (`harness random-score`), and the
     # evaluation is the mean of 5 deterministic episodes from 5 different random initial states, each of which
@@ -30,6 +29,7 @@ def test_sac_balances_the_inverted_pendulum_within_20k_steps(tmp_path) -> None:
     assert reached.value.step <= 20_000
 
 
+@pytest.mark.slow
 def test_s2ac_learns_to_reach_a_multigoal_goal(tmp_path) -> None:
     # Why passing is not luck: the goals are 5 away and must be reached within 0.5 in 30 steps of at most
     # unit length; a uniform-random policy gets there in 14% of episodes (the companion test below), and

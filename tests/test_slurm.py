@@ -1,5 +1,5 @@
 """The pipeline on a real SLURM cluster: a one-node cluster on loopback (tests/slurm/start.sh), the smoke budget of
-two real claims through `--executor slurm` with profiles/slurm, and the same statistics as a local run, to the byte."""
+a real claim through `--executor slurm` with profiles/slurm, and the same statistics as a local run, to the byte."""
 
 from __future__ import annotations
 
@@ -11,11 +11,14 @@ from pathlib import Path
 
 import pytest
 
+from harness.claims import load_claim
+from harness.runspec import expand_runs
 from tests.conftest import REPO
 from tests.projects import make_project, run_snakemake
 
-# One claim of 16 cheap runs: the SLURM plumbing, not training, is under test (SAC runs would add minutes).
-CLAIMS = ("s2ac-entropy-estimate",)
+# One claim of 4 cheap runs (seconds each): the SLURM plumbing, not training, is under test; the claim with the
+# most runs at the smoke budget (s2ac-entropy-estimate, 16) made this the suite's fourth-slowest test.
+CLAIMS = ("lsp-tabular-lemma",)
 SLURM_SCRIPTS = REPO / "tests" / "slurm"
 
 pytestmark = pytest.mark.skipif(
@@ -66,6 +69,7 @@ def test_smoke_pipeline_through_slurm_matches_a_local_run(tmp_path: Path, slurm_
     print(f"smoke pipeline of {len(CLAIMS)} claims through SLURM: {seconds:.0f} s")
 
     submitted = done.stdout.count("has been submitted with SLURM jobid")
-    assert submitted == 16, done.stdout[-4000:]  # every run was a SLURM job; aggregate/report ran locally
+    runs = sum(len(expand_runs(load_claim(path), "smoke")) for path in claim_files)
+    assert submitted == runs == 4, done.stdout[-4000:]  # every run was a SLURM job; aggregate/report ran locally
     assert "rule aggregate" in done.stdout and (on_slurm / "report" / "index.html").exists()
     assert _stats(on_slurm) == _stats(local)
