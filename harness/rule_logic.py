@@ -13,6 +13,7 @@ form and each conjunction tested that way; no grid, no sampling.
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass
 from itertools import product
 from typing import Any, Callable, Iterator, Sequence, Union
@@ -195,15 +196,8 @@ def every_branch_tests(rule: Rule, rejecting: Sequence[bool]) -> bool:
     """Whether every way the rule can hold (each conjunction of its disjunctive normal form) includes a comparison
     that rejects a hypothesis (`rejecting[i]` for leaf i). Otherwise some branch fires on comparisons that
     reject nothing, whatever the truth, and no false-verdict rate bounds it."""
-    position = iter(range(len(rejecting)))
-
-    def walk(node: Rule) -> bool:
-        if isinstance(node, Comparison):
-            return rejecting[next(position)]
-        parts = [walk(term) for term in node.terms]  # every term walked: the leaf numbering stays in step
-        return any(parts) if node.op == "and" else all(parts)
-
-    return walk(rule)
+    # A conjunction tests if any of its parts does; a disjunction only if each of its branches does.
+    return bool(evaluate(rule, [bool(r) for r in rejecting], combine_and=operator.or_, combine_or=operator.and_))
 
 
 def falsifying_truths(rule: Rule, free: Sequence[int]) -> Iterator[list[bool]]:

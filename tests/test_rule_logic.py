@@ -12,7 +12,8 @@ import pytest
 
 from harness.cli import main
 from harness.rule_logic import (
-    Atom, can_fail, can_hold, can_hold_together, conjunctions, nominal_false_verdict_rate, satisfiable,
+    Atom, can_fail, can_hold, can_hold_together, conjunctions, every_branch_tests, nominal_false_verdict_rate,
+    satisfiable,
 )
 from harness.verdict import RuleError, parse_rule
 from tests.conftest import TINY_CLAIM, write_claim
@@ -143,3 +144,14 @@ def test_nominal_false_verdict_rate_takes_the_worst_way_to_be_wrong() -> None:
     assert rate("(a.ci_low > 0 and b.ci_low <= 0.3) or c.ci_high < 1") == pytest.approx(1 - 0.975 ** 2)
     assert rate("a.ci_low > 0.5 or b.ci_high > 0.2") == 1.0
     assert rate("a.ci_low < b.ci_high") == 1.0
+
+
+@pytest.mark.parametrize("text, rejecting, expected", [
+    ("x.ci_low > 0 and x.ci_low <= 1", [True, False], True),  # one testing part is enough for a conjunction
+    ("x.ci_low > 0 or x.ci_low <= 1", [True, False], False),  # a disjunction needs every branch to test
+    ("(x.ci_low > 0 or y.ci_low <= 1) and z.ci_low > 2", [False, False, True], True),
+    ("(x.ci_low > 0 and y.ci_low <= 1) or z.ci_low <= 2", [True, False, False], False),
+    ("(x.ci_low > 0 and y.ci_low <= 1) or z.ci_low > 2", [True, False, True], True),
+])
+def test_every_branch_tests_walks_leaves_in_order(text: str, rejecting: list[bool], expected: bool) -> None:
+    assert every_branch_tests(parse_rule(text), rejecting) is expected
