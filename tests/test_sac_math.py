@@ -195,4 +195,4 @@ def test_fixed_temperature_stays_fixed() -> None:
     agent = SACAgent(3, 2, hp, torch.device("cpu"))
     agent.update(_random_buffer(3, 2, 20, reward=1.0).sample(8, np.random.default_rng(1)))
     assert agent.alpha().item() == pytest.approx(0.2)
-    assert "log_alpha" not in agent.state_dict()
+    assert "log_alpha" not in agent.state_dict() and "alpha_optimizer" not in agent.state_dict()

@@ -23,7 +23,7 @@ from torch import nn
 from harness.algorithms.critic_ensemble import ACTIVATIONS, EnsembleQ, polyak_update, soft_bellman_target
 from harness.algorithms.off_policy import train_off_policy
 from harness.algorithms.replay_buffer import Transitions
-from harness.algorithms.sac import make_adam
+from harness.algorithms.temperature import Temperature, make_adam
 from harness.algorithms.svgd import rbf_kernel, svgd_unroll
 from harness.algorithms.tanh_gaussian import gaussian_log_prob, tanh_log_det_jacobian
 from harness.hyperparameters import S2ACHyperparameters
@@ -70,16 +70,11 @@ class S2ACAgent:
             self.amortized = MLP([obs_dim + act_dim, *hp.amortized_hidden_sizes, act_dim], hp.q0_activation).to(device)
             self.amortized_optimizer = make_adam(self.amortized.parameters(), hp.learning_rate, device)
         self.actor_optimizer = make_adam(actor_parameters, hp.learning_rate, device) if actor_parameters else None
-        self.learn_alpha = hp.alpha == "auto"
-        if self.learn_alpha:
-            self.log_alpha = torch.tensor(math.log(hp.initial_alpha), device=device, requires_grad=True)
-            self.alpha_optimizer = make_adam([self.log_alpha], hp.learning_rate, device)
-            self.target_entropy = float(-act_dim if hp.target_entropy == "auto" else hp.target_entropy)
-        else:
-            self.fixed_alpha = torch.tensor(float(hp.alpha), device=device)
+        self.temperature = Temperature(hp.alpha, hp.initial_alpha, hp.target_entropy, act_dim, hp.learning_rate,
+                                       device)
 
     def alpha(self) -> torch.Tensor:
-        return self.log_alpha.detach().exp() if self.learn_alpha else self.fixed_alpha
+        return self.temperature.value()
 
     # -- the sampler --------------------------------------------------------------------------------------
     def _initial_particles(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -240,7 +235,7 @@ class S2ACAgent:
 
         # Actor: E_s[alpha mean_i log pi(a_i|s) - mean_i min_k Q_k(s, a_i)], through q0 and the L steps.
         sample = None
-        if self.actor_optimizer is not None or self.learn_alpha:
+        if self.actor_optimizer is not None or self.temperature.learned:
             sample = self.sample(batch.obs, differentiable=self.actor_optimizer is not None)
         if self.actor_optimizer is not None:
             obs_rep = batch.obs.unsqueeze(1).expand(-1, m, -1).reshape(batch_size * m, -1)
@@ -250,12 +245,8 @@ class S2ACAgent:
             self.actor_optimizer.zero_grad(set_to_none=True)
             actor_loss.backward()
             self.actor_optimizer.step()
-        if self.learn_alpha:
-            entropy_gap = sample.log_prob.detach().mean(-1) + self.target_entropy
-            alpha_loss = -(self.log_alpha * entropy_gap).mean()
-            self.alpha_optimizer.zero_grad(set_to_none=True)
-            alpha_loss.backward()
-            self.alpha_optimizer.step()
+        if sample is not None:  # a state's log density is the mean over its particles
+            self.temperature.update(sample.log_prob.detach().mean(-1))
         if hp.amortized:
             self._update_amortized(batch.obs, sample if sample is not None else self.sample(batch.obs, False))
 
@@ -289,22 +280,15 @@ class S2ACAgent:
         if self.hp.amortized:
             parts["amortized"] = self.amortized
             parts["amortized_optimizer"] = self.amortized_optimizer
-        if self.learn_alpha:
-            parts["alpha_optimizer"] = self.alpha_optimizer
         return parts
 
     def state_dict(self) -> dict[str, Any]:
-        state = {name: part.state_dict() for name, part in self._modules().items()}
-        if self.learn_alpha:
-            state["log_alpha"] = self.log_alpha.detach().clone()
-        return state
+        return {name: part.state_dict() for name, part in self._modules().items()} | self.temperature.state_dict()
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         for name, part in self._modules().items():
             part.load_state_dict(state[name])
-        if self.learn_alpha:
-            with torch.no_grad():
-                self.log_alpha.copy_(state["log_alpha"])
+        self.temperature.load_state_dict(state)
 
 
 def train(ctx: RunContext, hp: S2ACHyperparameters) -> S2ACAgent:

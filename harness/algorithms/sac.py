@@ -9,7 +9,6 @@ critic-weight gradients in the actor loss.
 from __future__ import annotations
 
 import copy
-import math
 from typing import Any
 
 import numpy as np
@@ -19,13 +18,9 @@ from harness.algorithms.critic_ensemble import EnsembleQ, polyak_update, soft_be
 from harness.algorithms.off_policy import train_off_policy
 from harness.algorithms.replay_buffer import Transitions
 from harness.algorithms.tanh_gaussian import TanhGaussianActor
+from harness.algorithms.temperature import Temperature, make_adam
 from harness.hyperparameters import SACHyperparameters
 from harness.run_context import RunContext
-
-
-def make_adam(params, lr: float, device: torch.device) -> torch.optim.Adam:  # type: ignore[no-untyped-def]
-    # fused=True is the same Adam arithmetic in one kernel per step (measured faster on CPU and GPU).
-    return torch.optim.Adam(params, lr=lr, fused=device.type in ("cpu", "cuda"))
 
 
 class SACAgent:
@@ -37,14 +32,8 @@ class SACAgent:
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.actor_optimizer = make_adam(self.actor.parameters(), hp.learning_rate, device)
         self.critic_optimizer = make_adam(self.critic.parameters(), hp.learning_rate, device)
-        self.learn_alpha = hp.alpha == "auto"
-        if self.learn_alpha:
-            # Haarnoja et al. 2018b, Eq. 18, optimized in log space as in softlearning.
-            self.log_alpha = torch.tensor(math.log(hp.initial_alpha), device=device, requires_grad=True)
-            self.alpha_optimizer = make_adam([self.log_alpha], hp.learning_rate, device)
-            self.target_entropy = float(-act_dim if hp.target_entropy == "auto" else hp.target_entropy)
-        else:
-            self.fixed_alpha = torch.tensor(float(hp.alpha), device=device)
+        self.temperature = Temperature(hp.alpha, hp.initial_alpha, hp.target_entropy, act_dim, hp.learning_rate,
+                                       device)
 
     def make_actor(self, obs_dim: int, act_dim: int) -> torch.nn.Module:
         """The policy network: anything with `sample(obs) -> (action, log_prob)` and `deterministic(obs)`
@@ -53,7 +42,7 @@ class SACAgent:
         return TanhGaussianActor(obs_dim, act_dim, hp.hidden_sizes, hp.activation, hp.log_std_bounds)
 
     def alpha(self) -> torch.Tensor:
-        return self.log_alpha.detach().exp() if self.learn_alpha else self.fixed_alpha
+        return self.temperature.value()
 
     @torch.inference_mode()
     def act(self, obs: np.ndarray) -> np.ndarray:
@@ -98,11 +87,7 @@ class SACAgent:
         actor_loss.backward()
         self.actor_optimizer.step()
 
-        if self.learn_alpha:
-            alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
-            self.alpha_optimizer.zero_grad(set_to_none=True)
-            alpha_loss.backward()
-            self.alpha_optimizer.step()
+        self.temperature.update(log_prob.detach())
 
         polyak_update(self.critic_target, self.critic, hp.tau)
 
@@ -128,10 +113,7 @@ class SACAgent:
             "actor_optimizer": self.actor_optimizer.state_dict(),
             "critic_optimizer": self.critic_optimizer.state_dict(),
         }
-        if self.learn_alpha:
-            state["log_alpha"] = self.log_alpha.detach().clone()
-            state["alpha_optimizer"] = self.alpha_optimizer.state_dict()
-        return state
+        return state | self.temperature.state_dict()
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.actor.load_state_dict(state["actor"])
@@ -139,10 +121,7 @@ class SACAgent:
         self.critic_target.load_state_dict(state["critic_target"])
         self.actor_optimizer.load_state_dict(state["actor_optimizer"])
         self.critic_optimizer.load_state_dict(state["critic_optimizer"])
-        if self.learn_alpha:
-            with torch.no_grad():
-                self.log_alpha.copy_(state["log_alpha"])
-            self.alpha_optimizer.load_state_dict(state["alpha_optimizer"])
+        self.temperature.load_state_dict(state)
 
 
 def train(ctx: RunContext, hp: SACHyperparameters) -> SACAgent:

@@ -47,12 +47,7 @@ def load_agent(run_dir: Path, snapshot: dict, hyperparameters: dict, obs_dim: in
     networks = snapshot["networks"]
     agent.actor.load_state_dict(networks["actor"])
     agent.critic_target.load_state_dict(networks["critic_target"])
-    alpha = networks["alpha"]
-    if agent.learn_alpha:
-        with torch.no_grad():
-            agent.log_alpha.copy_(alpha.log())
-    else:
-        agent.fixed_alpha = alpha.clone()
+    agent.temperature.set(networks["alpha"])
     return agent
 
 
