@@ -196,7 +196,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
     curves = sample_efficiency = profile = data_curves = None
     if data is not None:  # the training runs behind the models (the VAML report's Fig. 4)
         data_curves, _ = _learning_curves(claim, runs, [data], tasks, None, reps, label)
-    if claim.experiment.kind == "rl":
+    if claim.experiment_kind.trains_agents:
         curves, sample_efficiency = _learning_curves(claim, runs, conditions, tasks, bounds, reps, label)
         taus = _profile_taus(scores, normalized)
         profile = {"taus": taus.tolist(), "conditions": {}}

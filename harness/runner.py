@@ -14,6 +14,7 @@ from typing import Optional
 
 from harness.algorithms import get_algorithm
 from harness.claims import Claim
+from harness.experiment_kinds import EXPERIMENT_KINDS
 from harness.provenance import git_state, host_info, package_versions
 from harness.checkpoint import remove_checkpoint
 from harness.results import (
@@ -67,7 +68,7 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     entry = algorithm.load_train()
     started_at = _now()
     log.info("run %s: %s, config %s", spec.label(), condition.algorithm, digest)
-    if algorithm.kind == "rl":
+    if EXPERIMENT_KINDS[algorithm.kind].trains_agents:
         outcome = _train_rl(entry, claim, spec, config, digest, hyperparameters, work, algorithm.resumable,
                             device, show_progress, results)
         missing = [t.name for t in algorithm.tables if not (work / f"{t.name}.csv").is_file()]

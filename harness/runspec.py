@@ -82,7 +82,7 @@ def resolved_config(claim: Claim, spec: RunSpec) -> dict[str, Any]:
     budget = claim.budget(spec.budget)
     config = _own_config(claim, spec, condition, budget)
     if spec.condition == claim.experiment.data_condition:
-        if claim.experiment.kind == "model_fit_on_runs":
+        if claim.experiment_kind.fits_on_runs:
             config["snapshot_every"] = budget.snapshot_every
         else:
             config["keep_final_state"] = True

@@ -127,7 +127,7 @@ class Pipeline:
 
     @staticmethod
     def _is_model_fit(claim: Claim, spec: RunSpec) -> bool:
-        return claim.experiment.kind == "model_fit_on_runs" and data_run(claim, spec) is not None
+        return claim.experiment_kind.fits_on_runs and data_run(claim, spec) is not None
 
     def gpu(self, wildcards: Any) -> int:
         """GPUs a run asks the scheduler for (Snakemake's standard `gpu` resource; SLURM's --gpus)."""

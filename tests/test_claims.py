@@ -193,3 +193,15 @@ def test_claim_error_lists_every_problem(tmp_path: Path, claim_data: dict) -> No
     with pytest.raises(ClaimError) as caught:
         load_claim(write_claim(tmp_path, claim_data))
     assert [field for field, _ in caught.value.problems] == ["budgets.smoke.seeds", "budgets.reduced.eval_episodes"]
+
+
+def test_every_algorithm_and_task_belongs_to_an_experiment_kind() -> None:
+    from harness.algorithms import ALGORITHMS
+    from harness.experiment_kinds import EXPERIMENT_KINDS
+    from harness.tasks import TASKS
+
+    assert {a.kind for a in ALGORITHMS.values()} <= set(EXPERIMENT_KINDS)
+    assert {t.kind for t in TASKS.values()} <= {k.task_kind for k in EXPERIMENT_KINDS.values()}
+    # Exactly the kinds whose runs step environments take rl budget fields; a kind fits on runs or trains, not both.
+    assert {k.name for k in EXPERIMENT_KINDS.values() if k.runs_in_env} == {"rl", "model_fit_on_runs"}
+    assert not any(k.trains_agents and k.fits_on_runs for k in EXPERIMENT_KINDS.values())

@@ -27,10 +27,10 @@ def _check_tasks(claim: Claim) -> None:
     for i, task in enumerate(claim.experiment.tasks):
         if task not in TASKS:
             raise FieldError(f"experiment.tasks[{i}]", f"unknown task {task!r} (known: {', '.join(sorted(TASKS))})")
-        task_kind = _task_kind(claim.experiment.kind)
+        task_kind = claim.experiment_kind.task_kind
         if TASKS[task].kind != task_kind:
             raise FieldError(f"experiment.tasks[{i}]", f"{task!r} is a {TASKS[task].kind} task, not {task_kind}")
-        scalars = SNAPSHOT_FIT_SCALARS if claim.experiment.kind == "model_fit_on_runs" else TASKS[task].scalars
+        scalars = SNAPSHOT_FIT_SCALARS if claim.experiment_kind.fits_on_runs else TASKS[task].scalars
         if claim.metric.name not in scalars:
             raise FieldError("metric.name", f"{claim.metric.name!r} is not a scalar of task {task!r} "
                              f"(it has: {', '.join(scalars)})")
@@ -53,18 +53,13 @@ def _check_tasks(claim: Claim) -> None:
                 raise FieldError(f"metric.normalize.{task}", "max must be greater than min")
 
 
-def _task_kind(experiment_kind: str) -> str:
-    """Models fit on training runs' data have the runs' (rl) tasks."""
-    return "rl" if experiment_kind == "model_fit_on_runs" else experiment_kind
-
-
 def _check_data_condition(claim: Claim) -> None:
     data = claim.experiment.data_condition
-    if claim.experiment.kind != "model_fit_on_runs":
+    if not claim.experiment_kind.fits_on_runs:
         for name in BUDGET_NAMES:
             if claim.budget(name).snapshot_every is not None:
                 raise FieldError(f"budgets.{name}.snapshot_every", "only model_fit_on_runs claims have it")
-        if claim.experiment.kind == "rl":
+        if claim.experiment_kind.trains_agents:
             _check_pretraining(claim)
         elif data is not None:
             raise FieldError("experiment.data_condition", "only rl and model_fit_on_runs claims have one")
@@ -86,7 +81,7 @@ def reads_data_run(claim: Claim, condition: str, budget: str) -> bool:
     data = claim.experiment.data_condition
     if data is None or condition == data:
         return False
-    return claim.experiment.kind == "model_fit_on_runs" or _reads_pretrained(claim, condition, budget)
+    return claim.experiment_kind.fits_on_runs or _reads_pretrained(claim, condition, budget)
 
 
 def _reads_pretrained(claim: Claim, condition: str, budget: str) -> bool:
@@ -142,16 +137,17 @@ def _check_steps(field: str, steps: Union[int, dict[str, int], None], tasks: lis
 
 def _check_conditions(claim: Claim) -> None:
     data = claim.experiment.data_condition
-    if claim.experiment.kind == "model_fit_on_runs" and data not in claim.experiment.conditions:
+    fits_on_runs = claim.experiment_kind.fits_on_runs
+    if fits_on_runs and data not in claim.experiment.conditions:
         raise FieldError("experiment.data_condition", "required field missing (a model_fit_on_runs claim needs it)"
                          if data is None else f"{data!r} is not one of experiment.conditions")
-    if claim.experiment.kind == "model_fit_on_runs" and claim.experiment.conditions[data].algorithm != "sac":
+    if fits_on_runs and claim.experiment.conditions[data].algorithm != "sac":
         raise FieldError(f"experiment.conditions.{data}.algorithm",
                          "the data condition must run sac (its snapshots hold a soft actor-critic's networks)")
     for name, condition in claim.experiment.conditions.items():
         if not CONDITION_NAME.match(name) or len(name) > 64:
             raise FieldError(f"experiment.conditions.{name}", "condition names must match [a-z0-9][a-z0-9_-]*")
-        if claim.experiment.kind == "model_fit_on_runs" and name == data:
+        if fits_on_runs and name == data:
             continue
         if ALGORITHMS[condition.algorithm].kind != claim.experiment.kind:
             raise FieldError(
@@ -159,7 +155,7 @@ def _check_conditions(claim: Claim) -> None:
                 f"{condition.algorithm!r} runs {ALGORITHMS[condition.algorithm].kind!r} experiments, "
                 f"not {claim.experiment.kind!r}",
             )
-        for task in claim.experiment.tasks if claim.experiment.kind == "rl" else ():
+        for task in claim.experiment.tasks if claim.experiment_kind.trains_agents else ():
             analysis = TASKS[task].analysis  # rl tasks are checked to exist before this (_check_tasks)
             if analysis is not None and analysis.reads_replay and not ALGORITHMS[condition.algorithm].keeps_replay:
                 raise FieldError(f"experiment.conditions.{name}.algorithm",
@@ -199,7 +195,7 @@ def _check_budget(claim: Claim, name: str) -> None:
     _check_subset(f"{prefix}.conditions", budget.conditions, list(claim.experiment.conditions),
                   "experiment.conditions")
     tasks = claim.tasks_for(name)
-    if claim.experiment.kind in ("rl", "model_fit_on_runs"):  # the latter's data runs are rl runs
+    if claim.experiment_kind.runs_in_env:
         _check_rl_budget(claim, name, budget, tasks)
     else:
         for field in ("steps", "eval_every", "eval_episodes"):

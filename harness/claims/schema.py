@@ -7,6 +7,7 @@ from typing import Annotated, Any, Literal, Optional, Union
 from pydantic import BaseModel, ConfigDict, Field, create_model, model_validator
 
 from harness.algorithms import ALGORITHMS
+from harness.experiment_kinds import EXPERIMENT_KINDS, ExperimentKind
 from harness.hyperparameters import Hyperparameters
 from harness.tasks import (
     PATH_COMPONENT, SNAPSHOT_FIT_SCALARS, SNAPSHOT_FIT_TABLES, TASKS, TableSpec, task_slug,
@@ -59,7 +60,7 @@ class Compare(StrictModel):
 
 
 class Experiment(StrictModel):
-    kind: Literal["rl", "entropy_estimation", "model_learning", "model_fit_on_runs", "tabular"] = Field(
+    kind: Literal[tuple(EXPERIMENT_KINDS)] = Field(  # type: ignore[valid-type]
         description="What the runs are: `rl` = training runs scored by evaluation return; `entropy_estimation` = "
         "sampler studies scored against a known entropy (harness/experiments/entropy.py); `model_learning` = "
         "dynamics models fit and scored on held-out transitions (harness/experiments/vaml_realizability.py); "
@@ -223,6 +224,10 @@ class Claim(StrictModel):
         return self
 
     # -- resolved views -------------------------------------------------------------------------------------
+    @property
+    def experiment_kind(self) -> ExperimentKind:
+        return EXPERIMENT_KINDS[self.experiment.kind]
+
     def budget(self, name: str) -> Budget:
         if name not in BUDGET_NAMES:
             raise KeyError(f"unknown budget {name!r}; known: {', '.join(BUDGET_NAMES)}")
@@ -242,14 +247,14 @@ class Claim(StrictModel):
     def scalars_of(self, condition: str, task: str) -> tuple[str, ...]:
         """The per-run scalars a (condition, task) run reports."""
         algorithm = ALGORITHMS[self.experiment.conditions[condition].algorithm]
-        if algorithm.kind == "model_fit_on_runs":
+        if EXPERIMENT_KINDS[algorithm.kind].fits_on_runs:
             return SNAPSHOT_FIT_SCALARS
         return TASKS[task].scalars + algorithm.scalars
 
     def tables_of(self, condition: str, task: str) -> tuple[TableSpec, ...]:
         """The per-run tables a (condition, task) run writes."""
         algorithm = ALGORITHMS[self.experiment.conditions[condition].algorithm]
-        if algorithm.kind == "model_fit_on_runs":
+        if EXPERIMENT_KINDS[algorithm.kind].fits_on_runs:
             return SNAPSHOT_FIT_TABLES
         return TASKS[task].tables + algorithm.tables
 
