@@ -39,9 +39,12 @@ def _load(claims_dir: str, claim_id: str) -> Claim:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    paths = [Path(p) for p in args.paths] or claim_paths(args.claims)
+    # A folder stands for the claim files in it, as the default (`--claims`, claims/) does.
+    arguments = args.paths or [args.claims]
+    folders = [p for p in arguments if Path(p).is_dir()]
+    paths = [q for p in arguments for q in (claim_paths(p) if Path(p).is_dir() else [Path(p)])]
     if not paths:
-        print(f"{args.claims}: no claim files (*.yaml)", file=sys.stderr)
+        print(f"{', '.join(folders)}: no claim files (*.yaml)", file=sys.stderr)
         return BAD_INPUT
     failed = False
     for path in paths:
@@ -142,7 +145,12 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 def cmd_random_score(args: argparse.Namespace) -> int:
     from harness.evaluation import random_policy_score
+    from harness.tasks import TASKS
 
+    if args.task not in TASKS or TASKS[args.task].kind != "rl":
+        known = ", ".join(sorted(t for t, info in TASKS.items() if info.kind == "rl"))
+        print(f"task: unknown rl task {args.task!r} (known: {known})", file=sys.stderr)
+        return BAD_INPUT
     mean, std = random_policy_score(args.task, args.episodes, args.seed)
     print(json.dumps({"task": args.task, "episodes": args.episodes, "seed": args.seed, "mean": mean, "std": std}))
     return 0
@@ -158,8 +166,18 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("harness")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "unknown (not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="harness", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     def common(p: argparse.ArgumentParser, results: bool = True) -> None:
@@ -168,7 +186,7 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--results", default="results", help="results folder (default: results)")
 
     p = sub.add_parser("validate", help="check claim files; report every bad one, exit 2 if any")
-    p.add_argument("paths", nargs="*", help="claim files (default: claims/*.yaml)")
+    p.add_argument("paths", nargs="*", help="claim files or folders of them (default: claims/*.yaml)")
     common(p, results=False)
     p.set_defaults(func=cmd_validate)
 

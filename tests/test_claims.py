@@ -205,3 +205,25 @@ def test_every_algorithm_and_task_belongs_to_an_experiment_kind() -> None:
     # Exactly the kinds whose runs step environments take rl budget fields; a kind fits on runs or trains, not both.
     assert {k.name for k in EXPERIMENT_KINDS.values() if k.runs_in_env} == {"rl", "model_fit_on_runs"}
     assert not any(k.trains_agents and k.fits_on_runs for k in EXPERIMENT_KINDS.values())
+
+
+def test_validate_takes_a_folder_and_an_empty_one_is_bad_input(tmp_path: Path, capsys) -> None:
+    assert main(["validate", str(REPO / "claims")]) == 0
+    ok_lines = [line for line in capsys.readouterr().out.splitlines() if ": ok (" in line]
+    assert len(ok_lines) == len(claim_paths(REPO / "claims")) == 10
+    assert main(["validate", str(tmp_path)]) == 2
+    assert capsys.readouterr().err.strip() == f"{tmp_path}: no claim files (*.yaml)"
+
+
+def test_random_score_of_an_unknown_task_is_one_line_and_bad_input(capsys) -> None:
+    assert main(["random-score", "Hopper-v9"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("task: unknown rl task 'Hopper-v9' (known: Ant-v5, ")
+
+
+def test_version_is_the_installed_package_version(capsys) -> None:
+    from importlib.metadata import version
+
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0 and capsys.readouterr().out.strip() == f"harness {version('harness')}"
