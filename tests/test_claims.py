@@ -227,3 +227,14 @@ def test_version_is_the_installed_package_version(capsys) -> None:
     with pytest.raises(SystemExit) as done:
         main(["--version"])
     assert done.value.code == 0 and capsys.readouterr().out.strip() == f"harness {version('harness')}"
+
+
+def test_whole_numbers_may_be_written_with_exponents(tmp_path: Path, capsys) -> None:
+    text = (REPO / "claims" / "s2ac-vs-sac-mujoco.yaml").read_text(encoding="utf-8")
+    assert "    steps: 15000\n" in text
+    path = tmp_path / "s2ac-vs-sac-mujoco.yaml"
+    path.write_text(text.replace("    steps: 15000\n", "    steps: 1.5e4\n"), encoding="utf-8")
+    assert load_claim(path).budget("reduced").steps == 15000
+    path.write_text(text.replace("    steps: 15000\n", "    steps: 1.5e0\n"), encoding="utf-8")  # not whole
+    assert main(["validate", str(path)]) == 2
+    assert "budgets.reduced.steps: must be an integer" in capsys.readouterr().err

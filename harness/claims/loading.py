@@ -65,6 +65,18 @@ _ClaimLoader.add_implicit_resolver(
 )
 
 
+def _construct_number(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> float | int:
+    """A float, except that a whole number written with an exponent (`1e6`, `1.5e3`) is that integer, so counts
+    such as steps can be written so; `3.0` stays a float, and a float field takes the integer as its value."""
+    value = loader.construct_yaml_float(node)
+    if "e" in node.value.lower() and value.is_integer() and abs(value) <= 2**53:
+        return int(value)
+    return value
+
+
+_ClaimLoader.add_constructor("tag:yaml.org,2002:float", _construct_number)
+
+
 MAX_FLOW_DEPTH = 64
 
 
