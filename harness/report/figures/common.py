@@ -1,0 +1,108 @@
+"""The machinery every claim kind's figures share: deterministic PNG/SVG output, palette, labels, axes, CI bands,
+and `scalar_intervals`, a figure several kinds draw."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+import matplotlib
+import matplotlib.ticker
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import seaborn as sns  # noqa: E402
+
+INDEX_FILE = "index.json"
+# Fixed metadata keeps a figure's bytes a function of its data (no software version, no date).
+_METADATA = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None}}
+plt.rcParams["svg.hashsalt"] = "claims-harness"  # SVG element ids are otherwise random
+
+
+@dataclass(frozen=True)
+class Figure:
+    name: str
+    caption: str
+
+
+FigureFunction = Callable[[dict[str, Any], Path], Optional[Figure]]
+
+
+def _palette(conditions: list[str]) -> dict[str, Any]:
+    return dict(zip(conditions, sns.color_palette("colorblind", len(conditions))))
+
+
+def _label(stats: dict[str, Any], condition: str) -> str:
+    return stats["conditions"][condition]["label"]
+
+
+def _save(fig: plt.Figure, folder: Path, name: str, caption: str) -> Figure:
+    for extension in ("png", "svg"):
+        fig.savefig(folder / f"{name}.{extension}", dpi=120, metadata=_METADATA[extension])
+    plt.close(fig)
+    return Figure(name, caption)
+
+
+def _steps_axis(ax: plt.Axes) -> None:
+    """Environment steps as 20k, 1.5M: full numbers collide on narrow panels."""
+    def label(value: float, _position: int) -> str:
+        if abs(value) >= 1e6:
+            return f"{value / 1e6:g}M"
+        return f"{value / 1e3:g}k" if abs(value) >= 1e3 else f"{value:g}"
+
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(label))
+    ax.set_xlabel("environment steps")
+
+
+INTERVAL_KEYS = ("point", "ci_low", "ci_high")
+
+
+def _band(ax: plt.Axes, x: list[Any], point: list[float], low: list[float], high: list[float], color: Any,
+          label: str, marker: Optional[str] = None) -> None:
+    """A point estimate as a line over its confidence band."""
+    ax.plot(x, point, color=color, label=label, lw=1.8, marker=marker)
+    ax.fill_between(x, low, high, color=color, alpha=0.2, lw=0)
+
+
+def _ci_percent(stats: dict[str, Any]) -> int:
+    return int(round(stats["confidence"] * 100))
+
+
+def _verdict_ci_percent(stats: dict[str, Any]) -> str:
+    """The confidence of the intervals rules read (Student-t, P(improvement)), e.g. "95" or "98.3"."""
+    return f"{100 * stats.get('verdict_confidence', stats['confidence']):.3g}"
+
+
+def _score_axis(stats: dict[str, Any]) -> str:
+    return "normalized score" if stats["normalized"] else stats["metric"].replace("_", " ")
+
+
+# -- a figure several kinds draw ----------------------------------------------------------------------------
+
+
+def scalar_intervals(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    """The claim's metric per condition and task, mean over seeds with CIs (non-RL kinds)."""
+    scalar = stats["scalars"].get(stats["metric"])
+    if not scalar:
+        return None
+    conditions = list(stats["conditions"])
+    colors = _palette(conditions)
+    tasks = [task for task in next(iter(scalar.values()))]
+    fig, ax = plt.subplots(figsize=(1.6 * len(tasks) * len(conditions) / 2 + 3, 3.4), layout="constrained")
+    for offset, c in enumerate(conditions):
+        values = [scalar[c][t] for t in tasks]
+        x = np.arange(len(tasks)) + (offset - (len(conditions) - 1) / 2) * 0.15
+        point = np.array([v["point"] for v in values])
+        ax.errorbar(x, point, yerr=[point - [v["ci_low"] for v in values], [v["ci_high"] for v in values] - point],
+                    fmt="o", color=colors[c], label=_label(stats, c), capsize=3)
+    ax.set_xticks(np.arange(len(tasks)))
+    ax.set_xticklabels(tasks, fontsize=8)
+    ax.set_ylabel(stats["metric"].replace("_", " "))
+    ax.set_yscale("symlog", linthresh=1)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    return _save(fig, folder, "metric_by_task",
+                 f"{stats['metric'].replace('_', ' ')} per condition and task: mean over seeds with "
+                 f"{_ci_percent(stats)}% bootstrap CIs (symmetric-log axis).")

@@ -1,0 +1,137 @@
+"""Figures of entropy-estimation claims: each sampler's estimates against the ground truth, along a trajectory,
+and SVGD's four estimators side by side."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Optional
+
+# .common first: it selects the Agg backend before pyplot is imported.
+from .common import Figure, _band, _ci_percent, _label, _palette, _save
+import matplotlib.pyplot as plt
+import matplotlib.ticker
+import numpy as np
+import seaborn as sns
+
+
+# -- entropy estimation --------------------------------------------------------------------------------------
+
+
+def _headline_rows(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The rows of each run's headline estimator (the one behind its scalars)."""
+    return [r for r in rows if r["headline"]["point"] > 0.5]
+
+
+def entropy_estimates(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    tables = stats.get("tables", {}).get("entropy")
+    if not tables:
+        return None
+    conditions = list(stats["conditions"])
+    colors = _palette(conditions)
+    studies = list(tables)
+    fig, axes = plt.subplots(len(studies), 1, figsize=(11, 3.1 * len(studies)), squeeze=False, layout="constrained")
+    for ax, study in zip(axes[:, 0], studies):
+        settings = None
+        for offset, c in enumerate(conditions):
+            rows = _headline_rows(tables[study][c])
+            settings = [r["setting"] for r in rows]
+            x = np.arange(len(rows)) + (offset - (len(conditions) - 1) / 2) * 0.12
+            point = np.array([r["estimate"]["point"] for r in rows])
+            low = np.array([r["estimate"]["ci_low"] for r in rows])
+            high = np.array([r["estimate"]["ci_high"] for r in rows])
+            ax.errorbar(x, point, yerr=[point - low, high - point], fmt="o", ms=4, color=colors[c],
+                        label=_label(stats, c), capsize=2)
+        truth_rows = _headline_rows(tables[study][conditions[0]])
+        ax.scatter(np.arange(len(truth_rows)), [r["truth"]["point"] for r in truth_rows], marker="_", s=600,
+                   color="black", label="ground truth", zorder=3)
+        ax.set_xticks(np.arange(len(settings)))
+        ax.set_xticklabels(settings, rotation=30 if len(settings) > 6 else 0, ha="right" if len(settings) > 6 else "center",
+                           fontsize=7)
+        ax.set_ylabel("entropy (nats)")
+        ax.set_title(study)
+        ax.set_yscale("symlog", linthresh=10)
+        ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "entropy_estimates",
+                 "Each sampler's entropy estimate (its headline estimator: the authors' closed form for SVGD, the "
+                 "first-order change of variables for the others), mean over seeds with "
+                 f"{_ci_percent(stats)}% bootstrap CIs, against the "
+                 "ground truth (black); symmetric-log axis.")
+
+
+def entropy_by_step(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    """Per start: each sampler's estimate at every step of a continued trajectory (top) and how far its
+    particles moved in that step (bottom, log scale)."""
+    tables = stats.get("tables", {}).get("entropy_steps")
+    if not tables:
+        return None
+    conditions = list(stats["conditions"])
+    colors = _palette(conditions)
+    study = next(iter(tables))
+    settings = list(dict.fromkeys(r["setting"] for r in tables[study][conditions[0]]))
+    fig, axes = plt.subplots(2, len(settings), figsize=(5.5 * len(settings), 6.4), squeeze=False, sharex=True,
+                             layout="constrained")
+    for column, setting in enumerate(settings):
+        top, bottom = axes[0, column], axes[1, column]
+        for c in conditions:
+            rows = [r for r in tables[study][c] if r["setting"] == setting]
+            steps = [int(r["step"]) for r in rows]
+            for ax, value in ((top, "estimate"), (bottom, "movement")):
+                _band(ax, steps, [r[value]["point"] for r in rows], [r[value]["ci_low"] for r in rows],
+                      [r[value]["ci_high"] for r in rows], colors[c], _label(stats, c))
+        top.axhline(rows[0]["truth"]["point"], color="black", linestyle="--", linewidth=1, label="ground truth")
+        top.set_title(f"{study}: {setting}")
+        top.set_ylabel("entropy estimate (nats)")
+        top.set_yscale("symlog", linthresh=10)
+        top.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        bottom.set_yscale("log")
+        bottom.set_ylabel("mean particle movement per step")
+        bottom.set_xlabel("sampler step")
+        for ax in (top, bottom):
+            ax.grid(alpha=0.3)
+    axes[0][0].legend(loc="best", fontsize=8)
+    return _save(fig, folder, "entropy_by_step",
+                 "Each sampler's headline entropy estimate along a trajectory continued to "
+                 f"{len(steps)} steps from each start of the paper's Gaussian (top, a symmetric-log axis, linear within "
+                 "±10 nats, hence the bend at -10; dashed: the truth), and the "
+                 "mean distance its particles moved in each step (bottom, log scale); means over seeds with "
+                 f"{_ci_percent(stats)}% CIs. The judged estimates are read at each sampler's own step count "
+                 "(SVGD 30 from the wide start, 100 from the far one). An estimate that keeps changing once the "
+                 "particles have stopped moving is no longer tracking their distribution.")
+
+
+def svgd_estimators(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+    tables = stats.get("tables", {}).get("entropy")
+    svgd = [c for c, info in stats["conditions"].items() if info["algorithm"] == "svgd_sampler"]
+    if not tables or not svgd:
+        return None
+    condition = svgd[0]
+    studies = [s for s in ("entropy-gaussian", "entropy-particles-steps", "entropy-dimension") if s in tables]
+    estimators = ["authors", "mean_field", "jacobian", "exact"]
+    colors = dict(zip(estimators, sns.color_palette("colorblind", len(estimators))))
+    fig, axes = plt.subplots(1, len(studies), figsize=(4.6 * len(studies), 3.6), squeeze=False, layout="constrained")
+    for ax, study in zip(axes[0], studies):
+        rows = tables[study][condition]
+        settings = list(dict.fromkeys(r["setting"] for r in rows))
+        for offset, estimator in enumerate(estimators):
+            chosen = [next(r for r in rows if r["setting"] == s and r["estimator"] == estimator) for s in settings]
+            x = np.arange(len(settings)) + (offset - 1.5) * 0.15
+            point = np.array([r["estimate"]["point"] for r in chosen])
+            low = np.array([r["estimate"]["ci_low"] for r in chosen])
+            high = np.array([r["estimate"]["ci_high"] for r in chosen])
+            ax.errorbar(x, point, yerr=[point - low, high - point], fmt="o", ms=4, color=colors[estimator],
+                        label=estimator, capsize=2)
+        truth = [next(r for r in rows if r["setting"] == s)["truth"]["point"] for s in settings]
+        ax.scatter(np.arange(len(settings)), truth, marker="_", s=600, color="black", label="ground truth", zorder=3)
+        ax.set_xticks(np.arange(len(settings)))
+        ax.set_xticklabels(settings, rotation=20, ha="right", fontsize=7)
+        ax.set_title(f"{study} ({_label(stats, condition)})", fontsize=9)
+        ax.set_yscale("symlog", linthresh=10)
+        ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("entropy (nats)")
+    axes[0][0].legend(loc="best", fontsize=7)
+    return _save(fig, folder, "svgd_estimators",
+                 "SVGD's four estimates on the same trajectories: the authors' closed form (j != i over m - 1), the "
+                 "mean-field form, the finite-particle Jacobian trace, and the exact per-particle log-determinant.")
