@@ -45,8 +45,8 @@ def entropy_estimates(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
         ax.scatter(np.arange(len(truth_rows)), [r["truth"]["point"] for r in truth_rows], marker="_", s=600,
                    color="black", label="ground truth", zorder=3)
         ax.set_xticks(np.arange(len(settings)))
-        ax.set_xticklabels(settings, rotation=30 if len(settings) > 6 else 0, ha="right" if len(settings) > 6 else "center",
-                           fontsize=7)
+        crowded = len(settings) > 6
+        ax.set_xticklabels(settings, rotation=30 if crowded else 0, ha="right" if crowded else "center", fontsize=7)
         ax.set_ylabel("entropy (nats)")
         ax.set_title(study)
         ax.set_yscale("symlog", linthresh=10)
@@ -93,8 +93,8 @@ def entropy_by_step(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     axes[0][0].legend(loc="best", fontsize=8)
     return _save(fig, folder, "entropy_by_step",
                  "Each sampler's headline entropy estimate along a trajectory continued to "
-                 f"{len(steps)} steps from each start of the paper's Gaussian (top, a symmetric-log axis, linear within "
-                 "±10 nats, hence the bend at -10; dashed: the truth), and the "
+                 f"{len(steps)} steps from each start of the paper's Gaussian (top, a symmetric-log axis, linear "
+                 "within ±10 nats, hence the bend at -10; dashed: the truth), and the "
                  "mean distance its particles moved in each step (bottom, log scale); means over seeds with "
                  f"{_ci_percent(stats)}% CIs. The judged estimates are read at each sampler's own step count "
                  "(SVGD 30 from the wide start, 100 from the far one). An estimate that keeps changing once the "
