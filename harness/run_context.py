@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import logging
 import random
+import shutil
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -61,6 +62,7 @@ class RunContext:
         out_dir: Path | None = None,
         keep_final_state: bool = False,
         source: Any = None,
+        discard_stale_outputs: bool = False,
     ):
         self.seed = seed
         self.env_id = env_id
@@ -77,6 +79,7 @@ class RunContext:
         self.snapshot_every = snapshot_every
         self.keep_final_state = keep_final_state
         self.source = source
+        self.discard_stale_outputs = discard_stale_outputs
         """The finished data run (harness.results.RunRecord) this run builds on, else None."""
         self.wrap_env: Callable[[Any], Any] | None = None
         """Set by a training loop before it makes envs: wraps training and evaluation envs alike (stacking)."""
@@ -199,15 +202,15 @@ class RunContext:
                 self.log.info("this algorithm cannot resume: removing %s and starting from scratch",
                               self.checkpoint_path)
                 remove_checkpoint(self.checkpoint_path)
-            return None
+            return self._start_fresh()
         state = load_checkpoint(self.checkpoint_path)
         if state is None:
-            return None
+            return self._start_fresh()
         if state.get("config_hash") != self.config_hash:
             self.log.warning("checkpoint %s is for config %s, not %s: starting from scratch",
                              self.checkpoint_path, state.get("config_hash"), self.config_hash)
             remove_checkpoint(self.checkpoint_path)
-            return None
+            return self._start_fresh()
         step = int(state["step"])
         self.curve = [CurvePoint(**p) for p in state["curve"]]
         self.timing = [tuple(t) for t in state["timing"]]  # type: ignore[misc]
@@ -221,6 +224,17 @@ class RunContext:
         self.progress.restart_from(step)
         self.log.info("resuming from checkpoint at step %d", step)
         return step, state["algorithm"]
+
+    def _start_fresh(self) -> None:
+        """Drop what an earlier attempt left in the run's folder (snapshots, tables: maybe of another
+        configuration), which would otherwise be sealed into this run. Only the runner's own work folder."""
+        stale = sorted(self.out_dir.iterdir()) if self.discard_stale_outputs else []
+        if stale:
+            self.log.warning("starting from scratch: removing %s, left by an earlier attempt",
+                             ", ".join(p.name for p in stale))
+        for path in stale:
+            shutil.rmtree(path) if path.is_dir() else path.unlink()
+        return None
 
     # -- per-run tables -----------------------------------------------------------------------------------
     def write_table(self, name: str, columns: tuple[str, ...], rows: list[tuple[Any, ...]]) -> Path:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib
 import logging
 import os
+import shutil
 import sys
 import time
 from dataclasses import dataclass, field
@@ -19,8 +20,8 @@ from harness.provenance import git_state, host_info, package_versions
 from harness.checkpoint import remove_checkpoint
 from harness.results import (
     CURVE_FILE, MANIFEST_FILE, SUMMARY_FILE, TIMING_FILE, CurvePoint, Manifest, MetricValue, RunOutputError,
-    RunRecord, Summary, curve_csv, dumps_json, read_run, read_summary, timing_csv, write_checksums,
-    write_text_atomic,
+    RunRecord, Summary, curve_csv, dumps_json, read_run, read_summary, timing_csv, verify_checksums,
+    write_checksums, write_text_atomic,
 )
 from harness.run_context import RunContext, StudyContext
 from harness.runspec import (
@@ -50,6 +51,7 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     if final.exists():
         try:
             existing = read_summary(final / SUMMARY_FILE).config_hash
+            verify_checksums(final)  # every file, not only the summary: a damaged run is not "complete"
         except RunOutputError as error:
             raise RunError(f"{final}: exists but is not a valid run ({error}); remove it to rerun") from None
         if existing != digest:
@@ -61,6 +63,8 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
     algorithm = get_algorithm(condition.algorithm)
     hyperparameters = claim.hyperparameters_for(spec.condition, spec.budget)
     work = partial_dir(final)
+    if work.exists() and not EXPERIMENT_KINDS[algorithm.kind].trains_agents:
+        shutil.rmtree(work)  # a study never resumes: an earlier attempt's files are stale
     work.mkdir(parents=True, exist_ok=True)
 
     configure_torch(threads, device, matmul_precision)
@@ -149,7 +153,7 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
         checkpoint_every=checkpoint_interval(claim, spec), checkpoint_path=work / CHECKPOINT_FILE,
         config_hash=digest, device=device, log=log, show_progress=show_progress, resumable=resumable, out_dir=work,
         snapshot_every=config.get("snapshot_every"), keep_final_state=config.get("keep_final_state", False),
-        source=data,
+        source=data, discard_stale_outputs=True,
     )
     try:
         policy = train(ctx, hyperparameters)

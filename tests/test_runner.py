@@ -132,3 +132,27 @@ def test_a_finished_run_is_not_rerun_but_a_changed_claim_is_refused(tmp_path: Pa
     changed = load_claim(write_claim(tmp_path / "claims", claim_data))
     with pytest.raises(RunError, match="exists with config"):
         run_one(changed, _spec(), tmp_path / "results", show_progress=False)
+
+
+def test_a_fresh_start_drops_what_an_earlier_attempt_left(tmp_path: Path, claim_data: dict, caplog) -> None:
+    # A killed attempt of another configuration left a snapshot and a table; no checkpoint of this one exists,
+    # so the run starts from scratch, and none of it may be sealed into the finished run.
+    claim = load_claim(write_claim(tmp_path / "claims", claim_data))
+    work = partial_dir(run_dir(tmp_path / "results", _spec()))
+    work.mkdir(parents=True)
+    (work / "snapshot-step100.pt").write_bytes(b"another configuration's networks")
+    (work / "stale-table.csv").write_text("step,value\n100,1\n")
+    final = run_one(claim, _spec(), tmp_path / "results", show_progress=False)
+    assert not (final / "snapshot-step100.pt").exists() and not (final / "stale-table.csv").exists()
+    assert "left by an earlier attempt" in caplog.text
+    clean = run_one(claim, _spec(), tmp_path / "clean", show_progress=False)
+    assert sorted(p.name for p in final.iterdir()) == sorted(p.name for p in clean.iterdir())
+    assert (final / "SHA256SUMS").read_text().count("\n") == (clean / "SHA256SUMS").read_text().count("\n")
+
+
+def test_a_finished_run_whose_files_changed_is_not_taken_as_complete(tmp_path: Path, claim_data: dict) -> None:
+    claim = load_claim(write_claim(tmp_path / "claims", claim_data))
+    final = run_one(claim, _spec(), tmp_path / "results", show_progress=False)
+    (final / "curve.csv").write_text((final / "curve.csv").read_text() + "\n")
+    with pytest.raises(RunError, match="exists but is not a valid run .*checksum mismatch"):
+        run_one(claim, _spec(), tmp_path / "results", show_progress=False)
