@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from harness.claims import Claim, reads_data_run
-from harness.error_rates import Source, verdict_error_rates
+from harness.error_rates import ERROR_RATE_RATIONALE, Source, error_rate_check, verdict_error_rates
 from harness.results import RunOutputError, RunRecord, dumps_json, read_run, read_table, write_text_atomic
 from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config, run_dir
 from harness.power import project_rule, welch_seeds_needed
@@ -26,7 +26,7 @@ from harness.stats import (
 from harness.rank_interval import design_shortfall, probability_of_improvement_interval, smallest_exact_p
 from harness.tasks import TableSpec, task_slug
 from harness.verdict import (
-    NOT_JUDGED, PAIRED_BY_SEED, T_MEAN, ControlResult, decide, evaluate_controls,
+    NOT_JUDGED, PAIRED_BY_SEED, T_MEAN, ControlResult, decide, evaluate_controls, evaluate_rule, parse_rule,
 )
 
 log = logging.getLogger("harness.aggregate")
@@ -210,10 +210,17 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
     for check in _rank_design_checks(claim, pairs, scores, confidence):
         controls.append(check)
         rationales[check.name] = RANK_DESIGN_RATIONALE
+    rules = {"supported_if": claim.verdict.supported_if, "contradicted_if": claim.verdict.contradicted_if}
+    rates_seed = zlib.crc32(f"{label}/error_rates".encode())
+    error_rates = verdict_error_rates(rules, sources, seed=rates_seed)
+    held = {name: text for name, text in rules.items() if evaluate_rule(parse_rule(text), statistics)}
+    # At the smoke budget no verdict is evidence, so the search for seeds that would settle it is skipped.
+    rate_check = error_rate_check(held, error_rates, sources, rates_seed, search=budget != "smoke")
+    if rate_check is not None:
+        controls.append(rate_check)
+        rationales[rate_check.name] = ERROR_RATE_RATIONALE
     verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if, statistics, budget,
                      budget_note(claim, budget), controls)
-    rules = {"supported_if": claim.verdict.supported_if, "contradicted_if": claim.verdict.contradicted_if}
-    error_rates = verdict_error_rates(rules, sources, seed=zlib.crc32(f"{label}/error_rates".encode()))
     power = None
     if verdict.rules_outcome in ("inconclusive", NOT_JUDGED):  # what would settle it
         power = _power_analysis(claim, conditions, better, statistics)

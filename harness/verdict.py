@@ -22,6 +22,9 @@ from dataclasses import dataclass
 from typing import Callable, Iterable, Mapping, Union
 
 SMOKE_TEXT = "smoke budget — not evidence"
+FALSE_VERDICT_AIM = 0.05
+"""The most often a rule may fire wrongly: `harness validate` holds its nominal rate to it, and a verdict whose rule
+was simulated above it at the claim's design is not printed (harness/error_rates.py)."""
 NOT_JUDGED = "not judged"
 OUTCOMES = ("supported", "contradicted", "inconclusive", NOT_JUDGED, "smoke")
 INTERVAL_FIELDS = ("point", "ci_low", "ci_high")

@@ -9,6 +9,7 @@ import pytest
 from pypdf import PdfReader
 
 from harness.aggregate import aggregate_claim
+from harness.error_rates import ERROR_RATE_CHECK
 from harness.claims import load_claim
 from harness.report.render import render_report
 from harness.results import CHECKSUM_FILE, RunOutputError, write_checksums
@@ -43,7 +44,10 @@ def test_aggregation_computes_known_numbers_and_is_byte_identical(claim, tmp_pat
     assert stats["verdict"]["outcome"] == "not judged"
     assert ("2 seeds per condition on 1 task(s) cannot reach 95% on probability_of_improvement (the exact test's "
             "smallest p is 0.167 > 0.025); 4 would") in stats["verdict"]["text"]
-    assert [c["passed"] for c in stats["controls"]] == [False]
+    # supported_if (ci_low > 0.3) held, and at 2 seeds it would fire wrongly far above 5%: that check fails too.
+    assert [(c["name"], c["passed"]) for c in stats["controls"]] == [
+        ("design-can-reach-95%-sac-vs-sb3", False), (ERROR_RATE_CHECK, False)]
+    assert stats["controls"][1]["measured"]["supported_if.false_verdict_rate"] > 0.05
     assert stats["bootstrap_reps"] == 300  # the budget's override (the smoke test below checks a default)
     assert stats["budget_fraction"]["seeds"] == pytest.approx(2 / 5)
     assert (path.parent / "figures" / "learning_curves.png").stat().st_size > 1000

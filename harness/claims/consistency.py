@@ -18,7 +18,7 @@ from harness.rule_logic import (
     rejects_a_hypothesis,
 )
 from harness.verdict import (
-    CALIBRATED_FAMILIES, Rule, RuleError, check_rule, rule_statistics, statistic_vocabulary, uncalibrated_bounds,
+    CALIBRATED_FAMILIES, FALSE_VERDICT_AIM, Rule, RuleError, check_rule, rule_statistics, statistic_vocabulary, uncalibrated_bounds,
 )
 
 
@@ -253,7 +253,7 @@ def _check_verdict(claim: Claim) -> None:
                                  "(its tasks or conditions leave it out): the rule could not be judged there")
 
 
-MAX_NOMINAL_RATE = 0.05
+MAX_NOMINAL_RATE = FALSE_VERDICT_AIM
 
 
 def _check_nominal_rate(field: str, rule: Rule, confidence: float) -> None:
