@@ -2,7 +2,8 @@
 #
 #   snakemake --cores 2                                  # the reduced budget, every claim
 #   snakemake --cores 2 --config budget=smoke            # plumbing check (minutes)
-#   snakemake --cores 2 --config claims=sac-reference    # one claim (comma-separated list for several)
+#   snakemake --cores 2 --config claims=sac-reference    # one claim (comma-separated for several); the report
+#                                                        # still shows every other claim that has results
 #   snakemake --profile profiles/slurm --config budget=paper   # on a SLURM cluster
 #   snakemake --cores 8 --resources gpu=1 --config device=cuda   # training runs on a GPU
 #   snakemake --cores 2 --config matmul_precision=medium         # bf16 matmuls (recorded; README: Benchmark)

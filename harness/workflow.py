@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from harness.algorithms import get_algorithm
-from harness.claims import BUDGET_NAMES, Claim, ClaimError, load_claims
+from harness.claims import BUDGET_NAMES, Claim, ClaimError, claim_paths, load_claims
 from harness.runspec import (
     RunSpec, claim_dir, config_hash, data_run, expand_runs, resolved_config, run_dir, run_steps,
 )
@@ -76,14 +76,22 @@ class Pipeline:
     def run_dirs_of_claim(self, wildcards: Any) -> list[str]:
         return [str(run_dir(self.results, spec)) for spec in self.runs(wildcards.claim)]
 
+    @property
+    def report_claims(self) -> list[str]:
+        """The claims the report shows: the selected ones, then every other claim file that already has results
+        at this budget, so that `--config claims=ID` refreshes one claim without dropping the rest."""
+        others = [path.stem for path in claim_paths(self.claims_dir) if path.stem not in self.claims
+                  and (claim_dir(self.results, self.budget, path.stem) / "stats.json").is_file()]
+        return [*self.claims, *others]
+
     def stats_files(self, wildcards: Any = None) -> list[str]:
-        return [str(claim_dir(self.results, self.budget, claim_id) / "stats.json") for claim_id in self.claims]
+        return [str(claim_dir(self.results, self.budget, claim_id) / "stats.json") for claim_id in self.report_claims]
 
     def claim_files(self, wildcards: Any = None) -> list[str]:
-        return [str(Path(self.claims_dir) / f"{claim_id}.yaml") for claim_id in self.claims]
+        return [str(Path(self.claims_dir) / f"{claim_id}.yaml") for claim_id in self.report_claims]
 
     def claim_arguments(self, wildcards: Any = None) -> str:
-        return " ".join(f"--claim {claim_id}" for claim_id in self.claims)
+        return " ".join(f"--claim {claim_id}" for claim_id in self.report_claims)
 
     # -- one run ------------------------------------------------------------------------------------------
     def spec(self, wildcards: Any) -> RunSpec:

@@ -30,6 +30,21 @@ def test_runs_expand_over_conditions_tasks_and_seeds(claims_dir: Path) -> None:
     assert Pipeline({}, claims_dir=claims_dir).budget == "reduced"  # the default budget
 
 
+def test_one_selected_claim_keeps_the_others_results_in_the_report(tmp_path: Path, claim_data: dict) -> None:
+    folder, results = tmp_path / "claims", tmp_path / "results"
+    write_claim(folder, claim_data)
+    write_claim(folder, {**claim_data, "id": "other"})
+    write_claim(folder, {**claim_data, "id": "never-run"})
+    (results / "smoke" / "claims" / "other").mkdir(parents=True)
+    (results / "smoke" / "claims" / "other" / "stats.json").write_text("{}")
+    pipeline = Pipeline({"budget": "smoke", "claims": "tiny"}, claims_dir=folder, results=results)
+    assert list(pipeline.claims) == ["tiny"]  # only its runs and aggregate are built
+    assert pipeline.report_claims == ["tiny", "other"]  # the report still shows the claim that has results
+    assert pipeline.claim_arguments() == "--claim tiny --claim other"
+    assert pipeline.stats_files()[1] == str(results / "smoke" / "claims" / "other" / "stats.json")
+    assert Pipeline({"budget": "reduced", "claims": "tiny"}, claims_dir=folder, results=results).report_claims == ["tiny"]
+
+
 def test_config_hash_tracks_what_a_run_computes_not_the_prose(tmp_path: Path, claim_data: dict) -> None:
     folder = tmp_path / "claims"
     write_claim(folder, claim_data)
