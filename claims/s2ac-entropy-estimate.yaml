@@ -45,11 +45,13 @@ budgets:
     seeds: 2
     notes: Plumbing only.
   reduced:
-    seeds: 5
-    notes: The whole study at the protocol's 5 seeds; it needs minutes, so reduced equals paper.
+    seeds: 10
+    notes: >-
+      The whole study at 10 seeds (5 until the amendment of 2026-12-16); it needs minutes, so reduced equals
+      paper.
   paper:
-    seeds: 5
-    notes: "Protocol A2: 5 seeds."
+    seeds: 10
+    notes: "10 seeds (the paper gives no seed count; 5 until the amendment of 2026-12-16)."
 verdict:
   confidence: 0.99  # 1 - 0.05 / 5: see the amendment of 2026-12-16
   supported_if: >-
@@ -100,6 +102,16 @@ amendments:
       often as one 95% bound (simulated on normal scores in tests/test_shipped_rule_rates.py: above the 5% aim).
       Bonferroni's 1 - 0.05 / 5 brings it back under 5%. The reduced results had been seen; the change widens
       every interval, so it can only turn a verdict into "inconclusive" or "not judged", never into its opposite.
+  - date: "2026-12-16"
+    what: >-
+      The reduced and paper budgets run 10 seeds instead of 5; the rules, thresholds and confidence are unchanged.
+    why: >-
+      The harness now prints a verdict only where the rule that gave it fires wrongly at most 5% of the time,
+      simulated from the claim's own runs. At 5 seeds contradicted_if did so 8.9% of the time, almost all of it
+      from its far-start part: the five far-start errors fall in two clusters (10.6-10.7 and 12.3-12.9 nats), and
+      redrawn five at a time they often give a tight interval. The simulation said 7 seeds would bring it under
+      5% by two simulation standard errors (supported_if, at 3.9% already, 8); 10 gives both rules a margin. The result at 5 seeds (contradicted by the
+      far start) had been seen; the five new seeds can move either rule.
 deviations:
   - Ground truth is analytic for Gaussians and a 200,000-sample Monte-Carlo estimate for mixtures (the notebook
     used 500 samples for both, and its mixture density omitted the dimension in the normalizer).
