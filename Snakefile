@@ -39,6 +39,8 @@ rule all:
 
 
 rule run:
+    wildcard_constraints:
+        claim=pipeline.selected_claims_pattern,
     input:
         # A model-fitting run reads its data run's snapshots (declared outputs of that run); others need nothing.
         data=pipeline.data_run_inputs,
@@ -66,6 +68,8 @@ rule run:
 
 
 rule aggregate:
+    wildcard_constraints:
+        claim=pipeline.selected_claims_pattern,
     input:
         runs=pipeline.run_dirs_of_claim,
         claim="claims/{claim}.yaml",

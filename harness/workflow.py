@@ -77,6 +77,12 @@ class Pipeline:
         return [str(run_dir(self.results, spec)) for spec in self.runs(wildcards.claim)]
 
     @property
+    def selected_claims_pattern(self) -> str:
+        """The `claim` wildcard of the rules that build runs and aggregates: the selected claims only, so that the
+        other claims' stats.json, read by the report, are inputs as they stand, never rebuilt."""
+        return "|".join(re.escape(claim_id) for claim_id in self.claims)
+
+    @property
     def report_claims(self) -> list[str]:
         """The claims the report shows: the selected ones, then every other claim file that already has results
         at this budget, so that `--config claims=ID` refreshes one claim without dropping the rest."""

@@ -110,6 +110,16 @@ def test_dag_at_the_paper_budget_builds() -> None:
     assert done.returncode == 0, done.stderr
 
 
+def test_one_claim_selected_reads_the_others_stats_as_they_stand(tmp_path: Path) -> None:
+    # The repository's committed reduced results: selecting one claim plans its own aggregate and the report,
+    # and reads every other claim's stats.json without planning anything for it.
+    done = _snakemake("-n", "--config", "claims=lsp-tabular-lemma", "budget=reduced")
+    assert done.returncode == 0, done.stdout + done.stderr
+    planned = re.findall(r"^rule (\w+):\n(?:.*\n)*?    wildcards: (.*)$", done.stdout, flags=re.M)
+    assert planned, done.stdout  # its aggregate at least (the claim file is newer than its stats in a checkout)
+    assert all("claim=lsp-tabular-lemma" in wildcards for rule, wildcards in planned if rule in ("run", "aggregate"))
+
+
 def test_snakemake_lint_reports_nothing() -> None:
     done = _snakemake("--lint")
     assert done.returncode == 0, done.stdout + done.stderr
