@@ -1,4 +1,4 @@
-"""`harness validate | schema | run | aggregate | report | random-score | bench | bench-parity` (also
+"""`harness validate | schema | run | aggregate | report | status | random-score | bench | bench-parity` (also
 `python -m harness`; `bench-one` is bench's own one-measurement worker).
 
 Exit codes: 0 success, 2 bad input (a claim file, a run directory, an argument), 1 anything else.
@@ -143,6 +143,18 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_status(args: argparse.Namespace) -> int:
+    from harness.status import claim_status, status_table
+
+    ids = args.claim or [p.stem for p in claim_paths(args.claims)]
+    rows = [claim_status(_load(args.claims, claim_id), args.budget, args.results) for claim_id in ids]
+    if args.json:
+        print(json.dumps([row.as_dict() for row in rows], indent=1))
+    else:
+        sys.stdout.write(status_table(rows))
+    return 0
+
+
 def cmd_random_score(args: argparse.Namespace) -> int:
     from harness.evaluation import random_policy_score
     from harness.tasks import TASKS
@@ -224,6 +236,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--output", default="report", help="report folder (default: report)")
     common(p)
     p.set_defaults(func=cmd_report)
+
+    p = sub.add_parser("status", help="per claim: verdict, controls, runs and steps done vs planned, compute, "
+                                      "what is missing or out of date")
+    p.add_argument("--claim", action="append", help="claim id (repeatable; default: every claim file)")
+    p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
+    p.add_argument("--json", action="store_true", help="one JSON object per claim instead of the table")
+    common(p)
+    p.set_defaults(func=cmd_status)
 
     p = sub.add_parser("random-score", help="a uniform-random policy's mean return (normalization minimum)")
     p.add_argument("task")
