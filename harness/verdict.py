@@ -39,7 +39,8 @@ CALIBRATED_FAMILIES = ("probability_of_improvement", T_MEAN, "paired_difference"
 """The families whose CI bounds a rule may read: their coverage at 3-10 seeds is simulated in the suite
 (tests/test_rank_interval.py, tests/test_t_intervals.py): 93% or more on normal, skewed and tied scores, except
 the one-sample `mean_t` on skewed values (~83%; exact on normal ones), which no finite distribution-free
-interval for a mean does better. The rest are percentile-bootstrap CIs (rliable's), which cover ~77% at n = 3
+interval for a mean does better; a verdict it gives is printed only where the false-verdict rate simulated from
+the claim's runs is within FALSE_VERDICT_AIM (harness/error_rates.py). The rest are percentile-bootstrap CIs (rliable's), which cover ~77% at n = 3
 even on normal scores, or the mean relative difference, whose t interval covers ~72% on skewed scores:
 descriptive only."""
 
