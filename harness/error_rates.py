@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Mapping, Optional
+from typing import Any, Mapping, Optional
 
 import numpy as np
 from scipy import stats as scipy_stats
@@ -247,7 +247,7 @@ def seeds_within_aim(rule: Rule, sources: Mapping[str, Source], seed: int, seeds
     return None
 
 
-def error_rate_check(held: Mapping[str, str], error_rates: Mapping[str, Mapping[str, object]],
+def error_rate_check(held: Mapping[str, str], error_rates: Mapping[str, Mapping[str, Any]],
                      sources: Mapping[str, Source], seed: int, search: bool = True) -> Optional[ControlResult]:
     """The built-in control on the verdict's own reliability: each rule that held (`held`: name -> text) must
     have a simulated false-verdict rate at most the aim. None where no rule held (no verdict to guard). Where
@@ -256,11 +256,11 @@ def error_rate_check(held: Mapping[str, str], error_rates: Mapping[str, Mapping[
         return None
     measured, failures = {}, []
     for name, text in held.items():
-        rate = error_rates[name]["rate"]
+        rate: Optional[float] = error_rates[name]["rate"]
         if rate is None:
             continue
-        measured[f"{name}.false_verdict_rate"] = float(rate)
-        if float(rate) <= FALSE_VERDICT_AIM:
+        measured[f"{name}.false_verdict_rate"] = rate
+        if rate <= FALSE_VERDICT_AIM:
             continue
         rule = parse_rule(text)
         seeds_now = seeds_behind(rule, sources)
@@ -268,7 +268,7 @@ def error_rate_check(held: Mapping[str, str], error_rates: Mapping[str, Mapping[
         settle = (f"{found[0]} would bring it to {100 * found[1]:.1f}%" if found else
                   f"no number of seeds up to {MOST_SEEDS_SEARCHED} would" if search and seeds_now else
                   "more seeds would lower it")
-        failures.append(f"{name} held, but fires wrongly {100 * float(rate):.1f}% of the time at "
+        failures.append(f"{name} held, but fires wrongly {100 * rate:.1f}% of the time at "
                         f"{seeds_now} seeds per condition (simulated from the runs; aim "
                         f"{100 * FALSE_VERDICT_AIM:.0f}%): {settle}")
     reason = f"{ERROR_RATE_CHECK} failed: " + "; ".join(failures) if failures else ""

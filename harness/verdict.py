@@ -19,14 +19,15 @@ import math
 import operator
 import re
 from dataclasses import dataclass
-from typing import Callable, Iterable, Mapping, Union
+from typing import Callable, Iterable, Literal, Mapping, Union, get_args
 
 SMOKE_TEXT = "smoke budget — not evidence"
 FALSE_VERDICT_AIM = 0.05
 """The most often a rule may fire wrongly: `harness validate` holds its nominal rate to it, and a verdict whose rule
 was simulated above it at the claim's design is not printed (harness/error_rates.py)."""
-NOT_JUDGED = "not judged"
-OUTCOMES = ("supported", "contradicted", "inconclusive", NOT_JUDGED, "smoke")
+NOT_JUDGED: Literal["not judged"] = "not judged"
+Outcome = Literal["supported", "contradicted", "inconclusive", "not judged", "smoke"]
+OUTCOMES: tuple[str, ...] = get_args(Outcome)
 INTERVAL_FIELDS = ("point", "ci_low", "ci_high")
 PER_CONDITION_AGGREGATES = ("iqm", "mean", "median", "optimality_gap")
 PAIRWISE = ("probability_of_improvement", "iqm_difference")
@@ -76,13 +77,14 @@ Rule = Union[Comparison, BoolOp]
 
 
 def _tokenize(text: str) -> list[tuple[str, str]]:
-    tokens, position = [], 0
+    tokens: list[tuple[str, str]] = []
+    position = 0
     text = text.rstrip()
     while position < len(text):
         match = _TOKEN.match(text, position)
         if match is None or match.end() == position:
             raise RuleError(f"unexpected character {text[position:].lstrip()[:1]!r} at position {position}")
-        kind = match.lastgroup
+        kind = str(match.lastgroup)  # every alternative of _TOKEN is a named group
         value = match.group(kind)
         if kind == "name" and value in ("and", "or"):
             kind = value
@@ -112,8 +114,9 @@ class _Parser:
         if not self.tokens:
             raise RuleError("empty rule")
         rule = self.or_expr()
-        if self.peek() is not None:
-            raise RuleError(f"unexpected {self.peek()[1]!r} after a complete rule")
+        left = self.peek()
+        if left is not None:
+            raise RuleError(f"unexpected {left[1]!r} after a complete rule")
         return rule
 
     def or_expr(self) -> Rule:
@@ -125,7 +128,7 @@ class _Parser:
     def joined(self, keyword: str, term: Callable[[], Rule]) -> Rule:
         """term (keyword term)*, flattened into one BoolOp."""
         terms = [term()]
-        while self.peek() and self.peek()[0] == keyword:
+        while (token := self.peek()) is not None and token[0] == keyword:
             self.take(keyword)
             terms.append(term())
         return terms[0] if len(terms) == 1 else BoolOp(keyword, tuple(terms))
@@ -302,11 +305,11 @@ def evaluate_controls(controls: Mapping[str, tuple[str, str]], statistics: Mappi
 
 @dataclass(frozen=True)
 class Verdict:
-    outcome: str
+    outcome: Outcome
     text: str
     supported_rule_held: bool
     contradicted_rule_held: bool
-    rules_outcome: str
+    rules_outcome: Outcome
     """What the controls and rules say (differs from `outcome` only at the smoke budget)."""
     failed_controls: tuple[str, ...] = ()
 
@@ -329,6 +332,7 @@ def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, flo
     supported = evaluate_rule(parse_rule(supported_if), statistics)
     contradicted = evaluate_rule(parse_rule(contradicted_if), statistics)
     failed = [c for c in controls if not c.passed]
+    outcome: Outcome
     if failed:
         outcome, text = NOT_JUDGED, f"{NOT_JUDGED}: " + "; ".join(c.failure_text() for c in failed)
     elif supported and contradicted:
