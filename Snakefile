@@ -43,7 +43,10 @@ rule run:
         claim=pipeline.selected_claims_pattern,
     input:
         # A model-fitting run reads its data run's snapshots (declared outputs of that run); others need nothing.
-        data=pipeline.data_run_inputs,
+        # ancient: the data run orders the jobs but its folder's time never reruns the fit (in a fresh clone the
+        # committed data runs may be checked out after their fits, and their snapshots are not committed); a
+        # changed data run still reruns it, its config hash being part of the fit's.
+        data=ancient(pipeline.data_run_inputs),
     output:
         directory("results/{budget}/runs/{claim}/{condition}/{task}/seed{seed}"),
     log:

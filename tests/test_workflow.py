@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import os
 import re
+import shutil
 import subprocess
 import sys
+import time
 import tomllib
 from pathlib import Path
 from types import SimpleNamespace
@@ -14,6 +17,7 @@ import yaml
 
 from harness.workflow import Pipeline, WorkflowError
 from tests.conftest import REPO, write_claim
+from tests.projects import make_project, run_snakemake
 
 
 def _wildcards(**values) -> SimpleNamespace:
@@ -118,6 +122,21 @@ def test_one_claim_selected_reads_the_others_stats_as_they_stand(tmp_path: Path)
     planned = re.findall(r"^rule (\w+):\n(?:.*\n)*?    wildcards: (.*)$", done.stdout, flags=re.M)
     assert planned, done.stdout  # its aggregate at least (the claim file is newer than its stats in a checkout)
     assert all("claim=lsp-tabular-lemma" in wildcards for rule, wildcards in planned if rule in ("run", "aggregate"))
+
+
+def test_committed_fits_are_not_rerun_when_their_data_runs_look_newer(tmp_path: Path) -> None:
+    # As in a fresh clone, where checkout order decides folder times: the committed vaml-sac-data runs, with
+    # every SAC data run touched after its fits. Nothing may be planned for them (the data runs' snapshots are
+    # not committed, so a fit could not even rerun).
+    project = make_project(tmp_path / "project", [REPO / "claims" / "vaml-sac-data.yaml"])
+    runs = Path("results") / "reduced" / "runs" / "vaml-sac-data"
+    shutil.copytree(REPO / runs, project / runs)
+    later = time.time() + 60
+    for path in (project / runs / "sac").rglob("*"):
+        os.utime(path, (later, later))
+    done = run_snakemake(project, "-n", "--workflow-profile", "none", "--config", "budget=reduced")
+    assert done.returncode == 0, done.stdout[-4000:]
+    assert "rule run:" not in done.stdout and "rule aggregate:" in done.stdout, done.stdout[-4000:]
 
 
 def test_snakemake_lint_reports_nothing() -> None:
