@@ -8,14 +8,14 @@ import pytest
 import torch
 
 from harness.algorithms.dynamics_model import (
-    FIXED_BOUNDS, HALF_SQUARE, LEARNED_BOUNDS, EarlyStopping, FitConfig, GaussianDynamicsModel, Transitions, fit_model,
+    FIXED_BOUNDS, HALF_SQUARE, LEARNED_BOUNDS, EarlyStopping, FitConfig, GaussianDynamicsModel, ModelTransitions, fit_model,
     gaussian_nll, mle_loss, model_loss, plateau_reached, score_model, split, validation_loss, value_gaps, vaml_loss,
 )
 
 
-def _data(n: int, obs_dim: int = 3, act_dim: int = 2, seed: int = 0) -> Transitions:
+def _data(n: int, obs_dim: int = 3, act_dim: int = 2, seed: int = 0) -> ModelTransitions:
     g = torch.Generator().manual_seed(seed)
-    return Transitions(torch.randn(n, obs_dim, generator=g), torch.rand(n, act_dim, generator=g) * 2 - 1,
+    return ModelTransitions(torch.randn(n, obs_dim, generator=g), torch.rand(n, act_dim, generator=g) * 2 - 1,
                        torch.randn(n, obs_dim, generator=g))
 
 
@@ -87,7 +87,7 @@ def test_the_k_sample_vaml_loss_exceeds_eq9_by_the_variance_over_k():
     w = torch.tensor([0.7, -1.3, 2.0])
     value = lambda s: s @ w  # noqa: E731
     observed = mean + torch.tensor([[0.4, 0.1, -0.2]])
-    batch = Transitions(obs.expand(n, d), act.expand(n, 2), observed.expand(n, d))
+    batch = ModelTransitions(obs.expand(n, d), act.expand(n, 2), observed.expand(n, d))
     with torch.no_grad():
         per_row = HALF_SQUARE * value_gaps(model, value, batch, k, torch.Generator().manual_seed(1)).pow(2)
     closed_form = HALF_SQUARE * float((observed - mean) @ w) ** 2
@@ -109,7 +109,7 @@ def test_vaml_loss_is_zero_for_a_model_that_returns_the_true_next_state():
         true_next, _ = model(data.obs, data.act)
     value = torch.nn.Sequential(torch.nn.Linear(3, 8), torch.nn.ReLU(), torch.nn.Linear(8, 1))
     v = lambda s: value(s).squeeze(-1)  # noqa: E731
-    exact = Transitions(data.obs, data.act, true_next)
+    exact = ModelTransitions(data.obs, data.act, true_next)
     assert vaml_loss(model, v, exact, samples=10).item() < 1e-12
     # ... and positive when the observed next state is not the model's.
     assert vaml_loss(model, v, data, samples=10).item() > 1e-3
@@ -165,7 +165,7 @@ def test_mle_fit_recovers_a_known_linear_gaussian_system():
     n, d = 4000, 3
     obs, act = torch.randn(n, d, generator=g), torch.rand(n, d, generator=g) * 2 - 1
     next_obs = obs + 0.5 * act + 0.3 * torch.randn(n, d, generator=g)
-    train, validation, test = split(Transitions(obs, act, next_obs), (0.7, 0.2, 0.1), g)
+    train, validation, test = split(ModelTransitions(obs, act, next_obs), (0.7, 0.2, 0.1), g)
     torch.manual_seed(0)
     model = GaussianDynamicsModel(d, d, (32, 32))
     fit_model(model, train, validation, None, FitConfig(1.0, learning_rate=3e-3, patience=5, max_epochs=300),

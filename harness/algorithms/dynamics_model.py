@@ -33,7 +33,8 @@ ValueFunction = Callable[[torch.Tensor], torch.Tensor]
 LOG_2PI = math.log(2 * math.pi)
 
 
-class Transitions(NamedTuple):
+class ModelTransitions(NamedTuple):
+    """(obs, act, next_obs) for fitting a dynamics model (the replay buffer's Transitions also carry rewards)."""
     obs: torch.Tensor  # (n, obs_dim)
     act: torch.Tensor  # (n, act_dim)
     next_obs: torch.Tensor  # (n, obs_dim)
@@ -41,8 +42,8 @@ class Transitions(NamedTuple):
     def __len__(self) -> int:
         return self.obs.shape[0]
 
-    def subset(self, index: torch.Tensor) -> "Transitions":
-        return Transitions(self.obs[index], self.act[index], self.next_obs[index])
+    def subset(self, index: torch.Tensor) -> "ModelTransitions":
+        return ModelTransitions(self.obs[index], self.act[index], self.next_obs[index])
 
 
 def _linear_stack(sizes: list[int]) -> nn.ModuleList:
@@ -152,13 +153,13 @@ def gaussian_nll(mean: torch.Tensor, logvar: torch.Tensor, target: torch.Tensor)
     return 0.5 * (logvar + (target - mean).pow(2) * torch.exp(-logvar) + LOG_2PI).sum(dim=-1)
 
 
-def mle_loss(model: GaussianDynamicsModel, batch: Transitions) -> torch.Tensor:
+def mle_loss(model: GaussianDynamicsModel, batch: ModelTransitions) -> torch.Tensor:
     """Eq. 6 as the authors optimize it: mean NLL of s' plus the log-variance bounds penalty."""
     mean, logvar = model(batch.obs, batch.act)
     return gaussian_nll(mean, logvar, batch.next_obs).mean() + model.bounds_penalty()
 
 
-def value_gaps(model: GaussianDynamicsModel, value: ValueFunction, batch: Transitions, samples: int,
+def value_gaps(model: GaussianDynamicsModel, value: ValueFunction, batch: ModelTransitions, samples: int,
                generator: Optional[torch.Generator] = None,
                observed_value: Optional[ValueFunction] = None) -> torch.Tensor:
     """Per row: V(s') - (1/K) sum_k V(s'_k), s'_k ~ P_hat(s, a) reparameterized (the bracket of Eq. 8/9).
@@ -176,13 +177,13 @@ HALF_SQUARE = 0.5
 """The authors' pointwise VAML cost is 0.5 (V(s') - mean_k V(s'_k))^2 (daml-for-ac vmac/policy/losses/vaml.py:38)."""
 
 
-def vaml_loss(model: GaussianDynamicsModel, value: ValueFunction, batch: Transitions, samples: int,
+def vaml_loss(model: GaussianDynamicsModel, value: ValueFunction, batch: ModelTransitions, samples: int,
               generator: Optional[torch.Generator] = None, scale: float = HALF_SQUARE) -> torch.Tensor:
     """Eq. 9 times `scale`: the mean squared value gap, halved by default as the authors' code does."""
     return scale * value_gaps(model, value, batch, samples, generator).pow(2).mean()
 
 
-def model_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction], batch: Transitions,
+def model_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction], batch: ModelTransitions,
                mle_coefficient: float, samples: int, generator: Optional[torch.Generator] = None,
                value_gap_scale: float = HALF_SQUARE) -> torch.Tensor:
     """Eq. 10: alpha * L_MLE + (1 - alpha) * L_VAML; alpha = 1 needs no value function."""
@@ -211,7 +212,7 @@ class ModelScores:
 
 
 @torch.no_grad()
-def score_model(model: GaussianDynamicsModel, value: Optional[ValueFunction], data: Transitions, samples: int,
+def score_model(model: GaussianDynamicsModel, value: Optional[ValueFunction], data: ModelTransitions, samples: int,
                 generator: Optional[torch.Generator] = None, chunk: int = 4096,
                 observed_value: Optional[ValueFunction] = None, value_gap_scale: float = HALF_SQUARE) -> ModelScores:
     squared, nll, std, n = 0.0, 0.0, 0.0, len(data)
@@ -297,7 +298,7 @@ def plateau_reached(losses: list[float], window: int, tolerance: float) -> bool:
     return before - best <= tolerance * abs(best)
 
 
-def fit_model(model: GaussianDynamicsModel, train: Transitions, validation: Transitions,
+def fit_model(model: GaussianDynamicsModel, train: ModelTransitions, validation: ModelTransitions,
               value: Optional[ValueFunction], config: FitConfig, generator: torch.Generator,
               optimizer: Optional[torch.optim.Optimizer] = None,
               on_epoch: Optional[Callable[[int, float], None]] = None) -> FitResult:
@@ -348,7 +349,7 @@ def fit_model(model: GaussianDynamicsModel, train: Transitions, validation: Tran
     return result
 
 
-def validation_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction], data: Transitions,
+def validation_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction], data: ModelTransitions,
                     config: FitConfig, generator: torch.Generator, chunk: int = 4096) -> float:
     total = 0.0
     with torch.no_grad():
@@ -359,7 +360,7 @@ def validation_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction]
     return total / len(data)
 
 
-def split(data: Transitions, fractions: tuple[float, ...], generator: torch.Generator) -> list[Transitions]:
+def split(data: ModelTransitions, fractions: tuple[float, ...], generator: torch.Generator) -> list[ModelTransitions]:
     """Shuffle once and cut into consecutive parts of the given fractions (the last part takes the rest)."""
     order = torch.randperm(len(data), generator=generator, device=generator.device)
     parts, start = [], 0

@@ -17,8 +17,9 @@ import torch
 from torch import nn
 
 from harness.algorithms import MODEL_FITS_TABLE
-from harness.algorithms.dynamics_model import FitConfig, GaussianDynamicsModel, fit_model, score_model
-from harness.algorithms.dynamics_model import Transitions as ModelData
+from harness.algorithms.dynamics_model import (
+    FitConfig, GaussianDynamicsModel, ModelTransitions, fit_model, score_model,
+)
 from harness.algorithms.critic_ensemble import EnsembleQ, soft_bellman_target
 from harness.algorithms.off_policy import train_off_policy
 from harness.algorithms.tanh_gaussian import TanhGaussianActor
@@ -161,7 +162,7 @@ class MBACAgent(SACAgent):
         stopping, then log the held-out value-aware error (Eq. 8) under the current V, NLL and mean std."""
         hp = self.hp
         n = buffer.size
-        data = ModelData(*(t[:n].to(self.device) for t in (buffer.obs, buffer.act, buffer.next_obs)))
+        data = ModelTransitions(*(t[:n].to(self.device) for t in (buffer.obs, buffer.act, buffer.next_obs)))
         holdout_size = min(max(1, round(hp.model_holdout_fraction * n)), hp.model_holdout_max, n - 1)
         order = torch.randperm(n, generator=self.model_generator, device=self.device)
         holdout, train_part = data.subset(order[:holdout_size]), data.subset(order[holdout_size:])

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-from harness.algorithms.dynamics_model import GaussianDynamicsModel, Transitions
+from harness.algorithms.dynamics_model import GaussianDynamicsModel, ModelTransitions
 from harness.seeding import derive_seed
 
 OBS_DIM = 11  # Hopper-v3's observation size (App. C)
@@ -73,7 +73,7 @@ def make_artificial_environment(seed: int, width: int, bounded: str = "log_std")
 
 @torch.no_grad()
 def rollout(dynamics: GaussianDynamicsModel, episodes: int, generator: torch.Generator,
-            horizon: int = HORIZON) -> tuple[Transitions, torch.Tensor]:
+            horizon: int = HORIZON) -> tuple[ModelTransitions, torch.Tensor]:
     """`episodes` uniform-random-policy episodes side by side; (transitions in time-major order, the
     per-step mean |s| over episodes and dimensions, shape (horizon,), for the state-magnitude check)."""
     obs = torch.randn(episodes, OBS_DIM, generator=generator)  # s0 ~ N(0, I)
@@ -87,11 +87,11 @@ def rollout(dynamics: GaussianDynamicsModel, episodes: int, generator: torch.Gen
         all_next.append(next_obs)
         magnitude[t] = next_obs.abs().mean()
         obs = next_obs
-    return Transitions(torch.cat(all_obs), torch.cat(all_act), torch.cat(all_next)), magnitude
+    return ModelTransitions(torch.cat(all_obs), torch.cat(all_act), torch.cat(all_next)), magnitude
 
 
 def collect(env: ArtificialEnvironment, train_size: int, test_size: int,
-            horizon: int = HORIZON) -> tuple[Transitions, Transitions, torch.Tensor]:
+            horizon: int = HORIZON) -> tuple[ModelTransitions, ModelTransitions, torch.Tensor]:
     """Train and test transitions as the authors' script draws them: whole episodes from one pool, shuffled,
     then cut into train and test. Returns (train, test, per-step mean |s|)."""
     generator = torch.Generator().manual_seed(derive_seed(env.seed, "vaml-rollout", env.width))

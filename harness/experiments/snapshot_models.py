@@ -16,7 +16,7 @@ from pathlib import Path
 import torch
 
 from harness.algorithms.dynamics_model import (
-    FitConfig, GaussianDynamicsModel, Transitions, fit_model, score_model, split,
+    FitConfig, GaussianDynamicsModel, ModelTransitions, fit_model, score_model, split,
 )
 from harness.algorithms.sac import SACAgent
 from harness.hyperparameters import SACHyperparameters, SnapshotFitHyperparameters
@@ -54,7 +54,7 @@ def load_agent(run_dir: Path, snapshot: dict, hyperparameters: dict, obs_dim: in
 def fit_snapshot(ctx: StudyContext, hp: SnapshotFitHyperparameters, replay: dict, snapshot: dict,
                  hyperparameters: dict) -> tuple[float, float, float, int, float]:
     step = int(snapshot["step"])
-    data = Transitions(replay["obs"][:step], replay["act"][:step], replay["next_obs"][:step])
+    data = ModelTransitions(replay["obs"][:step], replay["act"][:step], replay["next_obs"][:step])
     obs_dim, act_dim = data.obs.shape[1], data.act.shape[1]
     agent = load_agent(ctx.data.path, snapshot, hyperparameters, obs_dim, act_dim)
     # The split depends on the seed and step only: every MLE coefficient sees the same train/test rows.

@@ -17,7 +17,7 @@ import time
 import torch
 
 from harness.algorithms.dynamics_model import (
-    FitConfig, GaussianDynamicsModel, ModelScores, Transitions, fit_model, score_model, split,
+    FitConfig, GaussianDynamicsModel, ModelScores, ModelTransitions, fit_model, score_model, split,
 )
 from harness.envs.artificial import ACT_DIM, OBS_DIM, collect, make_artificial_environment, true_hidden_sizes
 from harness.hyperparameters import VAMLRealizabilityHyperparameters
@@ -58,12 +58,12 @@ def fit_config(hp: VAMLRealizabilityHyperparameters) -> FitConfig:
                      patience=hp.patience, samples=hp.vaml_samples, value_gap_scale=hp.value_gap_scale)
 
 
-def _score(model: GaussianDynamicsModel, value, test: Transitions, hp: VAMLRealizabilityHyperparameters,
+def _score(model: GaussianDynamicsModel, value, test: ModelTransitions, hp: VAMLRealizabilityHyperparameters,
            seed: int, width: int) -> ModelScores:
     """Test scores in float64 (blown-up states square past float32's range); one evaluation stream per (seed, h),
     so every model is scored with the same draws."""
     generator = torch.Generator().manual_seed(derive_seed(seed, "vaml-eval", width))
-    as_double = Transitions(*(x.double() for x in test))
+    as_double = ModelTransitions(*(x.double() for x in test))
     return score_model(copy.deepcopy(model).double(), copy.deepcopy(value).double(), as_double, hp.eval_samples,
                        generator, value_gap_scale=hp.value_gap_scale)
 
