@@ -205,8 +205,14 @@ def write_checksums(run_dir: Path) -> None:
     write_text_atomic(run_dir / CHECKSUM_FILE, "".join(lines))
 
 
+UNPUBLISHED_SUFFIX = ".pt"
+"""Checkpoints, replays, snapshots and final states: sealed like every file, but left out of published results
+(.gitignore), so a listed one may be absent; one that is present must still match."""
+
+
 def verify_checksums(run_dir: Path) -> None:
-    """Every file listed in SHA256SUMS exists and matches; nothing unlisted is there."""
+    """Every file listed in SHA256SUMS exists (an unpublished .pt may be absent) and matches; nothing unlisted
+    is there."""
     path = run_dir / CHECKSUM_FILE
     try:
         listed = dict(reversed(line.split("  ", 1)) for line in path.read_text(encoding="utf-8").splitlines())
@@ -215,11 +221,12 @@ def verify_checksums(run_dir: Path) -> None:
     except (OSError, UnicodeDecodeError, ValueError) as error:
         raise RunOutputError(f"{path}: unreadable ({error})") from None
     present = {p.name for p in run_dir.iterdir() if p.is_file() and p.name not in UNSEALED_FILES}
-    if present != set(listed):
-        odd = sorted(present ^ set(listed))
+    unpublished = {name for name in set(listed) - present if name.endswith(UNPUBLISHED_SUFFIX)}
+    if present != set(listed) - unpublished:
+        odd = sorted(present ^ (set(listed) - unpublished))
         raise RunOutputError(f"{run_dir}: files {odd} are not as SHA256SUMS lists them")
     for name, digest in sorted(listed.items()):
-        if _sha256(run_dir / name) != digest:
+        if name in present and _sha256(run_dir / name) != digest:
             raise RunOutputError(f"{run_dir / name}: checksum mismatch (the file changed after the run)")
 
 

@@ -104,6 +104,24 @@ def test_a_file_changed_after_its_run_fails_its_checksum(claim, tmp_path: Path) 
     assert not (tmp_path / "smoke" / "claims").exists()  # nothing half-written
 
 
+def test_published_runs_verify_without_their_unpublished_pt_files(claim, tmp_path: Path) -> None:
+    # Published results leave checkpoints, replays and snapshots (*.pt) out; a run sealed with one still
+    # verifies without it, but not with it changed, nor without a file that is published.
+    fake_runs(claim, "smoke", tmp_path, lambda c, s: 1.0)
+    victim = run_dir(tmp_path, expand_runs(claim, "smoke")[0])
+    (victim / "replay.pt").write_bytes(b"replay")
+    write_checksums(victim)
+    (victim / "replay.pt").unlink()
+    aggregate_claim(claim, "smoke", tmp_path)
+    (victim / "replay.pt").write_bytes(b"changed")
+    with pytest.raises(RunOutputError, match="replay.pt: checksum mismatch"):
+        aggregate_claim(claim, "smoke", tmp_path)
+    (victim / "replay.pt").unlink()
+    (victim / "curve.csv").unlink()
+    with pytest.raises(RunOutputError, match="curve.csv.. are not as SHA256SUMS lists them"):
+        aggregate_claim(claim, "smoke", tmp_path)
+
+
 def test_a_run_without_checksums_is_refused(claim, tmp_path: Path) -> None:
     fake_runs(claim, "smoke", tmp_path, lambda c, s: 1.0)
     victim = run_dir(tmp_path, expand_runs(claim, "smoke")[0])
