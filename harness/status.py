@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Optional
 
+from harness.aggregate import STATS_FILE
 from harness.claims import Claim
 from harness.results import RunOutputError, RunRecord, read_run
 from harness.runspec import RunSpec, claim_dir, config_hash, expand_runs, resolved_config, run_dir, run_steps
@@ -92,7 +93,7 @@ def claim_status(claim: Claim, budget: str, results: Path | str) -> ClaimStatus:
             missing.append(f"{_run_id(spec)}: {why}")
         else:
             done[spec] = record
-    stats_path = claim_dir(results, budget, claim.id) / "stats.json"
+    stats_path = claim_dir(results, budget, claim.id) / STATS_FILE
     try:
         stats = json.loads(stats_path.read_text(encoding="utf-8"))
     except FileNotFoundError:

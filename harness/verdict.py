@@ -26,8 +26,8 @@ FALSE_VERDICT_AIM = 0.05
 """The most often a rule may fire wrongly: `harness validate` holds its nominal rate to it, and a verdict whose rule
 was simulated above it at the claim's design is not printed (harness/error_rates.py)."""
 NOT_JUDGED: Literal["not judged"] = "not judged"
-Outcome = Literal["supported", "contradicted", "inconclusive", "not judged", "smoke"]
-OUTCOMES: tuple[str, ...] = get_args(Outcome)
+VerdictOutcome = Literal["supported", "contradicted", "inconclusive", "not judged", "smoke"]
+OUTCOMES: tuple[str, ...] = get_args(VerdictOutcome)
 INTERVAL_FIELDS = ("point", "ci_low", "ci_high")
 PER_CONDITION_AGGREGATES = ("iqm", "mean", "median", "optimality_gap")
 PAIRWISE = ("probability_of_improvement", "iqm_difference")
@@ -305,11 +305,11 @@ def evaluate_controls(controls: Mapping[str, tuple[str, str]], statistics: Mappi
 
 @dataclass(frozen=True)
 class Verdict:
-    outcome: Outcome
+    outcome: VerdictOutcome
     text: str
     supported_rule_held: bool
     contradicted_rule_held: bool
-    rules_outcome: Outcome
+    rules_outcome: VerdictOutcome
     """What the controls and rules say (differs from `outcome` only at the smoke budget)."""
     failed_controls: tuple[str, ...] = ()
 
@@ -332,7 +332,7 @@ def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, flo
     supported = evaluate_rule(parse_rule(supported_if), statistics)
     contradicted = evaluate_rule(parse_rule(contradicted_if), statistics)
     failed = [c for c in controls if not c.passed]
-    outcome: Outcome
+    outcome: VerdictOutcome
     if failed:
         outcome, text = NOT_JUDGED, f"{NOT_JUDGED}: " + "; ".join(c.failure_text() for c in failed)
     elif supported and contradicted:
