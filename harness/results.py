@@ -230,6 +230,12 @@ def verify_checksums(run_dir: Path) -> None:
             raise RunOutputError(f"{run_dir / name}: checksum mismatch (the file changed after the run)")
 
 
+def unpublished_absent(run_dir: Path) -> list[str]:
+    """The files SHA256SUMS lists that are not in the folder (after verify_checksums: unpublished .pt files only)."""
+    listed = [line.split("  ", 1)[1] for line in (run_dir / CHECKSUM_FILE).read_text(encoding="utf-8").splitlines()]
+    return sorted(name for name in listed if not (run_dir / name).is_file())
+
+
 def read_run(run_dir: Path) -> RunRecord:
     """Load and cross-check one finished run directory."""
     run_dir = Path(run_dir)

@@ -20,8 +20,8 @@ from harness.provenance import git_state, host_info, package_versions
 from harness.checkpoint import remove_checkpoint
 from harness.results import (
     CURVE_FILE, MANIFEST_FILE, SUMMARY_FILE, TIMING_FILE, CurvePoint, Manifest, MetricValue, RunOutputError,
-    RunRecord, Summary, curve_csv, dumps_json, read_run, read_summary, timing_csv, verify_checksums,
-    write_checksums, write_text_atomic,
+    RunRecord, Summary, curve_csv, dumps_json, read_run, read_summary, timing_csv, unpublished_absent,
+    verify_checksums, write_checksums, write_text_atomic,
 )
 from harness.run_context import RunContext, StudyContext
 from harness.runspec import (
@@ -128,6 +128,10 @@ def _finished_data_run(path: Path, expected_hash: str) -> RunRecord:
     if record.summary.config_hash != expected_hash:
         raise RunError(f"{path}: the data run has config {record.summary.config_hash}, the claim now gives "
                        f"{expected_hash}; rerun it first")
+    absent = unpublished_absent(path)
+    if absent:  # published results leave them out: enough to aggregate, not to build on
+        raise RunError(f"{path}: the data run's {', '.join(absent)} are not here (published results leave .pt "
+                       "files out); remove the folder to rerun the data run first")
     return record
 
 

@@ -13,6 +13,7 @@ from harness.error_rates import ERROR_RATE_CHECK
 from harness.claims import load_claim
 from harness.report.render import render_report
 from harness.results import CHECKSUM_FILE, RunOutputError, write_checksums
+from harness.runner import RunError, _finished_data_run
 from harness.runspec import config_hash, expand_runs, resolved_config, run_dir
 from tests.conftest import write_claim
 from harness.synthetic import write_synthetic_runs as fake_runs
@@ -120,6 +121,19 @@ def test_published_runs_verify_without_their_unpublished_pt_files(claim, tmp_pat
     (victim / "curve.csv").unlink()
     with pytest.raises(RunOutputError, match="curve.csv.. are not as SHA256SUMS lists them"):
         aggregate_claim(claim, "smoke", tmp_path)
+
+
+def test_a_run_building_on_a_published_data_run_asks_for_its_missing_pt_files(claim, tmp_path: Path) -> None:
+    # Enough to aggregate is not enough to build on: a model fit or an LSP arm reads the data run's .pt files.
+    fake_runs(claim, "smoke", tmp_path, lambda c, s: 1.0)
+    data = run_dir(tmp_path, expand_runs(claim, "smoke")[0])
+    (data / "final_state.pt").write_bytes(b"state")
+    write_checksums(data)
+    digest = json.loads((data / "summary.json").read_text())["config_hash"]
+    assert _finished_data_run(data, digest).path == data
+    (data / "final_state.pt").unlink()
+    with pytest.raises(RunError, match="final_state.pt are not here .*remove the folder to rerun"):
+        _finished_data_run(data, digest)
 
 
 def test_a_run_without_checksums_is_refused(claim, tmp_path: Path) -> None:
