@@ -6,7 +6,9 @@ same runs give the same bytes wherever they were aggregated; provenance.json hol
 
 from __future__ import annotations
 
+import json
 import logging
+import os
 import zlib
 from collections import defaultdict
 from pathlib import Path
@@ -14,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from harness.aggregate_inputs import aggregation_digest
 from harness.claims import Claim, reads_data_run
 from harness.error_rates import ERROR_RATE_RATIONALE, Source, error_rate_check, verdict_error_rates
 from harness.results import RunOutputError, RunRecord, dumps_json, read_run, read_table, write_text_atomic
@@ -458,7 +461,20 @@ def compute_provenance(runs: dict[tuple[str, str], list[RunRecord]]) -> dict[str
     }
 
 
-def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool = False) -> Path:
+def _unchanged_since_last(out: Path, digest: str) -> bool:
+    """The outputs exist and the last aggregation recorded this inputs digest."""
+    try:
+        recorded = json.loads((out / PROVENANCE_FILE).read_text(encoding="utf-8")).get("inputs_digest")
+    except (OSError, ValueError):
+        return False
+    return recorded == digest and (out / STATS_FILE).is_file() and (out / FIGURES_DIR).is_dir()
+
+
+def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool = False,
+                    force: bool = False) -> Path:
+    """Aggregate the claim's runs; skipped (outputs kept, their times renewed) where no input changed."""
+    from harness.report.figures import draw_claim_figures  # before the digest: its code is an input
+
     runs = collect_runs(claim, budget, results)
     provenance = compute_provenance(runs)
     if strict and provenance["mixed_code_versions"]:
@@ -466,14 +482,21 @@ def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool
                              f"({', '.join(provenance['git_shas'])}) and --strict refuses the mix")
     if provenance["mixed_code_versions"]:
         log.warning("claim %s: runs come from several code versions: %s", claim.id, provenance["git_shas"])
-    stats = compute_stats(claim, budget, runs)
     out = claim_dir(results, budget, claim.id)
+    digest = aggregation_digest(claim, budget, runs)
+    if not force and _unchanged_since_last(out, digest):
+        for path in (out / PROVENANCE_FILE, out / FIGURES_DIR, out / STATS_FILE):
+            os.utime(path)  # Snakemake judges by times: the kept outputs are as new as a rerun's
+        log.info("claim %s (%s): inputs unchanged since the last aggregation (digest %s), outputs kept",
+                 claim.id, budget, digest[:12])
+        return out / STATS_FILE
+    (out / PROVENANCE_FILE).unlink(missing_ok=True)  # its digest vouches for the outputs: none while they change
+    stats = compute_stats(claim, budget, runs)
     figures = out / FIGURES_DIR
     figures.mkdir(parents=True, exist_ok=True)
-    from harness.report.figures import draw_claim_figures
-
     draw_claim_figures(stats, figures)
-    write_text_atomic(out / PROVENANCE_FILE, dumps_json(provenance))
-    write_text_atomic(out / STATS_FILE, dumps_json(stats))  # last: its presence marks a finished aggregation
+    write_text_atomic(out / STATS_FILE, dumps_json(stats))
+    provenance["inputs_digest"] = digest
+    write_text_atomic(out / PROVENANCE_FILE, dumps_json(provenance))  # last: it marks a finished aggregation
     log.info("claim %s (%s): %s", claim.id, budget, stats["verdict"]["text"])
     return out / STATS_FILE

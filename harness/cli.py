@@ -129,7 +129,7 @@ def cmd_aggregate(args: argparse.Namespace) -> int:
 
     _configure_logging()
     claim = _load(args.claims, args.claim)
-    aggregate_claim(claim, args.budget, args.results, strict=args.strict)
+    aggregate_claim(claim, args.budget, args.results, strict=args.strict, force=args.force)
     return 0
 
 
@@ -227,6 +227,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--claim", required=True)
     p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
     p.add_argument("--strict", action="store_true", help="refuse runs made by different code versions")
+    p.add_argument("--force", action="store_true",
+                   help="aggregate even where no input changed since the last aggregation (default: keep it)")
     common(p)
     p.set_defaults(func=cmd_aggregate)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -52,7 +53,7 @@ def test_aggregation_computes_known_numbers_and_is_byte_identical(claim, tmp_pat
     assert stats["bootstrap_reps"] == 300  # the budget's override (the smoke test below checks a default)
     assert stats["budget_fraction"]["seeds"] == pytest.approx(2 / 5)
     assert (path.parent / "figures" / "learning_curves.png").stat().st_size > 1000
-    aggregate_claim(claim, "reduced", results)
+    aggregate_claim(claim, "reduced", results, force=True)  # computed again, not kept
     assert path.read_bytes() == first
 
 
@@ -236,8 +237,44 @@ def test_figures_are_byte_identical_across_aggregations(claim, tmp_path: Path) -
     fake_runs(claim, "smoke", tmp_path, lambda c, s: 10.0 * s)
     folder = aggregate_claim(claim, "smoke", tmp_path).parent / "figures"
     first = {p.name: p.read_bytes() for p in folder.iterdir()}
-    aggregate_claim(claim, "smoke", tmp_path)
+    aggregate_claim(claim, "smoke", tmp_path, force=True)
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == first
+
+
+def test_an_aggregation_whose_inputs_did_not_change_is_kept_not_repeated(claim, tmp_path: Path, claim_data: dict,
+                                                                        monkeypatch) -> None:
+    import harness.aggregate as aggregate
+
+    fake_runs(claim, "smoke", tmp_path, lambda c, s: 10.0 * s)
+    stats = aggregate_claim(claim, "smoke", tmp_path)
+    first, provenance = stats.read_bytes(), stats.parent / "provenance.json"
+    digest = json.loads(provenance.read_text())["inputs_digest"]
+    computed = []
+    real = aggregate.compute_stats
+    monkeypatch.setattr(aggregate, "compute_stats", lambda *a: computed.append(a) or real(*a))
+    old = stats.stat().st_mtime_ns - 10**9
+    for path in (stats, provenance):
+        os.utime(path, ns=(old, old))
+    aggregate_claim(claim, "smoke", tmp_path)
+    assert computed == [] and stats.read_bytes() == first
+    assert stats.stat().st_mtime_ns > old and provenance.stat().st_mtime_ns > old  # as new as a rerun's, for Snakemake
+    # A changed run, a changed claim and --force each compute it again.
+    run = next(p for p in (tmp_path / "smoke" / "runs").rglob("seed0") if p.is_dir())
+    manifest = json.loads((run / "manifest.json").read_text())
+    (run / "manifest.json").write_text(json.dumps({**manifest, "wall_time_s": manifest["wall_time_s"] + 1}))
+    write_checksums(run)
+    aggregate_claim(claim, "smoke", tmp_path)
+    assert len(computed) == 1 and json.loads(provenance.read_text())["inputs_digest"] != digest
+    claim_data["verdict"]["rationale"] = "Reworded."
+    aggregate_claim(load_claim(write_claim(tmp_path / "claims2", claim_data)), "smoke", tmp_path)
+    assert len(computed) == 2
+    aggregate_claim(load_claim(write_claim(tmp_path / "claims2", claim_data)), "smoke", tmp_path, force=True)
+    assert len(computed) == 3
+    # An aggregation that stops half-way leaves no digest to vouch for what it left.
+    monkeypatch.setattr(aggregate, "compute_stats", lambda *a: 1 / 0)
+    with pytest.raises(ZeroDivisionError):
+        aggregate_claim(claim, "smoke", tmp_path)
+    assert not provenance.exists()
 
 
 def test_mixed_code_versions_are_flagged_and_strict_refuses_them(claim, tmp_path: Path) -> None:
