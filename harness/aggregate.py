@@ -18,6 +18,7 @@ import numpy as np
 
 from harness.aggregate_inputs import aggregation_digest
 from harness.claims import Claim, reads_data_run
+from harness.diagnostics import pooled_diagnostics
 from harness.error_rates import ERROR_RATE_RATIONALE, Source, error_rate_check, verdict_error_rates
 from harness.results import RunOutputError, RunRecord, dumps_json, read_run, read_table, write_text_atomic
 from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config, run_dir
@@ -263,6 +264,8 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
                            if data is not None else None),
         "sample_efficiency": sample_efficiency,
         "performance_profile": profile,
+        # Only where runs have them: the stats of runs made before diagnostics existed keep their bytes.
+        **({"training_diagnostics": diagnostics} if (diagnostics := pooled_diagnostics(runs)) is not None else {}),
     }
 
 

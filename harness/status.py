@@ -16,6 +16,7 @@ from typing import Any, Iterable, Optional
 
 from harness.aggregate import STATS_FILE
 from harness.claims import Claim
+from harness.diagnostics import diverged, run_diagnostics
 from harness.results import RunOutputError, RunRecord, read_run
 from harness.runspec import RunSpec, claim_dir, config_hash, expand_runs, resolved_config, run_dir, run_steps
 
@@ -41,6 +42,8 @@ class ClaimStatus:
     """"current", "missing" or "out of date: <why>"."""
     missing: list[str] = field(default_factory=list)
     """Runs not done, each with why: "missing", "out of date (config changed)" or "unreadable: <error>"."""
+    diverged: list[str] = field(default_factory=list)
+    """Done runs whose training diagnostics hold a NaN, an infinity or a loss or Q beyond 1e8, each with where."""
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -112,6 +115,8 @@ def claim_status(claim: Claim, budget: str, results: Path | str) -> ClaimStatus:
         cpu_hours=sum(r.manifest.wall_time_s * r.manifest.threads for r in done.values()) / 3600,
         aggregate=_aggregate_state(claim, stats, done, specs),
         missing=missing,
+        diverged=[f"{_run_id(spec)}: {why}" for spec, record in done.items()
+                  if (rows := run_diagnostics(record)) is not None and (why := diverged(rows)) is not None],
     )
 
 
@@ -133,6 +138,8 @@ def status_table(rows: Iterable[ClaimStatus]) -> str:
     for r in rows:
         if r.failed_controls:
             notes.append(f"{r.claim} ({r.budget}): failed controls: {', '.join(r.failed_controls)}")
+        if r.diverged:
+            notes.append(f"{r.claim} ({r.budget}): {len(r.diverged)} runs diverged: " + "; ".join(r.diverged))
         if r.missing:
             more = len(r.missing) - MISSING_SHOWN
             notes.append(f"{r.claim} ({r.budget}): {len(r.missing)} runs not done: "

@@ -19,7 +19,7 @@ from harness.runner import CHECKPOINT_FILE, RunError, run_one
 from harness.runspec import RunSpec, partial_dir, run_dir
 from tests.conftest import write_claim
 
-RUN_FILES = ("curve.csv", "summary.json")
+RUN_FILES = ("curve.csv", "summary.json", "diagnostics.csv")
 
 
 def _spec(condition: str = "sac", budget: str = "smoke", seed: int = 0) -> RunSpec:

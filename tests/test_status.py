@@ -9,6 +9,8 @@ from pathlib import Path
 from harness.aggregate import aggregate_claim
 from harness.claims import load_claim
 from harness.cli import main
+from harness.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_FILE
+from harness.results import table_csv, write_checksums
 from harness.runspec import expand_runs, run_dir
 from harness.status import claim_status, status_table
 from harness.synthetic import write_synthetic_runs
@@ -32,7 +34,16 @@ def test_status_follows_runs_and_aggregate(tmp_path: Path, claim_data: dict) -> 
     done = claim_status(claim, "reduced", results)
     assert (done.runs_done, done.missing, done.aggregate) == (len(specs), [], "current")
     assert done.verdict == "not judged" and done.controls == 2 and done.controls_passed == 0
-    assert done.steps_done == done.steps_planned > 0
+    assert done.steps_done == done.steps_planned > 0 and done.diverged == []
+
+    # A run whose critic went to NaN at its second evaluation is flagged, with where.
+    nan_run = run_dir(results, specs[-1])
+    (nan_run / DIAGNOSTICS_FILE).write_text(table_csv(DIAGNOSTICS_COLUMNS, [
+        (500, 10, 1.5, -3.0, 0.2, 1.1, 4.0), (1000, 10, float("nan"), -3.0, 0.2, 1.1, 4.0)]))
+    write_checksums(nan_run)
+    flagged = claim_status(claim, "reduced", results)
+    assert flagged.diverged == [f"sb3/InvertedPendulum-v5/seed{specs[-1].seed}: critic_loss is nan at step 1000"]
+    assert "1 runs diverged: sb3/" in status_table([flagged])
 
     # One run lost, one whose file changed after it was sealed: both listed, and the aggregate no longer matches.
     shutil.rmtree(run_dir(results, specs[0]))

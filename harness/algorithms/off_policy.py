@@ -9,6 +9,8 @@ from typing import Any, Callable, Optional
 import numpy as np
 
 from harness.algorithms.replay_buffer import ReplayBuffer
+from harness.algorithms.update_diagnostics import TrainingDiagnostics
+from harness.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_TABLE
 from harness.run_context import RunContext, env_rng_state, restore_env_rng
 from harness.seeding import derive_seed
 
@@ -48,6 +50,7 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
     random_steps = hp.start_steps if fresh else 0
     update_after = hp.update_after if initial_state is None else 0
 
+    diagnostics = TrainingDiagnostics()
     restored = ctx.restore()
     if restored is None:
         step = 0
@@ -63,6 +66,7 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
         if "behaviour_rng" in state:  # checkpoints written before behaviour policies existed lack it
             behaviour_rng.bit_generator.state = state["behaviour_rng"]
         restore_env_rng(env, state["env_rng"])
+        diagnostics.load_state_dict(state.get("diagnostics"))
         obs, _ = env.reset()  # checkpoints are taken at episode ends, so a resumed run starts a fresh episode
     obs = np.asarray(obs, dtype=np.float32)
 
@@ -90,11 +94,12 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
             on_step(agent, step, buffer)
         if step >= update_after and step % hp.update_every == 0:
             for _ in range(hp.gradient_steps):
-                agent.update(buffer.sample(hp.batch_size, rng))
+                diagnostics.add(agent.update(buffer.sample(hp.batch_size, rng)))
         if ctx.snapshot_due(step):
             ctx.save_snapshot(step, agent.snapshot())
         if ctx.is_eval_step(step):
             ctx.evaluate(step, agent.act_deterministic)
+            diagnostics.close_interval(step)
         ctx.tick(step)
 
         if terminated or truncated:
@@ -102,11 +107,12 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
                 ctx.save_checkpoint(step, {
                     "agent": agent.state_dict(), "buffer": buffer.state_dict(),
                     "rng": rng.bit_generator.state, "behaviour_rng": behaviour_rng.bit_generator.state,
-                    "env_rng": env_rng_state(env),
+                    "env_rng": env_rng_state(env), "diagnostics": diagnostics.state_dict(),
                 })
             obs, _ = env.reset()
             obs = np.asarray(obs, dtype=np.float32)
             by_behaviour = behaviour_episode(step)
+    ctx.write_table(DIAGNOSTICS_TABLE, DIAGNOSTICS_COLUMNS, diagnostics.rows)
     ctx.save_replay(buffer.state_dict)
     ctx.replay = buffer
     ctx.save_final_state(lambda: {"agent": agent.state_dict(), "buffer": buffer.state_dict()})

@@ -212,7 +212,9 @@ class S2ACAgent:
         return self.amortized(torch.cat([obs_rep, noise], dim=-1))
 
     # -- one update ---------------------------------------------------------------------------------------
-    def update(self, batch: Transitions) -> None:
+    def update(self, batch: Transitions) -> dict[str, torch.Tensor]:
+        """One gradient step of critic, sampler and temperature; returns the diagnostics (harness/diagnostics.py):
+        the entropy is -mean log pi over the particles, the estimate the temperature reads."""
         hp = self.hp
         alpha = self.alpha()
         m = hp.n_particles
@@ -251,6 +253,12 @@ class S2ACAgent:
             self._update_amortized(batch.obs, sample if sample is not None else self.sample(batch.obs, False))
 
         polyak_update(self.critic_target, self.critic, hp.tau)
+        diagnostics = {"critic_loss": critic_loss.detach(), "alpha": alpha.detach(), "mean_q": q.detach().mean()}
+        if self.actor_optimizer is not None:
+            diagnostics["actor_loss"] = actor_loss.detach()
+        if sample is not None:
+            diagnostics["entropy"] = -sample.log_prob.detach().mean()
+        return diagnostics
 
     def _update_amortized(self, obs: torch.Tensor, sample: Sample) -> None:
         """Move f(s, xi) along the Stein direction defined by the unrolled sampler's particles (amortized

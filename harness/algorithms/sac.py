@@ -66,7 +66,8 @@ class SACAgent:
         """The transitions the critic learns from: the replay's (the model-based actor-critic may change actions)."""
         return batch
 
-    def update(self, batch: Transitions) -> None:
+    def update(self, batch: Transitions) -> dict[str, torch.Tensor]:
+        """One gradient step of critic, actor and temperature; returns the diagnostics (harness/diagnostics.py)."""
         hp = self.hp
         alpha = self.alpha()
 
@@ -90,6 +91,8 @@ class SACAgent:
         self.temperature.update(log_prob.detach())
 
         polyak_update(self.critic_target, self.critic, hp.tau)
+        return {"critic_loss": critic_loss.detach(), "actor_loss": actor_loss.detach(), "alpha": alpha.detach(),
+                "entropy": -log_prob.detach().mean(), "mean_q": q.detach().mean()}
 
     def soft_value(self, obs: torch.Tensor, actions: int = 1) -> torch.Tensor:
         """V(s) = E_{a~pi}[min_i Qbar_i(s, a) - alpha log pi(a|s)], the mean over `actions` reparameterized

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from torch import nn
 
+from harness.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_TABLE, VALUES as DIAGNOSTICS_VALUES
 from harness.hyperparameters import SB3SACHyperparameters
 from harness.run_context import RunContext
 from harness.seeding import derive_seed
@@ -64,15 +65,36 @@ def train(ctx: RunContext, hp: SB3SACHyperparameters) -> SB3Policy:
     model.set_logger(Logger(folder=None, output_formats=[]))
 
     policy = SB3Policy(model)
+    rows: list[tuple[object, ...]] = []
+    updates_before = [0]
 
     class HarnessEvaluation(BaseCallback):
         def _on_step(self) -> bool:
             step = self.num_timesteps
             if ctx.is_eval_step(step):
                 ctx.evaluate(step, policy.act_deterministic)
+                rows.append(_sb3_diagnostics(model, step, updates_before))
             ctx.tick(step)
             return True
 
-    model.learn(total_timesteps=ctx.total_steps, callback=HarnessEvaluation(), progress_bar=False)
+    # log_interval=None: SB3 never dumps (and so never clears) its logger, whose values the diagnostics read.
+    model.learn(total_timesteps=ctx.total_steps, callback=HarnessEvaluation(), log_interval=None,
+                progress_bar=False)
+    ctx.write_table(DIAGNOSTICS_TABLE, DIAGNOSTICS_COLUMNS, rows)
     env.close()
     return policy
+
+
+def _sb3_diagnostics(model, step: int, updates_before: list[int]) -> tuple[object, ...]:  # type: ignore[no-untyped-def]
+    """SB3 logs, per `train` call, its losses' and temperature's means over that call's gradient steps; these
+    are the last call's, not means since the previous evaluation. It logs neither entropy nor Q."""
+    logged = model.logger.name_to_value
+    updates = int(model._n_updates) - updates_before[0]
+    updates_before[0] = int(model._n_updates)
+
+    def value(key: str) -> float | None:
+        return float(logged[key]) if updates and key in logged else None
+
+    row = {"critic_loss": value("train/critic_loss"), "actor_loss": value("train/actor_loss"),
+           "alpha": value("train/ent_coef")}
+    return (step, updates, *(row.get(name) for name in DIAGNOSTICS_VALUES))

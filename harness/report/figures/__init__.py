@@ -10,6 +10,7 @@ from typing import Any
 
 # .common first: it selects the Agg backend before any module of the package imports pyplot.
 from .common import INDEX_FILE, Figure, FigureFunction, scalar_intervals
+from .diagnostics import training_diagnostics
 from .entropy import entropy_by_step, entropy_estimates, svgd_estimators
 from .model_learning import (data_run_curves, model_diagnostics, nll_gap_by_width, paired_differences_by_width,
                              predicted_std_by_width, snapshot_fits, value_aware_error_by_width)
@@ -19,9 +20,9 @@ from .tabular import tabular_bounds
 
 FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
     "rl": [learning_curves, sample_efficiency, interval_estimates, probability_of_improvement, performance_profile,
-           goal_trajectories, goal_shares, model_diagnostics, pretrained_then_arms, heading_polar],
+           goal_trajectories, goal_shares, model_diagnostics, pretrained_then_arms, heading_polar, training_diagnostics],
     "entropy_estimation": [entropy_estimates, entropy_by_step, svgd_estimators, scalar_intervals],
-    "model_fit_on_runs": [snapshot_fits, data_run_curves, scalar_intervals],
+    "model_fit_on_runs": [snapshot_fits, data_run_curves, scalar_intervals, training_diagnostics],
     # No probability-of-improvement figure: it reads "higher is better", and these metrics are errors.
     "model_learning": [value_aware_error_by_width, paired_differences_by_width, nll_gap_by_width,
                        predicted_std_by_width],
