@@ -157,11 +157,15 @@ def cmd_status(args: argparse.Namespace) -> int:
 
 def cmd_random_score(args: argparse.Namespace) -> int:
     from harness.evaluation import random_policy_score
-    from harness.tasks import TASKS
+    from harness.tasks import UnknownTask, task_info
 
-    if args.task not in TASKS or TASKS[args.task].kind != "rl":
-        known = ", ".join(sorted(t for t, info in TASKS.items() if info.kind == "rl"))
-        print(f"task: unknown rl task {args.task!r} (known: {known})", file=sys.stderr)
+    try:
+        kind = task_info(args.task).kind
+    except UnknownTask as error:
+        print(f"task: {error}", file=sys.stderr)
+        return BAD_INPUT
+    if kind != "rl":
+        print(f"task: {args.task!r} is a {kind} study, not an environment", file=sys.stderr)
         return BAD_INPUT
     mean, std = random_policy_score(args.task, args.episodes, args.seed)
     print(json.dumps({"task": args.task, "episodes": args.episodes, "seed": args.seed, "mean": mean, "std": std}))

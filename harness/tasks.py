@@ -1,9 +1,11 @@
-"""The tasks a claim may name: a static table (no gymnasium import) plus the one factory that builds them."""
+"""The tasks a claim may name: a static table (no gymnasium import), any other gymnasium task with Box spaces
+(looked up only when a claim names one), and the one factory that builds them."""
 
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any, Optional, Union
 
 # Claim ids, condition names and task slugs become path components: nothing else is allowed.
@@ -276,12 +278,58 @@ TASKS: dict[str, Union[TaskInfo, StudyInfo]] = {
 }
 
 
+class UnknownTask(ValueError):
+    """A task id that is neither in the harness's table nor a usable gymnasium registration."""
+
+
 def task_info(env_id: str) -> Union[TaskInfo, StudyInfo]:
-    try:
+    """The harness's entry for a task, else that of a gymnasium-registered one (see `registered_task`)."""
+    if env_id in TASKS:
         return TASKS[env_id]
-    except KeyError:
+    return registered_task(env_id)
+
+
+def is_task(env_id: str) -> bool:
+    try:
+        task_info(env_id)
+    except UnknownTask:
+        return False
+    return True
+
+
+@lru_cache(maxsize=None)
+def registered_task(env_id: str) -> TaskInfo:
+    """Any gymnasium task with a Box action space and a flat Box observation space, registered with a time limit
+    (the harness's own table adds what the papers' versions were; for these a claim lists it in `deviations`).
+    Building the env once is how its spaces are known: gymnasium's registry does not record them."""
+    import gymnasium as gym
+
+    import harness.envs  # noqa: F401  (registers the harness's own environments with gymnasium)
+
+    try:
+        spec = gym.spec(env_id)
+    except gym.error.Error as error:
         known = ", ".join(sorted(TASKS))
-        raise KeyError(f"unknown task {env_id!r}; known tasks: {known}") from None
+        raise UnknownTask(f"unknown task {env_id!r}: not registered with gymnasium ({error}) and not one of the "
+                          f"harness's ({known})") from None
+    if spec.max_episode_steps is None:
+        raise UnknownTask(f"task {env_id!r} is registered without max_episode_steps; the harness needs a time limit")
+    try:
+        env = gym.make(env_id)
+    except Exception as error:  # a missing optional dependency, a broken entry point: any is a bad task
+        raise UnknownTask(f"task {env_id!r} cannot be made: {type(error).__name__}: {error}") from None
+    try:
+        act, obs = env.action_space, env.observation_space
+        if not isinstance(act, gym.spaces.Box) or len(act.shape) != 1:
+            raise UnknownTask(f"task {env_id!r} has action space {act}; the harness's algorithms need a 1-D Box")
+        if not isinstance(obs, gym.spaces.Box) or len(obs.shape) != 1:
+            raise UnknownTask(f"task {env_id!r} has observation space {obs}; the harness needs a 1-D Box")
+    finally:
+        env.close()
+    return TaskInfo(env_id, int(obs.shape[0]), int(act.shape[0]), int(spec.max_episode_steps),
+                    paper_versions="not recorded by the harness (list it in the claim's deviations)",
+                    version_notes=f"gymnasium {gym.__version__}'s registration ({spec.entry_point}); the harness "
+                                  "has no notes on how it differs from the source's version.")
 
 
 def make_env(env_id: str, env_kwargs: dict[str, Any] | None = None):

@@ -83,7 +83,10 @@ def _mutations():
         ("unknown algorithm", set_path(["experiment", "conditions", "sac", "algorithm"], "ppo"),
          "experiment.conditions.sac: unknown algorithm 'ppo'"),
         ("unknown task", set_path(["experiment", "tasks"], ["InvertedPendulum-v5", "Pong-v9"]),
-         "experiment.tasks[1]: unknown task 'Pong-v9'"),
+         "experiment.tasks[1]: unknown task 'Pong-v9': not registered with gymnasium"),
+        ("task with discrete actions", set_path(["experiment", "tasks"], ["InvertedPendulum-v5", "CartPole-v1"]),
+         "experiment.tasks[1]: task 'CartPole-v1' has action space Discrete(2); the harness's algorithms need a "
+         "1-D Box"),
         ("budget task not in experiment", set_path(["budgets", "smoke", "tasks"], ["Hopper-v5"]),
          "budgets.smoke.tasks[0]: 'Hopper-v5' is not one of experiment.tasks"),
         ("condition name with capitals", lambda d: {**d, "experiment": {**d["experiment"], "conditions": {
@@ -218,7 +221,24 @@ def test_validate_takes_a_folder_and_an_empty_one_is_bad_input(tmp_path: Path, c
 def test_random_score_of_an_unknown_task_is_one_line_and_bad_input(capsys) -> None:
     assert main(["random-score", "Hopper-v9"]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("task: unknown rl task 'Hopper-v9' (known: Ant-v5, ")
+    assert len(lines) == 1 and lines[0].startswith("task: unknown task 'Hopper-v9': not registered with gymnasium")
+    assert "(Ant-v5, AntAnyDirection-v5, " in lines[0]  # what the harness knows is listed
+
+
+def test_any_gymnasium_task_with_box_spaces_can_be_claimed_and_run(tmp_path: Path, claim_data: dict) -> None:
+    from harness.results import read_run
+    from harness.runner import run_one
+    from harness.runspec import RunSpec
+    from harness.tasks import task_info
+
+    claim_data["experiment"]["tasks"] = ["Pendulum-v1"]
+    claim = load_claim(write_claim(tmp_path / "claims", claim_data))
+    info = task_info("Pendulum-v1")
+    assert (info.obs_dim, info.act_dim, info.max_episode_steps) == (3, 1, 200)  # gymnasium's Pendulum
+    assert "no notes" in info.version_notes  # the report's deviations say the harness knows nothing of it
+    run = read_run(run_one(claim, RunSpec("tiny", "sac", "Pendulum-v1", 0, "smoke"), tmp_path / "results",
+                           show_progress=False))
+    assert run.summary.evaluations == 2 and all(p.episode_length_mean == 200 for p in run.curve)
 
 
 def test_version_is_the_installed_package_version(capsys) -> None:

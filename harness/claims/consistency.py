@@ -11,7 +11,7 @@ from pydantic import ValidationError
 from harness.algorithms import ALGORITHMS
 from harness.claims.loading import _describe
 from harness.claims.schema import BUDGET_NAMES, Budget, Claim, Compare
-from harness.tasks import CONDITION_NAME, SNAPSHOT_FIT_SCALARS, TASKS, task_slug
+from harness.tasks import CONDITION_NAME, SNAPSHOT_FIT_SCALARS, UnknownTask, is_task, task_info, task_slug
 from harness.validation import FieldError
 from harness.rule_logic import (
     can_fail, can_hold, can_hold_together, every_branch_tests, leaves, nominal_false_verdict_rate, reads_points_only,
@@ -25,12 +25,14 @@ from harness.verdict import (
 def _check_tasks(claim: Claim) -> None:
     slugs: dict[str, str] = {}
     for i, task in enumerate(claim.experiment.tasks):
-        if task not in TASKS:
-            raise FieldError(f"experiment.tasks[{i}]", f"unknown task {task!r} (known: {', '.join(sorted(TASKS))})")
+        try:
+            info = task_info(task)
+        except UnknownTask as error:
+            raise FieldError(f"experiment.tasks[{i}]", str(error)) from None
         task_kind = claim.experiment_kind.task_kind
-        if TASKS[task].kind != task_kind:
-            raise FieldError(f"experiment.tasks[{i}]", f"{task!r} is a {TASKS[task].kind} task, not {task_kind}")
-        scalars = SNAPSHOT_FIT_SCALARS if claim.experiment_kind.fits_on_runs else TASKS[task].scalars
+        if info.kind != task_kind:
+            raise FieldError(f"experiment.tasks[{i}]", f"{task!r} is a {info.kind} task, not {task_kind}")
+        scalars = SNAPSHOT_FIT_SCALARS if claim.experiment_kind.fits_on_runs else info.scalars
         if claim.metric.name not in scalars:
             raise FieldError("metric.name", f"{claim.metric.name!r} is not a scalar of task {task!r} "
                              f"(it has: {', '.join(scalars)})")
@@ -156,7 +158,7 @@ def _check_conditions(claim: Claim) -> None:
                 f"not {claim.experiment.kind!r}",
             )
         for task in claim.experiment.tasks if claim.experiment_kind.trains_agents else ():
-            analysis = TASKS[task].analysis  # rl tasks are checked to exist before this (_check_tasks)
+            analysis = task_info(task).analysis  # rl tasks are checked to exist before this (_check_tasks)
             if analysis is not None and analysis.reads_replay and not ALGORITHMS[condition.algorithm].keeps_replay:
                 raise FieldError(f"experiment.conditions.{name}.algorithm",
                                  f"{condition.algorithm!r} keeps no replay buffer, which {task}'s analysis "
@@ -302,12 +304,12 @@ def rule_vocabulary(claim: Claim, budget: Optional[str] = None) -> set[str]:
     conditions = [c for c in (claim.conditions_for(budget) if budget else claim.experiment.conditions)
                   if c != claim.experiment.data_condition]
     tasks = claim.tasks_for(budget) if budget else claim.experiment.tasks
-    scalars = {task_slug(t): {c: claim.scalars_of(c, t) for c in conditions} for t in tasks if t in TASKS}
+    scalars = {task_slug(t): {c: claim.scalars_of(c, t) for c in conditions} for t in tasks if is_task(t)}
     present = lambda x, y: x in conditions and y in conditions  # noqa: E731
     data = claim.experiment.data_condition
     return statistic_vocabulary(
         conditions, (compare.x, compare.y) if compare and present(compare.x, compare.y) else None,
         [(p.x, p.y) for p in claim.experiment.comparisons if present(p.x, p.y)],
         normalized=claim.metric.normalize is not None, scalars=scalars, data_condition=data,
-        data_scalars={task_slug(t): claim.scalars_of(data, t) for t in tasks if t in TASKS} if data else None,
+        data_scalars={task_slug(t): claim.scalars_of(data, t) for t in tasks if is_task(t)} if data else None,
     )

@@ -10,7 +10,7 @@ from harness.algorithms import ALGORITHMS
 from harness.experiment_kinds import EXPERIMENT_KINDS, ExperimentKind
 from harness.hyperparameters import Hyperparameters
 from harness.tasks import (
-    PATH_COMPONENT, SNAPSHOT_FIT_SCALARS, SNAPSHOT_FIT_TABLES, TASKS, TableSpec, task_slug,
+    PATH_COMPONENT, SNAPSHOT_FIT_SCALARS, SNAPSHOT_FIT_TABLES, TableSpec, task_info, task_slug,
 )
 from harness.verdict import INTERVAL_FIELDS, parse_rule, rule_statistics
 
@@ -69,7 +69,9 @@ class Experiment(StrictModel):
         "Q-learning on small random deterministic MDPs (harness/experiments/tabular_lemma.py)."
     )
     tasks: list[str] = Field(min_length=1, max_length=64,
-                             description="Task ids (gymnasium ids or study names), see harness/tasks.py.")
+                             description="Task ids: the harness's (harness/tasks.py, with notes on how each differs from "
+                                         "the papers' versions), any other gymnasium id with 1-D Box spaces and a time "
+                                         "limit, or a study name.")
     env_kwargs: dict[str, dict[str, Union[bool, int, float, str]]] = Field(
         default_factory=dict, description="Per-task keyword arguments for gymnasium.make."
     )
@@ -249,14 +251,14 @@ class Claim(StrictModel):
         algorithm = ALGORITHMS[self.experiment.conditions[condition].algorithm]
         if EXPERIMENT_KINDS[algorithm.kind].fits_on_runs:
             return SNAPSHOT_FIT_SCALARS
-        return TASKS[task].scalars + algorithm.scalars
+        return task_info(task).scalars + algorithm.scalars
 
     def tables_of(self, condition: str, task: str) -> tuple[TableSpec, ...]:
         """The per-run tables a (condition, task) run writes."""
         algorithm = ALGORITHMS[self.experiment.conditions[condition].algorithm]
         if EXPERIMENT_KINDS[algorithm.kind].fits_on_runs:
             return SNAPSHOT_FIT_TABLES
-        return TASKS[task].tables + algorithm.tables
+        return task_info(task).tables + algorithm.tables
 
     def task_for_slug(self, slug: str) -> str:
         for task in self.experiment.tasks:
