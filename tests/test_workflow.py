@@ -117,10 +117,12 @@ def test_dag_at_the_paper_budget_builds() -> None:
 def test_one_claim_selected_reads_the_others_stats_as_they_stand(tmp_path: Path) -> None:
     # The repository's committed reduced results: selecting one claim plans its own aggregate and the report,
     # and reads every other claim's stats.json without planning anything for it.
-    done = _snakemake("-n", "--config", "claims=lsp-tabular-lemma", "budget=reduced")
+    # --forceall: everything that has a rule is planned whatever the file times, so only the other claims having
+    # no rule (their stats.json are plain inputs) keeps them out.
+    done = _snakemake("-n", "--forceall", "--config", "claims=lsp-tabular-lemma", "budget=reduced")
     assert done.returncode == 0, done.stdout + done.stderr
     planned = re.findall(r"^rule (\w+):\n(?:.*\n)*?    wildcards: (.*)$", done.stdout, flags=re.M)
-    assert planned, done.stdout  # its aggregate at least (the claim file is newer than its stats in a checkout)
+    assert {rule for rule, _ in planned} == {"run", "aggregate"}, done.stdout
     assert all("claim=lsp-tabular-lemma" in wildcards for rule, wildcards in planned if rule in ("run", "aggregate"))
 
 
