@@ -99,9 +99,10 @@ rule report:
         stats=pipeline.stats_files,
         claims=pipeline.claim_files,
     output:
-        html="report/index.html",
-        pdf="report/report.pdf",
-        figures=directory("report/figures"),
+        # report/ at the default budget (the published report), report/<budget>/ at any other
+        html=pipeline.report_files[0],
+        pdf=pipeline.report_files[1],
+        figures=directory(pipeline.report_figures),
     log:
         f"results/{pipeline.budget}/logs/report.log",
     conda:
@@ -109,5 +110,6 @@ rule report:
     params:
         budget=pipeline.budget,
         claims=pipeline.claim_arguments,
+        output=pipeline.report_dir,
     shell:
-        "python -m harness report --budget {params.budget} {params.claims} > {log} 2>&1"
+        "python -m harness report --budget {params.budget} --output {params.output} {params.claims} > {log} 2>&1"

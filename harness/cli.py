@@ -135,11 +135,12 @@ def cmd_aggregate(args: argparse.Namespace) -> int:
 
 def cmd_report(args: argparse.Namespace) -> int:
     from harness.report.render import render_report
+    from harness.workflow import report_folder
 
     _configure_logging()
     ids = args.claim or [p.stem for p in claim_paths(args.claims)]
     claims = [_load(args.claims, claim_id) for claim_id in ids]
-    render_report(claims, args.budget, args.results, args.output)
+    render_report(claims, args.budget, args.results, args.output or report_folder(args.budget))
     return 0
 
 
@@ -239,7 +240,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("report", help="render report/index.html and report/report.pdf from stats.json files")
     p.add_argument("--claim", action="append", help="claim id (repeatable; default: every claim file)")
     p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
-    p.add_argument("--output", default="report", help="report folder (default: report)")
+    p.add_argument("--output", help="report folder (default: report/ at the reduced budget, else report/<budget>/)")
     common(p)
     p.set_defaults(func=cmd_report)
 

@@ -37,6 +37,12 @@ def _claim_ids(value: Any) -> list[str] | None:
 DEVICE_PATTERN = re.compile(r"cpu|cuda(:\d+)?")
 
 
+def report_folder(budget: str, root: str | Path = "report") -> Path:
+    """Where a budget's report goes: the default budget's (the published one) at the root, every other budget's
+    in a folder of its own, so a smoke check (CI's) never overwrites the published report."""
+    return Path(root) if budget == DEFAULT_BUDGET else Path(root) / budget
+
+
 class Pipeline:
     """The selected claims at the selected budget, as Snakemake sees them."""
 
@@ -57,7 +63,7 @@ class Pipeline:
                                 f"{', '.join(MATMUL_PRECISIONS)}")
         self.claims_dir = Path(claims_dir)
         self.results = Path(results)
-        self.report_dir = Path(report)
+        self.report_dir = report_folder(self.budget, report)
         try:
             self.claims: dict[str, Claim] = load_claims(claims_dir, _claim_ids(config.get("claims")))
         except ClaimError as error:
@@ -69,6 +75,10 @@ class Pipeline:
     @property
     def report_files(self) -> list[str]:
         return [str(self.report_dir / "index.html"), str(self.report_dir / "report.pdf")]
+
+    @property
+    def report_figures(self) -> str:
+        return str(self.report_dir / "figures")
 
     def runs(self, claim_id: str) -> list[RunSpec]:
         return expand_runs(self.claims[claim_id], self.budget)

@@ -49,6 +49,13 @@ def test_one_selected_claim_keeps_the_others_results_in_the_report(tmp_path: Pat
     assert Pipeline({"budget": "reduced", "claims": "tiny"}, claims_dir=folder, results=results).report_claims == ["tiny"]
 
 
+def test_only_the_default_budget_writes_the_published_report(claims_dir: Path) -> None:
+    assert Pipeline({}, claims_dir=claims_dir).report_files == ["report/index.html", "report/report.pdf"]
+    smoke = Pipeline({"budget": "smoke"}, claims_dir=claims_dir)
+    assert smoke.report_files == ["report/smoke/index.html", "report/smoke/report.pdf"]
+    assert smoke.report_figures == "report/smoke/figures"
+
+
 def test_config_hash_tracks_what_a_run_computes_not_the_prose(tmp_path: Path, claim_data: dict) -> None:
     folder = tmp_path / "claims"
     write_claim(folder, claim_data)
