@@ -223,7 +223,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--device", default="cpu", help="torch device (default cpu)")
     p.add_argument("--matmul-precision", default="highest", choices=MATMUL_PRECISIONS,
                    help="float32 matmul precision: highest = fp32 (default); medium allows bf16, faster where the "
-                        "CPU has bf16 units, recorded in the run's manifest (README: Benchmark)")
+                        "CPU has bf16 units, recorded in the run's manifest (docs/benchmark.md)")
     p.add_argument("--verbose", action="store_true")
     common(p)
     p.set_defaults(func=cmd_run)

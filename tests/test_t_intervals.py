@@ -4,7 +4,7 @@ simulation at the seeds claims run, on normal, skewed (log-normal) and ceiling-t
 The paired families' case: the two arms of a seed share its environment and data, and with no effect (or an
 additive one for the difference, a multiplicative one for the log ratio) the arms' noise is exchangeable, so the
 per-seed difference is symmetric about the truth however skewed each arm is. The t interval holds its coverage on
-symmetric data; the one-sample `mean_t` on skewed data does not, and the README says so.
+symmetric data; the one-sample `mean_t` on skewed data does not, and docs/statistics.md says so.
 """
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ def test_paired_intervals_cover_on_normal_skewed_and_tied_arms() -> None:
 
 
 def test_relative_difference_and_one_sample_mean_fall_short_on_skewed_scores() -> None:
-    """Why rules may not read `paired_relative_difference` bounds, and the README's caveat on `mean_t`: on
+    """Why rules may not read `paired_relative_difference` bounds, and docs/statistics.md's caveat on `mean_t`: on
     log-normal scores (x - y) / |y| is skewed and its t interval covers well under 93% (its mean is also ruled by
     the tail: E[x / y] - 1 = 0.8 e - 1 = 1.17 while the typical seed is 20% lower); the one-sample t interval
     covers 93% or more on normal scores only."""
