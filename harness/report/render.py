@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import logging
 import os
+import re
 import shutil
 import tempfile
 from pathlib import Path
@@ -15,6 +16,7 @@ from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescap
 from harness.aggregate import FIGURES_DIR, PROVENANCE_FILE, STATS_FILE
 from harness.claims import Claim
 from harness.report.figures import read_figure_index
+from harness.report.numbers import interval, number
 from harness.results import RunOutputError
 from harness.runspec import claim_dir
 from harness.tasks import task_info
@@ -33,10 +35,6 @@ def _read_json(path: Path) -> dict[str, Any]:
         raise RunOutputError(f"{path}: not valid JSON ({error})") from None
 
 
-def _interval(value: dict[str, float], digits: int = 2) -> str:
-    return f"{value['point']:.{digits}f} [{value['ci_low']:.{digits}f}, {value['ci_high']:.{digits}f}]"
-
-
 def _measured(stats: dict[str, Any]) -> list[str]:
     """The summary table's 'what we measured' cell: every statistic the verdict rules name, with its CI."""
     names = rule_statistics(parse_rule(stats["rules"]["supported_if"])) | rule_statistics(
@@ -47,7 +45,7 @@ def _measured(stats: dict[str, Any]) -> list[str]:
         values = {field: stats["statistics"].get(f"{family}.{field}") for field in ("point", "ci_low", "ci_high")}
         if None in values.values():
             continue
-        lines.append(f"{_pretty(family, stats)} = {_interval(values)}")
+        lines.append(f"{_pretty(family, stats)} = {interval(values)}")
     return lines
 
 
@@ -74,6 +72,47 @@ def _hyperparameter_rows(claim: Claim, condition: str, budget: str) -> list[dict
     return rows
 
 
+def _first_sentence(text: str) -> str:
+    """Up to the first full stop or semicolon that ends a sentence ("Fig. 4a" and "et al." do not)."""
+    match = re.search(r"[.;](?=\s+[A-Z(])", text)
+    if match is None:
+        return text
+    return text[:match.start()] + ("." if text[match.start()] == "." else " …")
+
+
+def _budget_summary(stats: dict[str, Any], used_seeds: int, paper_seeds: int) -> str:
+    """'5–20% of the paper's steps, 5 of 10 seeds'; studies without env steps: 'the whole study, …'."""
+    shares = sorted(f"{100 * share:.3g}" for share in stats["budget_fraction"]["steps"].values())
+    if not shares:
+        steps = "the whole study"
+    elif shares[0] == shares[-1]:
+        steps = f"{shares[0]}% of the paper's steps"
+    else:
+        low, high = sorted(shares, key=float)[0], sorted(shares, key=float)[-1]
+        steps = f"{low}–{high}% of the paper's steps"
+    return f"{steps}, {used_seeds} of {paper_seeds} seeds"
+
+
+def _found(stats: dict[str, Any]) -> str:
+    """The verdict in words: a held rule is named, not repeated (the rule table below gives it in full)."""
+    outcome, text = stats["verdict"]["outcome"], stats["verdict"]["text"]
+    rule = {"supported": "supported_if", "contradicted": "contradicted_if"}.get(outcome)
+    if rule is None or not text.startswith(f"{outcome}: {stats['rules'][rule]}"):
+        return text
+    return f"{outcome}: the pre-registered rule {rule} held" + text[len(f"{outcome}: {stats['rules'][rule]}"):]
+
+
+def _settled_by(stats: dict[str, Any]) -> str | None:
+    """For a verdict the rules did not reach: the fewest seeds a rule's projection needs, where one does."""
+    if stats["verdict"]["outcome"] not in ("inconclusive", "not judged") or not stats.get("power"):
+        return None
+    needed = [p["seeds_needed"] for p in stats["power"]["projections"] if p.get("seeds_needed") is not None]
+    if not needed:
+        return None
+    return (f"about {min(needed)} seeds per condition and task (now {stats['power']['seeds_now']}), if the "
+            "observed effect and spread held")
+
+
 def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> dict[str, Any]:
     folder = claim_dir(results, budget, claim.id)
     stats = _read_json(folder / STATS_FILE)
@@ -95,24 +134,27 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
     per_task = {
         c: {t: _mean_sd(stats["scores"][c][t]) for t in stats["tasks"]} for c in stats["conditions"]
     }
+    controls = stats.get("controls", [])
+    hyperparameters = {c: _hyperparameter_rows(claim, c, budget) for c in stats["conditions"]}
     return {
         "claim": claim, "stats": stats, "provenance": provenance, "figures": figures, "measured": _measured(stats),
+        "paper_headline": _first_sentence(claim.paper_result.summary), "found": _found(stats),
+        "budget_summary": _budget_summary(stats, used.seeds, claim.budgets.paper.seeds),
+        "controls_passed": sum(1 for k in controls if k["passed"]), "settled_by": _settled_by(stats),
+        "set_hyperparameters": {c: [r for r in rows if r["origin"] != "default"]
+                                for c, rows in hyperparameters.items()},
         "deviations": deviations, "per_task": per_task, "budget": used, "paper_budget": claim.budgets.paper,
         "steps_used": {t: used.steps_for(t) for t in claim.tasks_for(budget)},
-        "hyperparameters": {c: _hyperparameter_rows(claim, c, budget) for c in stats["conditions"]},
+        "hyperparameters": hyperparameters,
         "study_table": _model_learning_table(stats),
         "command": f"snakemake --cores 2 --config budget={budget} claims={claim.id}",
     }
 
 
-def _significant(value: dict[str, float], digits: int = 3) -> str:
-    return f"{value['point']:.{digits}g} [{value['ci_low']:.{digits}g}, {value['ci_high']:.{digits}g}]"
-
-
 def _t_mean(stats: dict[str, Any], scalar: str, condition: str, task: str) -> str:
     """`mean_t.<scalar>.<condition>.<task>` as 'point [low, high]', or an en dash where it was not computed."""
     values = {f: stats["statistics"].get(f"mean_t.{scalar}.{condition}.{task}.{f}") for f in ("point", "ci_low", "ci_high")}
-    return "–" if None in values.values() else _significant(values)  # type: ignore[arg-type]
+    return "–" if None in values.values() else interval(values)  # type: ignore[arg-type]
 
 
 def _model_learning_table(stats: dict[str, Any]) -> dict[str, Any] | None:
@@ -146,7 +188,7 @@ def _mean_sd(values: list[float]) -> str:
     n = len(values)
     mean = sum(values) / n
     sd = (sum((v - mean) ** 2 for v in values) / (n - 1)) ** 0.5 if n > 1 else 0.0
-    return f"{mean:.1f} ± {sd:.1f} (n={n})"
+    return f"{number(mean)} ± {number(sd)} (n={n})"
 
 
 def _bench(results: Path) -> dict | None:
@@ -170,8 +212,11 @@ def render_report(claims: list[Claim], budget: str, results: Path | str, output:
     env = Environment(loader=PackageLoader("harness.report", "templates"), autoescape=select_autoescape(["j2", "html"]),
                       undefined=StrictUndefined, trim_blocks=True, lstrip_blocks=True)
     css = (Path(__file__).parent / "style.css").read_text(encoding="utf-8")
-    html = env.get_template("index.html.j2").render(claims=contexts, budget=budget, css=css,
-                                                    interval=_interval, bench=_bench(results))
+    env.filters["num"] = number
+    builtin = sorted({k["rationale"] for c in contexts for k in c["stats"].get("controls", [])
+                      if k["rationale"].startswith("built in")})
+    html = env.get_template("index.html.j2").render(claims=contexts, budget=budget, css=css, interval=interval,
+                                                    bench=_bench(results), builtin_rationales=builtin)
     html_path, pdf_path = output / HTML_FILE, output / PDF_FILE
     with tempfile.TemporaryDirectory(dir=output) as tmp:
         tmp_html, tmp_pdf = Path(tmp) / HTML_FILE, Path(tmp) / PDF_FILE

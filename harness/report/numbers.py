@@ -1,0 +1,48 @@
+"""Numbers as a reader wants them: as many digits as the interval's width justifies, no "-0.00", big and tiny
+values in compact scientific notation. No torch."""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping, Optional
+
+SIGNIFICANT = 3
+"""Digits of a number shown without an interval (or with one of zero width)."""
+
+
+def _scientific(value: float) -> str:
+    mantissa, exponent = f"{value:.{SIGNIFICANT - 1}e}".split("e")
+    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
+
+
+def number(value: Optional[float], decimals: Optional[int] = None) -> str:
+    """`value` with `decimals` places (default: SIGNIFICANT significant digits); 1e6 and above, and without
+    `decimals` non-zero values below 1e-3, in scientific notation; a value that rounds to zero is "0"."""
+    if value is None:
+        return "—"
+    if not math.isfinite(value):
+        return str(value)
+    if value != 0 and (abs(value) >= 1e6 or (decimals is None and abs(value) < 1e-3)):
+        return _scientific(value)
+    if decimals is None:
+        decimals = 0 if value == 0 else max(0, SIGNIFICANT - 1 - math.floor(math.log10(abs(value))))
+    text = f"{value:.{decimals}f}"
+    return "0" if float(text) == 0 else text
+
+
+def interval_decimals(low: float, high: float, point: float) -> Optional[int]:
+    """Places that show the interval's width to two significant digits (none for a zero-width interval:
+    the point's own significant digits then)."""
+    width = high - low
+    if not (math.isfinite(width) and width > 0):
+        return None
+    return max(0, 1 - math.floor(math.log10(width)))
+
+
+def interval(value: Mapping[str, float]) -> str:
+    """'point [ci_low, ci_high]', all three with the places the interval's width justifies."""
+    point, low, high = value["point"], value["ci_low"], value["ci_high"]
+    if max(abs(point), abs(low), abs(high)) >= 1e6:
+        return f"{number(point)} [{number(low)}, {number(high)}]"
+    decimals = interval_decimals(low, high, point)
+    return f"{number(point, decimals)} [{number(low, decimals)}, {number(high, decimals)}]"
