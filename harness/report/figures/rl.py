@@ -12,6 +12,8 @@ from .common import (Figure, _band, _ci_percent, _label, _palette, _save, _score
 import matplotlib.pyplot as plt
 import numpy as np
 
+from harness.report.numbers import interval
+
 
 def _return_curves(stats: dict[str, Any], folder: Path, name: str, caption: str,
                    pretraining: Optional[dict[str, Any]] = None) -> Figure:
@@ -91,13 +93,16 @@ def probability_of_improvement(stats: dict[str, Any], folder: Path) -> Optional[
     comparisons = stats.get("comparisons") or []
     if not comparisons:
         return None
-    fig, ax = plt.subplots(figsize=(5.6, 0.5 * len(comparisons) + 1.3), layout="constrained")
+    fig, ax = plt.subplots(figsize=(6.4, 0.5 * len(comparisons) + 1.3), layout="constrained")
     for row, pair in enumerate(comparisons):
         poi = pair["probability_of_improvement"]
         ax.plot([poi["ci_low"], poi["ci_high"]], [row, row], color="#4c72b0", lw=6, alpha=0.6, solid_capstyle="butt")
-        ax.plot([poi["point"]], [row], marker="|", color="black", ms=14)
+        # A dot, not a tick: at P = 0 or 1 with a zero-width interval the bar vanishes and a tick sits on the frame.
+        ax.plot([poi["point"]], [row], marker="o", color="black", ms=5, clip_on=False, zorder=3)
+        ax.annotate(interval(poi), (1.02, row), xycoords=("axes fraction", "data"), va="center", fontsize=7.5,
+                    annotation_clip=False)
     ax.axvline(0.5, color="gray", ls="--", lw=1)
-    ax.set_xlim(0, 1)
+    ax.set_xlim(-0.02, 1.02)
     ax.set_ylim(-0.6, len(comparisons) - 0.4)
     ax.set_yticks(range(len(comparisons)))
     ax.set_yticklabels([f"P({_label(stats, p['x'])} > {_label(stats, p['y'])})" for p in comparisons])
