@@ -50,6 +50,14 @@ LSP_SCALARS = ("final_return_stochastic",)
 """lsp: its curve evaluates the best of 100 sampled actions by the critics (the authors' deterministic mode);
 this is the final policy's own stochastic return, beside it."""
 
+_SAMPLERS: list[tuple[str, type[Hyperparameters], str]] = [
+    ("svgd_sampler", SVGDSamplerHyperparameters, "SVGD with its closed-form density (S2AC Eq. 10-11)."),
+    ("sgld", SGLDHyperparameters, "Stochastic gradient Langevin dynamics."),
+    ("dld", DLDHyperparameters, "Deterministic Langevin dynamics (gradient ascent on log p)."),
+    ("hmc", HMCHyperparameters, "Hamiltonian Monte Carlo steps (fresh momentum, no accept/reject)."),
+]
+"""The entropy_estimation samplers: (name, hyperparameters, description)."""
+
 ALGORITHMS: dict[str, Algorithm] = {
     a.name: a
     for a in [
@@ -91,12 +99,7 @@ ALGORITHMS: dict[str, Algorithm] = {
         ),
         *(
             Algorithm(name, "entropy_estimation", model, "harness.experiments.entropy:run_study", False, 0.0, text)
-            for name, model, text in [
-                ("svgd_sampler", SVGDSamplerHyperparameters, "SVGD with its closed-form density (S2AC Eq. 10-11)."),
-                ("sgld", SGLDHyperparameters, "Stochastic gradient Langevin dynamics."),
-                ("dld", DLDHyperparameters, "Deterministic Langevin dynamics (gradient ascent on log p)."),
-                ("hmc", HMCHyperparameters, "Hamiltonian Monte Carlo steps (fresh momentum, no accept/reject)."),
-            ]
+            for name, model, text in _SAMPLERS
         ),
         Algorithm(
             "vaml_model_fit", "model_learning", VAMLRealizabilityHyperparameters,

@@ -105,8 +105,8 @@ class EnsembleQ(nn.Module):
 @torch.no_grad()
 def polyak_update(target: nn.Module, source: nn.Module, tau: float) -> None:
     """target <- (1 - tau) target + tau source, in place; tau = 1 copies, tau = 0 leaves target unchanged."""
-    target_params = list(target.parameters())
-    source_params = list(source.parameters())
+    target_params: list[torch.Tensor] = list(target.parameters())
+    source_params: list[torch.Tensor] = list(source.parameters())
     torch._foreach_lerp_(target_params, source_params, tau)
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass, field
-from typing import Callable, NamedTuple, Optional
+from typing import Callable, NamedTuple, Optional, cast
 
 import torch
 from torch import nn
@@ -99,8 +99,8 @@ class GaussianDynamicsModel(nn.Module):
         # One output layer for loc and log-scale (one matmul); its two halves are initialized as raylab's two layers.
         self.layers = _linear_stack([obs_dim + act_dim, *hidden_sizes, 2 * obs_dim])
         for layer in self.layers[:-1]:
-            init_encoder_layer(layer, init)
-        head = self.layers[-1]
+            init_encoder_layer(cast(nn.Linear, layer), init)  # a ModuleList yields plain Modules
+        head = cast(nn.Linear, self.layers[-1])
         with torch.no_grad():
             nn.init.orthogonal_(head.weight[:obs_dim], gain=HEAD_GAIN)
             nn.init.orthogonal_(head.weight[obs_dim:], gain=HEAD_GAIN)

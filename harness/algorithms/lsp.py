@@ -82,8 +82,9 @@ class LatentSpaceActor(nn.Module):
 
 class LSPAgent(SACAgent):
     hp: LSPHyperparameters
+    actor: LatentSpaceActor
 
-    def make_actor(self, obs_dim: int, act_dim: int) -> nn.Module:
+    def make_actor(self, obs_dim: int, act_dim: int) -> LatentSpaceActor:
         return LatentSpaceActor(obs_dim, act_dim, self.hp)
 
     @torch.inference_mode()

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from contextlib import contextmanager
-from typing import Any, Iterator
+from typing import Any, Iterable, Iterator, cast
 
 import torch
 from torch import nn
@@ -69,7 +69,7 @@ def raylab_init(module: nn.Module) -> None:
             bias.zero_()
         return
     if isinstance(module, TanhGaussianActor):
-        for layer in module.hidden:
+        for layer in cast("Iterable[nn.Linear]", module.hidden):  # a ModuleList yields plain Modules
             nn.init.xavier_uniform_(layer.weight, gain=RELU_GAIN)
             nn.init.zeros_(layer.bias)
         half = module.head.weight.shape[0] // 2
@@ -199,7 +199,7 @@ class MBACAgent(SACAgent):
         self.model.load_state_dict(state["model"])
         self.model_optimizer.load_state_dict(state["model_optimizer"])
         self.model_generator.set_state(state["model_generator"])
-        self.model_fits = [tuple(row) for row in state["model_fits"]]  # type: ignore[misc]
+        self.model_fits = [tuple(row) for row in state["model_fits"]]
 
 
 def train(ctx: RunContext, hp: MBACHyperparameters) -> MBACAgent:

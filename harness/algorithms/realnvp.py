@@ -9,6 +9,8 @@ with one dimension there is nothing to keep and every layer is an affine map of 
 
 from __future__ import annotations
 
+from typing import cast
+
 import torch
 from torch import nn
 
@@ -22,6 +24,8 @@ def coupling_masks(dim: int, layers: int) -> list[torch.Tensor]:
 
 
 class AffineCoupling(nn.Module):
+    mask: torch.Tensor  # a registered buffer (nn.Module's __getattr__ types it Tensor | Module)
+
     def __init__(self, mask: torch.Tensor, condition_dim: int, hidden_sizes: tuple[int, ...],
                  identity_init: bool = False):
         super().__init__()
@@ -80,5 +84,5 @@ class ConditionalRealNVP(nn.Module):
 
     def inverse(self, x: torch.Tensor, condition: torch.Tensor) -> torch.Tensor:
         for coupling in reversed(self.couplings):
-            x = coupling.inverse(x, condition)
+            x = cast(AffineCoupling, coupling).inverse(x, condition)  # a ModuleList yields plain Modules
         return x

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch
@@ -50,7 +50,7 @@ class ReplayBuffer:
             batch = Transitions(*(t.to(self.device, non_blocking=True) for t in batch))
         return batch
 
-    def state_dict(self) -> dict[str, object]:
+    def state_dict(self) -> dict[str, Any]:
         n = self.size
         return {
             "obs": self.obs[:n].clone(), "act": self.act[:n].clone(), "reward": self.reward[:n].clone(),
@@ -58,21 +58,21 @@ class ReplayBuffer:
             "position": self.position, "size": self.size, "capacity": self.capacity,
         }
 
-    def load_state_dict(self, state: dict[str, object]) -> None:
+    def load_state_dict(self, state: dict[str, Any]) -> None:
         if state["capacity"] != self.capacity:
             raise ValueError(f"replay capacity {state['capacity']} in checkpoint, {self.capacity} configured")
-        n = int(state["size"])  # type: ignore[arg-type]
+        n = int(state["size"])
         for name in ("obs", "act", "reward", "next_obs", "terminated"):
             getattr(self, name)[:n] = state[name]
-        self.position, self.size = int(state["position"]), n  # type: ignore[arg-type]
+        self.position, self.size = int(state["position"]), n
 
-    def extend_from(self, state: dict[str, object]) -> None:
+    def extend_from(self, state: dict[str, Any]) -> None:
         """Start from another run's replay (a continued run's buffer is larger: the old rows, then room)."""
-        n = int(state["size"])  # type: ignore[arg-type]
+        n = int(state["size"])
         if n > self.capacity:
             raise ValueError(f"replay of {n} transitions does not fit a capacity of {self.capacity}")
         # A replay that wrapped around is stored oldest-first from `position`: unroll it so FIFO order holds.
-        shift = int(state["position"]) if n == int(state["capacity"]) else 0  # type: ignore[arg-type]
+        shift = int(state["position"]) if n == int(state["capacity"]) else 0
         for name in ("obs", "act", "reward", "next_obs", "terminated"):
-            getattr(self, name)[:n] = torch.roll(state[name], -shift, dims=0)  # type: ignore[arg-type]
+            getattr(self, name)[:n] = torch.roll(state[name], -shift, dims=0)
         self.position, self.size = n % self.capacity, n

@@ -14,7 +14,7 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any, Callable, cast
 
 import numpy as np
 import torch
@@ -143,8 +143,10 @@ class S2ACAgent:
             g = score_fn(u)
             if not g.requires_grad:  # a ReLU critic's gradient is piecewise constant: its Laplacian is 0
                 return torch.zeros(u.shape[:-1], dtype=u.dtype, device=u.device)
-            return sum(torch.autograd.grad(g[..., k].sum(), u, retain_graph=True, create_graph=differentiable)[0][..., k]
-                       for k in range(u.shape[-1]))
+            # sum's typed result includes its start 0, which only an empty range returns (u has >= 1 dimension).
+            return cast(torch.Tensor, sum(
+                torch.autograd.grad(g[..., k].sum(), u, retain_graph=True, create_graph=differentiable)[0][..., k]
+                for k in range(u.shape[-1])))
 
         return laplacian
 
@@ -240,6 +242,7 @@ class S2ACAgent:
         if self.actor_optimizer is not None or self.temperature.learned:
             sample = self.sample(batch.obs, differentiable=self.actor_optimizer is not None)
         if self.actor_optimizer is not None:
+            assert sample is not None  # drawn just above whenever there is an actor optimizer
             obs_rep = batch.obs.unsqueeze(1).expand(-1, m, -1).reshape(batch_size * m, -1)
             q_pi = torch.amin(self.critic(obs_rep, sample.action.reshape(batch_size * m, -1), detach_params=True),
                               dim=0).reshape(batch_size, m)

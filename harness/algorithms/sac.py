@@ -9,7 +9,7 @@ critic-weight gradients in the actor loss.
 from __future__ import annotations
 
 import copy
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
@@ -21,6 +21,9 @@ from harness.algorithms.tanh_gaussian import TanhGaussianActor
 from harness.algorithms.temperature import Temperature, make_adam
 from harness.hyperparameters import SACHyperparameters
 from harness.run_context import RunContext
+
+if TYPE_CHECKING:  # lsp.py imports this module
+    from harness.algorithms.lsp import LatentSpaceActor
 
 
 class SACAgent:
@@ -35,7 +38,7 @@ class SACAgent:
         self.temperature = Temperature(hp.alpha, hp.initial_alpha, hp.target_entropy, act_dim, hp.learning_rate,
                                        device)
 
-    def make_actor(self, obs_dim: int, act_dim: int) -> torch.nn.Module:
+    def make_actor(self, obs_dim: int, act_dim: int) -> TanhGaussianActor | LatentSpaceActor:
         """The policy network: anything with `sample(obs) -> (action, log_prob)` and `deterministic(obs)`
         (the latent space policy, lsp.py, replaces only this)."""
         hp = self.hp

@@ -7,6 +7,9 @@ from scratch (its checkpoints are not written).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any, TypedDict
+
+import numpy as np
 from torch import nn
 
 from harness.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_TABLE, VALUES as DIAGNOSTICS_VALUES
@@ -14,10 +17,29 @@ from harness.hyperparameters import SB3SACHyperparameters
 from harness.run_context import RunContext
 from harness.seeding import derive_seed
 
+if TYPE_CHECKING:  # imported when a run trains, not with the registry
+    from stable_baselines3 import SAC
+
 _ACTIVATIONS = {"relu": nn.ReLU, "elu": nn.ELU, "tanh": nn.Tanh}
 
 
-def sb3_keyword_arguments(hp: SB3SACHyperparameters, total_steps: int) -> dict[str, object]:
+class SB3Arguments(TypedDict):
+    """The keyword arguments of `stable_baselines3.SAC(...)` that the hyperparameters set."""
+
+    learning_rate: float
+    buffer_size: int
+    learning_starts: int
+    batch_size: int
+    tau: float
+    gamma: float
+    train_freq: tuple[int, str]
+    gradient_steps: int
+    ent_coef: str | float
+    target_entropy: str | float
+    policy_kwargs: dict[str, Any]
+
+
+def sb3_keyword_arguments(hp: SB3SACHyperparameters, total_steps: int) -> SB3Arguments:
     """The `stable_baselines3.SAC(...)` arguments equivalent to the harness's hyperparameters.
 
     SB3 hard-codes the log-std clamp to (-20, 2) (stable_baselines3/sac/policies.py); SB3SACHyperparameters
@@ -41,13 +63,13 @@ def sb3_keyword_arguments(hp: SB3SACHyperparameters, total_steps: int) -> dict[s
 class SB3Policy:
     """An SB3 model behind the harness's Policy interface."""
 
-    def __init__(self, model):  # type: ignore[no-untyped-def]
+    def __init__(self, model: SAC):
         self.model = model
 
-    def act(self, obs):  # type: ignore[no-untyped-def]
+    def act(self, obs: np.ndarray) -> np.ndarray:
         return self.model.predict(obs, deterministic=False)[0]
 
-    def act_deterministic(self, obs):  # type: ignore[no-untyped-def]
+    def act_deterministic(self, obs: np.ndarray) -> np.ndarray:
         return self.model.predict(obs, deterministic=True)[0]
 
 
@@ -78,14 +100,16 @@ def train(ctx: RunContext, hp: SB3SACHyperparameters) -> SB3Policy:
             return True
 
     # log_interval=None: SB3 never dumps (and so never clears) its logger, whose values the diagnostics read.
-    model.learn(total_timesteps=ctx.total_steps, callback=HarnessEvaluation(), log_interval=None,
+    # SAC.learn annotates it `int`, but passes it on to collect_rollouts, which takes `int | None`.
+    model.learn(total_timesteps=ctx.total_steps, callback=HarnessEvaluation(),
+                log_interval=None,  # type: ignore[arg-type]
                 progress_bar=False)
     ctx.write_table(DIAGNOSTICS_TABLE, DIAGNOSTICS_COLUMNS, rows)
     env.close()
     return policy
 
 
-def _sb3_diagnostics(model, step: int, updates_before: list[int]) -> tuple[object, ...]:  # type: ignore[no-untyped-def]
+def _sb3_diagnostics(model: SAC, step: int, updates_before: list[int]) -> tuple[object, ...]:
     """SB3 logs, per `train` call, its losses' and temperature's means over that call's gradient steps; these
     are the last call's, not means since the previous evaluation. It logs neither entropy nor Q."""
     logged = model.logger.name_to_value

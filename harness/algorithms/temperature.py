@@ -4,12 +4,12 @@ in log space as softlearning learns it, with Adam at the agent's learning rate."
 from __future__ import annotations
 
 import math
-from typing import Any, Union
+from typing import Any, Iterable, Union
 
 import torch
 
 
-def make_adam(params, lr: float, device: torch.device) -> torch.optim.Adam:  # type: ignore[no-untyped-def]
+def make_adam(params: Iterable[torch.Tensor], lr: float, device: torch.device) -> torch.optim.Adam:
     # fused=True is the same Adam arithmetic in one kernel per step (measured faster on CPU and GPU).
     return torch.optim.Adam(params, lr=lr, fused=device.type in ("cpu", "cuda"))
 
