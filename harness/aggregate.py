@@ -12,7 +12,7 @@ import os
 import zlib
 from collections import defaultdict
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -259,7 +259,9 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         "scalars": scalars,
         "tables": tables,
         "curves": curves,
-        "data_condition": ({"name": data, "label": claim.label(data), "curves": data_curves[data],
+        # cast: data_curves is set above whenever there is a data condition.
+        "data_condition": ({"name": data, "label": claim.label(data),
+                            "curves": cast(dict[str, Any], data_curves)[data],
                             "readers": [c for c in conditions if reads_data_run(claim, c, budget)]}
                            if data is not None else None),
         "sample_efficiency": sample_efficiency,

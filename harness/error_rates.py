@@ -207,7 +207,8 @@ def rule_rate(rule: Rule, sources: Mapping[str, Source], seed: int, simulations:
     return combined_rate(rule, fires)
 
 
-def verdict_error_rates(rules: Mapping[str, str], sources: Mapping[str, Source], seed: int) -> dict[str, object]:
+def verdict_error_rates(rules: Mapping[str, str], sources: Mapping[str, Source], seed: int
+                        ) -> dict[str, dict[str, Optional[float]]]:
     """{rule name: {"rate": bound or None, "simulations": n}} for the claim's two rules."""
     return {name: {"rate": rule_rate(parse_rule(text), sources, seed), "simulations": SIMULATIONS}
             for name, text in rules.items()}

@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
-from typing import Callable, Iterable
+from typing import TYPE_CHECKING, Callable, Iterable
 
 import numpy as np
 
 from harness.seeding import derive_seed
 from harness.tasks import make_env
 
+if TYPE_CHECKING:  # gymnasium is imported only to make an env
+    import gymnasium as gym
+
 ActFunction = Callable[[np.ndarray], np.ndarray]
 
 
-def run_episodes(env, act: ActFunction, reset_seeds: Iterable[int]) -> tuple[list[float], list[int]]:  # type: ignore[no-untyped-def]
+def run_episodes(env: gym.Env, act: ActFunction, reset_seeds: Iterable[int]) -> tuple[list[float], list[int]]:
     """Undiscounted return and length of one episode per reset seed."""
     returns, lengths = [], []
     for reset_seed in reset_seeds:

@@ -14,7 +14,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Optional, Sequence
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -147,7 +147,7 @@ def read_curve(path: Path) -> list[CurvePoint]:
     rows = list(csv.reader(io.StringIO(text)))
     if not rows or tuple(rows[0]) != CURVE_COLUMNS:
         raise RunOutputError(f"{path}: header must be {','.join(CURVE_COLUMNS)}")
-    points = []
+    points: list[CurvePoint] = []
     for line_number, row in enumerate(rows[1:], start=2):
         try:
             step, mean, std, length = row
@@ -215,7 +215,10 @@ def verify_checksums(run_dir: Path) -> None:
     is there."""
     path = run_dir / CHECKSUM_FILE
     try:
-        listed = dict(reversed(line.split("  ", 1)) for line in path.read_text(encoding="utf-8").splitlines())
+        # dict() takes any two-item iterables (a line without the separator raises ValueError); typeshed wants tuples.
+        listed: dict[str, str] = dict(
+            reversed(line.split("  ", 1))  # type: ignore[misc]
+            for line in path.read_text(encoding="utf-8").splitlines())
     except FileNotFoundError:
         raise RunOutputError(f"{path}: missing (the run directory is incomplete or not the harness's)") from None
     except (OSError, UnicodeDecodeError, ValueError) as error:
@@ -260,7 +263,7 @@ def read_run(run_dir: Path) -> RunRecord:
     return RunRecord(run_dir, summary, manifest, curve)
 
 
-def table_csv(columns: tuple[str, ...], rows: list[tuple[object, ...]]) -> str:
+def table_csv(columns: tuple[str, ...], rows: Sequence[tuple[object, ...]]) -> str:
     """A per-run table as CSV text; floats as repr, so the same run gives the same bytes."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")

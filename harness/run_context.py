@@ -42,12 +42,12 @@ class Policy(Protocol):
     def act_deterministic(self, obs: np.ndarray) -> np.ndarray: ...
 
 
-def env_rng_state(env) -> dict[str, Any]:  # type: ignore[no-untyped-def]
+def env_rng_state(env) -> dict[str, Any]:
     """The env's own generator (reset noise), saved at an episode boundary so the next reset is reproduced."""
     return env.unwrapped.np_random.bit_generator.state
 
 
-def restore_env_rng(env, state: dict[str, Any]) -> None:  # type: ignore[no-untyped-def]
+def restore_env_rng(env, state: dict[str, Any]) -> None:
     generator = np.random.Generator(getattr(np.random, state["bit_generator"])())
     generator.bit_generator.state = state
     env.unwrapped.np_random = generator
@@ -102,7 +102,7 @@ class RunContext:
         self.progress = Progress(total_steps, log, show_progress)
 
     # -- environments -------------------------------------------------------------------------------------
-    def make_env(self):  # type: ignore[no-untyped-def]
+    def make_env(self):
         env = make_env(self.env_id, self.env_kwargs)
         return env if self.wrap_env is None else self.wrap_env(env)
 
@@ -137,7 +137,7 @@ class RunContext:
                                   (derive_seed(self.seed, label, episode) for episode in range(self.eval_episodes)))
         return float(np.mean(returns))
 
-    def _evaluation_env(self):  # type: ignore[no-untyped-def]
+    def _evaluation_env(self):
         """The one evaluation env, made on first use (each episode re-seeds it)."""
         if self._eval_env is None:
             self._eval_env = self.make_env()
@@ -202,18 +202,21 @@ class RunContext:
                 self.log.info("this algorithm cannot resume: removing %s and starting from scratch",
                               self.checkpoint_path)
                 remove_checkpoint(self.checkpoint_path)
-            return self._start_fresh()
+            self._start_fresh()
+            return None
         state = load_checkpoint(self.checkpoint_path)
         if state is None:
-            return self._start_fresh()
+            self._start_fresh()
+            return None
         if state.get("config_hash") != self.config_hash:
             self.log.warning("checkpoint %s is for config %s, not %s: starting from scratch",
                              self.checkpoint_path, state.get("config_hash"), self.config_hash)
             remove_checkpoint(self.checkpoint_path)
-            return self._start_fresh()
+            self._start_fresh()
+            return None
         step = int(state["step"])
         self.curve = [CurvePoint(**p) for p in state["curve"]]
-        self.timing = [tuple(t) for t in state["timing"]]  # type: ignore[misc]
+        self.timing = [tuple(t) for t in state["timing"]]
         self._elapsed_before = float(state["elapsed"])
         self._clock_start = time.perf_counter()
         self._last_checkpoint_step = step

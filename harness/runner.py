@@ -11,11 +11,12 @@ import time
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Optional
+from typing import Callable, Mapping, Optional
 
 from harness.algorithms import get_algorithm
 from harness.claims import Claim
 from harness.experiment_kinds import EXPERIMENT_KINDS
+from harness.hyperparameters import Hyperparameters
 from harness.provenance import git_state, host_info, package_versions
 from harness.checkpoint import remove_checkpoint
 from harness.results import (
@@ -23,12 +24,12 @@ from harness.results import (
     RunRecord, Summary, curve_csv, dumps_json, read_run, read_summary, timing_csv, unpublished_absent,
     verify_checksums, write_checksums, write_text_atomic,
 )
-from harness.run_context import RunContext, StudyContext
+from harness.run_context import Policy, RunContext, StudyContext
 from harness.runspec import (
     RunSpec, checkpoint_interval, config_hash, data_run, partial_dir, resolved_config, run_dir,
 )
 from harness.seeding import configure_torch, seed_everything
-from harness.tasks import task_info
+from harness.tasks import TaskInfo, task_info
 
 log = logging.getLogger("harness.run")
 CHECKPOINT_FILE = "checkpoint.pt"
@@ -146,9 +147,11 @@ class Outcome:
     startup_seconds: Optional[float] = None
 
 
-def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyperparameters, work: Path,  # type: ignore[no-untyped-def]
-              resumable: bool, device: str, show_progress: bool | None, results: Path | str) -> Outcome:
+def _train_rl(train: Callable[[RunContext, Hyperparameters], Policy], claim: Claim, spec: RunSpec, config: dict,
+              digest: str, hyperparameters: Hyperparameters, work: Path, resumable: bool, device: str,
+              show_progress: bool | None, results: Path | str) -> Outcome:
     budget = claim.budget(spec.budget)
+    assert budget.eval_every is not None and budget.eval_episodes is not None  # an rl budget's (validated)
     data = _data_record(claim, spec, config, results)
     started = time.perf_counter()
     ctx = RunContext(
@@ -178,7 +181,9 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
         raise RunError(f"{spec.label()}: the training loop reported scalars {sorted(ctx.scalars)}, its algorithm "
                        f"declares {sorted(declared)}")
     scalars.update(ctx.scalars)
-    analysis = task_info(spec.task).analysis
+    info = task_info(spec.task)
+    assert isinstance(info, TaskInfo)  # an rl run's task (validated)
+    analysis = info.analysis
     if analysis is not None:
         module_name, function_name = analysis.entry_point.split(":")
         analyze = getattr(importlib.import_module(module_name), function_name)
@@ -193,7 +198,8 @@ def _train_rl(train, claim: Claim, spec: RunSpec, config: dict, digest: str, hyp
                    ctx.resumed_from_step, ctx.startup_seconds)
 
 
-def _run_study(run, claim: Claim, spec: RunSpec, config: dict, results: Path | str, hyperparameters, work: Path,  # type: ignore[no-untyped-def]
+def _run_study(run: Callable[[StudyContext, Hyperparameters], Mapping[str, float]], claim: Claim, spec: RunSpec,
+               config: dict, results: Path | str, hyperparameters: Hyperparameters, work: Path,
                show_progress: bool | None) -> Outcome:
     started = time.perf_counter()
     data = _data_record(claim, spec, config, results)

@@ -65,7 +65,9 @@ def data_run(claim: Claim, spec: RunSpec) -> RunSpec | None:
     an lsp run continues or builds on; None for runs that read nothing."""
     if not reads_data_run(claim, spec.condition, spec.budget):
         return None
-    return RunSpec(spec.claim, claim.experiment.data_condition, spec.task, spec.seed, spec.budget)
+    data = claim.experiment.data_condition
+    assert data is not None  # reads_data_run is False without one
+    return RunSpec(spec.claim, data, spec.task, spec.seed, spec.budget)
 
 
 def run_steps(claim: Claim, spec: RunSpec) -> int:

@@ -115,8 +115,9 @@ def claim_status(claim: Claim, budget: str, results: Path | str) -> ClaimStatus:
         cpu_hours=sum(r.manifest.wall_time_s * r.manifest.threads for r in done.values()) / 3600,
         aggregate=_aggregate_state(claim, stats, done, specs),
         missing=missing,
-        diverged=[f"{_run_id(spec)}: {why}" for spec, record in done.items()
-                  if (rows := run_diagnostics(record)) is not None and (why := diverged(rows)) is not None],
+        # `reason`, not `why`: a walrus in a comprehension binds in this function, where `why` is a str.
+        diverged=[f"{_run_id(spec)}: {reason}" for spec, record in done.items()
+                  if (rows := run_diagnostics(record)) is not None and (reason := diverged(rows)) is not None],
     )
 
 

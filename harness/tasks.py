@@ -6,7 +6,10 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any, Optional, Union
+from typing import TYPE_CHECKING, Any, Optional, Union, cast
+
+if TYPE_CHECKING:  # gymnasium is imported only to make an env
+    from gymnasium.spaces import Box
 
 # Claim ids, condition names and task slugs become path components: nothing else is allowed.
 PATH_COMPONENT = re.compile(r"^[a-z0-9][a-z0-9._-]*$")
@@ -272,10 +275,9 @@ _TABULAR_STUDIES = [
     ]
 ]
 
-TASKS: dict[str, Union[TaskInfo, StudyInfo]] = {
-    info.env_id: info for info in [*_MUJOCO_TASKS, *_ANT_TASKS, *_MULTIGOAL_TASKS, *_STUDIES, *_VAML_STUDIES,
-                                   *_TABULAR_STUDIES]
-}
+_ALL_TASKS: list[Union[TaskInfo, StudyInfo]] = [*_MUJOCO_TASKS, *_ANT_TASKS, *_MULTIGOAL_TASKS, *_STUDIES,
+                                                *_VAML_STUDIES, *_TABULAR_STUDIES]
+TASKS: dict[str, Union[TaskInfo, StudyInfo]] = {info.env_id: info for info in _ALL_TASKS}
 
 
 class UnknownTask(ValueError):
@@ -349,8 +351,9 @@ def make_env(env_id: str, env_kwargs: dict[str, Any] | None = None):
         raise ValueError(f"{env_id!r} is a {info.kind} study, not an environment")
     kwargs = {**info.env_kwargs, **(env_kwargs or {})}
     env = gym.make(env_id, **kwargs)
-    low, high = env.action_space.low, env.action_space.high
+    action_space = cast("Box", env.action_space)  # every task here has continuous actions
+    low, high = action_space.low, action_space.high
     if not (np.all(low == -1.0) and np.all(high == 1.0)):
-        ones = np.ones(env.action_space.shape, dtype=np.float32)
+        ones = np.ones(action_space.shape, dtype=np.float32)
         env = RescaleAction(env, min_action=-ones, max_action=ones)
     return env

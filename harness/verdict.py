@@ -19,7 +19,10 @@ import math
 import operator
 import re
 from dataclasses import dataclass
-from typing import Callable, Iterable, Literal, Mapping, Union, get_args
+from typing import TYPE_CHECKING, Callable, Iterable, Literal, Mapping, Protocol, Union, get_args, overload
+
+if TYPE_CHECKING:  # annotations only: rules are judged without numpy
+    import numpy as np
 
 SMOKE_TEXT = "smoke budget — not evidence"
 FALSE_VERDICT_AIM = 0.05
@@ -51,7 +54,16 @@ _TOKEN = re.compile(
     r"|(?P<paren>[()])"
     r"|(?P<name>[A-Za-z_][A-Za-z0-9_.\-]*))"
 )
-COMPARATORS: dict[str, Callable[[float, float], bool]] = {
+class Comparator(Protocol):
+    """A rule's comparison: on numbers, and elementwise on arrays (harness/error_rates.py simulates with it)."""
+
+    @overload
+    def __call__(self, a: float, b: float, /) -> bool: ...
+    @overload
+    def __call__(self, a: np.ndarray, b: float | np.ndarray, /) -> np.ndarray: ...
+
+
+COMPARATORS: dict[str, Comparator] = {
     "<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge,
 }
 

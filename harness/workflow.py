@@ -167,9 +167,10 @@ class Pipeline:
         if self._is_model_fit(claim, spec):
             return MODEL_FIT_MINUTES
         budget = claim.budget(spec.budget)
+        assert budget.eval_every is not None and budget.eval_episodes is not None  # an rl budget's (validated)
         steps = run_steps(claim, spec)
         algorithm = get_algorithm(claim.experiment.conditions[spec.condition].algorithm)
         evaluations = -(-steps // budget.eval_every)
-        eval_seconds = evaluations * budget.eval_episodes * task_info(spec.task).max_episode_steps * EVAL_SECONDS_PER_STEP
+        eval_seconds = evaluations * budget.eval_episodes * info.max_episode_steps * EVAL_SECONDS_PER_STEP
         seconds = steps / algorithm.steps_per_second + eval_seconds
         return max(5, int(1.5 * seconds / 60) + 5)

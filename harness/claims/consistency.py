@@ -4,14 +4,15 @@ validator runs; each failure is a FieldError naming the field."""
 from __future__ import annotations
 
 import math
-from typing import Optional, Union
+from typing import Optional, Union, cast
 
 from pydantic import ValidationError
 
 from harness.algorithms import ALGORITHMS
 from harness.claims.loading import _describe
 from harness.claims.schema import BUDGET_NAMES, Budget, Claim, Compare
-from harness.tasks import CONDITION_NAME, SNAPSHOT_FIT_SCALARS, UnknownTask, is_task, task_info, task_slug
+from harness.hyperparameters import LSPHyperparameters
+from harness.tasks import CONDITION_NAME, SNAPSHOT_FIT_SCALARS, TaskInfo, UnknownTask, is_task, task_info, task_slug
 from harness.validation import FieldError
 from harness.rule_logic import (
     can_fail, can_hold, can_hold_together, every_branch_tests, leaves, nominal_false_verdict_rate, reads_points_only,
@@ -66,6 +67,7 @@ def _check_data_condition(claim: Claim) -> None:
         elif data is not None:
             raise FieldError("experiment.data_condition", "only rl and model_fit_on_runs claims have one")
         return
+    assert data is not None  # _check_conditions, which runs first, requires it of a model_fit_on_runs claim
     for name in BUDGET_NAMES:
         budget = claim.budget(name)
         if budget.snapshot_every is None:
@@ -115,7 +117,7 @@ def _check_pretraining(claim: Claim) -> None:
     if data not in claim.experiment.conditions:
         raise FieldError("experiment.data_condition", f"{data!r} is not one of experiment.conditions")
     condition = claim.experiment.conditions[data]
-    if condition.algorithm != "lsp" or condition.hyperparameters.reads_pretrained:
+    if condition.algorithm != "lsp" or cast(LSPHyperparameters, condition.hyperparameters).reads_pretrained:
         raise FieldError(f"experiment.conditions.{data}",
                          "an rl claim's data condition must be a fresh lsp policy (it is what the others build on)")
 
@@ -143,7 +145,8 @@ def _check_conditions(claim: Claim) -> None:
     if fits_on_runs and data not in claim.experiment.conditions:
         raise FieldError("experiment.data_condition", "required field missing (a model_fit_on_runs claim needs it)"
                          if data is None else f"{data!r} is not one of experiment.conditions")
-    if fits_on_runs and claim.experiment.conditions[data].algorithm != "sac":
+    # cast: a model_fit_on_runs claim's data condition was just checked to be one of the conditions (not None).
+    if fits_on_runs and claim.experiment.conditions[cast(str, data)].algorithm != "sac":
         raise FieldError(f"experiment.conditions.{data}.algorithm",
                          "the data condition must run sac (its snapshots hold a soft actor-critic's networks)")
     for name, condition in claim.experiment.conditions.items():
@@ -158,7 +161,9 @@ def _check_conditions(claim: Claim) -> None:
                 f"not {claim.experiment.kind!r}",
             )
         for task in claim.experiment.tasks if claim.experiment_kind.trains_agents else ():
-            analysis = task_info(task).analysis  # rl tasks are checked to exist before this (_check_tasks)
+            info = task_info(task)
+            assert isinstance(info, TaskInfo)  # rl tasks are checked to exist before this (_check_tasks)
+            analysis = info.analysis
             if analysis is not None and analysis.reads_replay and not ALGORITHMS[condition.algorithm].keeps_replay:
                 raise FieldError(f"experiment.conditions.{name}.algorithm",
                                  f"{condition.algorithm!r} keeps no replay buffer, which {task}'s analysis "
@@ -180,6 +185,7 @@ def _check_rl_budget(claim: Claim, name: str, budget: Budget, tasks: list[str]) 
         if getattr(budget, field) is None:
             raise FieldError(f"{prefix}.{field}", "required field missing (an rl budget needs it)")
     _check_steps(f"{prefix}.steps", budget.steps, tasks)
+    assert budget.eval_every is not None  # checked just above
     for task in tasks:
         if budget.eval_every > budget.steps_for(task):
             raise FieldError(f"{prefix}.eval_every", f"is larger than the steps of {task!r}: no evaluation would run")

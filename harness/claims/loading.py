@@ -9,6 +9,7 @@ from typing import Any
 
 import yaml
 from pydantic import BaseModel, ValidationError
+from pydantic_core import ErrorDetails
 
 from harness.algorithms import ALGORITHMS
 from harness.claims.schema import (
@@ -39,13 +40,13 @@ def _one_line(text: str) -> str:
 class _ClaimLoader(yaml.SafeLoader):
     """SafeLoader that also rejects aliases (no 'billion laughs') and duplicate keys, and reads 1e-3 as a float."""
 
-    def compose_node(self, parent, index):  # type: ignore[no-untyped-def]
+    def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
             event = self.peek_event()
             raise yaml.MarkedYAMLError(None, None, "YAML aliases are not allowed in claim files", event.start_mark)
         return super().compose_node(parent, index)
 
-    def construct_mapping(self, node, deep=False):  # type: ignore[no-untyped-def]
+    def construct_mapping(self, node, deep=False):
         seen = set()
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=True)
@@ -140,7 +141,7 @@ def _known_keys() -> set[str]:
     return keys
 
 
-def _message(error: dict[str, Any]) -> str:
+def _message(error: ErrorDetails) -> str:
     kind, ctx = error["type"], error.get("ctx", {})
     if kind in _MESSAGES:
         return _MESSAGES[kind]
@@ -172,7 +173,7 @@ def _message(error: dict[str, Any]) -> str:
     return error["msg"]
 
 
-def _describe(error: dict[str, Any], data: Any) -> tuple[str, str]:
+def _describe(error: ErrorDetails, data: Any) -> tuple[str, str]:
     """(field path, message) for one pydantic error, with the path walked through the user's own data.
 
     pydantic's locations include union-member labels (`int`, `dict[str,int]`, an algorithm tag) that are not in

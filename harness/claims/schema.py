@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal, Optional, Union
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, create_model, model_validator
 
@@ -43,7 +43,8 @@ def _condition_model(name: str, hyperparameters: type[Hyperparameters]) -> type[
     return create_model(
         f"Condition_{name}",
         __base__=StrictModel,
-        algorithm=(Literal[name], Field(description=ALGORITHMS[name].description)),
+        # A Literal of a runtime value: pydantic builds it, a static checker cannot type it.
+        algorithm=(Literal[name], Field(description=ALGORITHMS[name].description)),  # type: ignore[arg-type]
         label=(Optional[str], Field(None, description="Display name in the report (default: the condition key).")),
         hyperparameters=(hyperparameters, Field(default_factory=hyperparameters)),
         notes=(Optional[str], Field(None, description="Why this condition is in the claim.")),
@@ -51,7 +52,16 @@ def _condition_model(name: str, hyperparameters: type[Hyperparameters]) -> type[
 
 
 _CONDITION_MODELS = tuple(_condition_model(a.name, a.hyperparameters) for a in ALGORITHMS.values())
-Condition = Annotated[Union[_CONDITION_MODELS], Field(discriminator="algorithm")]  # type: ignore[valid-type]
+if TYPE_CHECKING:
+    class Condition(StrictModel):
+        """What every condition model above has, for the type checker (the union is built at runtime)."""
+
+        algorithm: str
+        label: Optional[str]
+        hyperparameters: Hyperparameters
+        notes: Optional[str]
+else:
+    Condition = Annotated[Union[_CONDITION_MODELS], Field(discriminator="algorithm")]
 
 
 class Compare(StrictModel):
@@ -75,7 +85,7 @@ class Experiment(StrictModel):
     env_kwargs: dict[str, dict[str, Union[bool, int, float, str]]] = Field(
         default_factory=dict, description="Per-task keyword arguments for gymnasium.make."
     )
-    conditions: dict[str, Condition] = Field(  # type: ignore[valid-type]
+    conditions: dict[str, Condition] = Field(
         min_length=1, max_length=64, description="Named arms of the experiment, each an algorithm + hyperparameters."
     )
     comparisons: list[Compare] = Field(
