@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import time
-from typing import Any, Callable, Iterator
+from typing import Any, Callable, Iterator, cast
 
 import gymnasium
 import numpy as np
@@ -21,14 +21,14 @@ from torch.utils.flop_counter import FlopCounterMode
 from harness.algorithms.replay_buffer import ReplayBuffer
 from harness.algorithms.s2ac import S2ACAgent
 from harness.algorithms.sac import SACAgent
-from harness.hyperparameters import SACHyperparameters, SB3SACHyperparameters
+from harness.hyperparameters import S2ACHyperparameters, SACHyperparameters, SB3SACHyperparameters
 from harness.tasks import make_env
 
 BENCH_TASK = "Hopper-v5"
 
 
 def _timed_env_loop(env, act: Callable[[np.ndarray], np.ndarray], learn: Callable[..., None], warmup: int,
-                    steps: int, seed: int) -> float:  # type: ignore[no-untyped-def]
+                    steps: int, seed: int) -> float:
     """Env steps/s over `steps` steps after `warmup` random ones; `learn(obs, action, reward, next_obs, term)`."""
     rng = np.random.default_rng(seed)
     act_dim = env.action_space.shape[0]
@@ -55,7 +55,8 @@ def harness_sac(warmup: int, steps: int, seed: int) -> float:
     buffer = ReplayBuffer(obs_dim, act_dim, warmup + steps)
     rng = np.random.default_rng(seed)
 
-    def learn(obs, action, reward, next_obs, terminated, update):  # type: ignore[no-untyped-def]
+    def learn(obs: np.ndarray, action: np.ndarray, reward: float, next_obs: np.ndarray, terminated: bool,
+              update: bool) -> None:
         buffer.add(np.asarray(obs, np.float32), action, reward, np.asarray(next_obs, np.float32), terminated)
         if update:
             agent.update(buffer.sample(hp.batch_size, rng))
@@ -167,7 +168,8 @@ def cleanrl_style_sac(warmup: int, steps: int, seed: int) -> float:
                 for p, tp in zip(net.parameters(), target_net.parameters()):
                     tp.data.copy_(0.005 * p.data + 0.995 * tp.data)
 
-    def learn(obs, action, reward, next_obs, terminated, update):  # type: ignore[no-untyped-def]
+    def learn(obs: np.ndarray, action: np.ndarray, reward: float, next_obs: np.ndarray, terminated: bool,
+              update: bool) -> None:
         buffer.add(obs, next_obs, action, np.array([reward]), np.array([terminated]), [{}])
         counter["step"] += 1
         if update:
@@ -237,9 +239,10 @@ def update_costs(repeats: int, seed: int, compile_networks: bool = False) -> dic
     floor of a SAC update (its network passes, forward and backward, each timed on its own), and each update's
     arithmetic: its matmul GFLOP and this machine's matmul speed, which bound any implementation from below."""
     from harness.claims import load_claim
-    from harness.tasks import task_info
+    from harness.tasks import TaskInfo, task_info
 
     info = task_info(BENCH_TASK)
+    assert isinstance(info, TaskInfo)  # an rl task
     obs_dim, act_dim = info.obs_dim, info.act_dim
     buffer = _filled_buffer(obs_dim, act_dim, 5000, seed)
     rng = np.random.default_rng(seed)
@@ -247,11 +250,13 @@ def update_costs(repeats: int, seed: int, compile_networks: bool = False) -> dic
     torch.manual_seed(seed)
 
     claim = load_claim("claims/s2ac-vs-sac-mujoco.yaml")
-    s2ac_hp = claim.hyperparameters_for("s2ac", "paper")
-    s2ac_sac_hp = claim.hyperparameters_for("sac-fixed", "paper")  # the S2AC authors' SAC: the same batch size
+    # The claim's conditions `s2ac` and `sac-fixed` (the S2AC authors' SAC: the same batch size) run s2ac and sac.
+    s2ac_hp = cast(S2ACHyperparameters, claim.hyperparameters_for("s2ac", "paper"))
+    s2ac_sac_hp = cast(SACHyperparameters, claim.hyperparameters_for("sac-fixed", "paper"))
     sac_hp = SACHyperparameters()
-    agents = {
-        "sac": (SACAgent(obs_dim, act_dim, sac_hp, device), sac_hp.batch_size),
+    sac = SACAgent(obs_dim, act_dim, sac_hp, device)
+    agents: dict[str, tuple[SACAgent | S2ACAgent, int]] = {
+        "sac": (sac, sac_hp.batch_size),
         "sac_at_s2ac_batch": (SACAgent(obs_dim, act_dim, s2ac_sac_hp, device), s2ac_sac_hp.batch_size),
         "s2ac": (S2ACAgent(obs_dim, act_dim, s2ac_hp, device), s2ac_hp.batch_size),
     }
@@ -272,7 +277,7 @@ def update_costs(repeats: int, seed: int, compile_networks: bool = False) -> dic
     costs["s2ac_m"] = float(s2ac_hp.n_particles)
     costs["s2ac_svgd_steps"] = float(s2ac_hp.svgd_steps)
     costs["s2ac_batch"] = float(s2ac_hp.batch_size)
-    costs.update(_sac_floor(agents["sac"][0], buffer, sac_hp.batch_size, repeats, rng))
+    costs.update(_sac_floor(sac, buffer, sac_hp.batch_size, repeats, rng))
     costs.update(_s2ac_acting(obs_dim, act_dim, s2ac_hp, repeats, seed))
     if compile_networks:
         costs.update(_sac_compiled_update(obs_dim, act_dim, sac_hp, buffer, repeats, rng))

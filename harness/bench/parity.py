@@ -11,7 +11,7 @@ from __future__ import annotations
 import statistics
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from harness.results import dumps_json, write_text_atomic
 
@@ -47,7 +47,7 @@ def train_one(precision: str, seed: int, steps: int, threads: int = 1) -> dict[s
             "final_return": ctx.curve[-1].return_mean, "steps_per_second": steps / seconds}
 
 
-def run_parity(out_dir: Path, seeds: int, steps: int, jobs: int, log=print) -> Path:  # type: ignore[no-untyped-def]
+def run_parity(out_dir: Path, seeds: int, steps: int, jobs: int, log: Callable[[str], None] = print) -> Path:
     from harness.bench.run import _one as bench_one
 
     def one(job: tuple[str, int]) -> dict[str, Any]:

@@ -15,7 +15,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from harness.results import dumps_json, write_text_atomic
 
@@ -49,7 +49,8 @@ def _spread(values: list[float]) -> dict[str, Any]:
     return {"median": statistics.median(values), "min": min(values), "max": max(values), "runs": values}
 
 
-def measure_loops(steps: int, warmup: int, repeats: int, threads: list[int], log) -> dict[str, Any]:  # type: ignore[no-untyped-def]
+def measure_loops(steps: int, warmup: int, repeats: int, threads: list[int],
+                  log: Callable[[str], None]) -> dict[str, Any]:
     rates: dict[str, dict[int, list[float]]] = {name: {t: [] for t in threads} for name in LOOP_NAMES}
     for repeat in range(repeats):
         for t in threads:
@@ -63,7 +64,7 @@ def measure_loops(steps: int, warmup: int, repeats: int, threads: list[int], log
     return {name: {str(t): _spread(v) for t, v in by_threads.items()} for name, by_threads in rates.items()}
 
 
-def measure_overheads(log) -> dict[str, Any]:  # type: ignore[no-untyped-def]
+def measure_overheads(log: Callable[[str], None]) -> dict[str, Any]:
     """DAG build at the paper budget, `harness run` start-up (process start to first env step), aggregation."""
     out: dict[str, Any] = {}
     started = time.perf_counter()
@@ -91,7 +92,7 @@ def measure_overheads(log) -> dict[str, Any]:  # type: ignore[no-untyped-def]
 
 
 def run_bench(out_dir: Path, *, steps: int, warmup: int, repeats: int, threads: list[int], update_repeats: int,
-              log=print, compile_networks: bool = False) -> Path:  # type: ignore[no-untyped-def]
+              log: Callable[[str], None] = print, compile_networks: bool = False) -> Path:
     started = time.perf_counter()
     report: dict[str, Any] = {
         "schema_version": 1,

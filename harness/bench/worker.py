@@ -29,6 +29,7 @@ def measure_aggregation() -> dict[str, object]:
         aggregate_claim(claim, "paper", Path(results))
         seconds = time.perf_counter() - started
     budget = claim.budget("paper")
+    assert budget.eval_every is not None  # an rl claim's budget
     tasks = budget.tasks or claim.experiment.tasks
     longest = max(budget.steps_for(t) for t in tasks) // budget.eval_every
     shape = (f"{claim.id} (paper budget: {len(tasks)} tasks × {len(claim.experiment.conditions)} conditions × "

@@ -9,7 +9,7 @@ speed added from `info`; the torso's x, y stay in the observation as in rllab's 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, cast
 
 import gymnasium as gym
 import numpy as np
@@ -33,7 +33,7 @@ MIN_MOVED_FRACTION = 0.5  # "non-trivial progress": at least half the rollouts m
 class AnyDirectionSpeed(gym.Wrapper):
     """Adds the torso's planar speed to the reward (Ant-v5 pays only x velocity, here weighted 0)."""
 
-    def step(self, action: np.ndarray):  # type: ignore[no-untyped-def]
+    def step(self, action: np.ndarray) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(action)
         speed = float(np.hypot(info["x_velocity"], info["y_velocity"]))
         return obs, float(reward) + speed, terminated, truncated, {**info, "reward_speed": speed}
@@ -73,7 +73,7 @@ def heading_diversity(make_env: Callable[[], gym.Env], policy: Any, episodes: in
     Scalars: <statistic>_<mode> and concentrated_<mode> (1.0 when R-bar >= 0.9, Rayleigh p < 1e-3 and at least
     half the rollouts moved 1 m: the protocol's "moves in one fixed direction" for this training seed)."""
     env = make_env()
-    act_dim = env.action_space.shape[0]
+    act_dim = cast(gym.spaces.Box, env.action_space).shape[0]  # Ant's actions are continuous
     scalars: dict[str, float] = {}
     rows = []
     for mode_index, mode in enumerate(SAMPLING_MODES):

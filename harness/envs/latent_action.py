@@ -6,7 +6,7 @@ it with SAC is the next level. The wrapper's action space is unbounded (latents 
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
@@ -22,7 +22,7 @@ class LatentActionWrapper(gym.Wrapper):
         self.action_space = gym.spaces.Box(-np.inf, np.inf, shape=shape, dtype=np.float32)
         self._obs: np.ndarray | None = None
 
-    def reset(self, **kwargs: Any):  # type: ignore[no-untyped-def]
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
         self._obs = np.asarray(obs, dtype=np.float32)
         return obs, info
@@ -33,7 +33,7 @@ class LatentActionWrapper(gym.Wrapper):
         h = torch.as_tensor(np.asarray(latent, dtype=np.float32)).unsqueeze(0)
         return self.low_level.action_for_latent(obs, h)[0].numpy()
 
-    def step(self, latent: np.ndarray):  # type: ignore[no-untyped-def]
+    def step(self, latent: np.ndarray) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         action = self.low_level_action(latent)
         obs, reward, terminated, truncated, info = self.env.step(action)
         self._obs = np.asarray(obs, dtype=np.float32)

@@ -9,7 +9,7 @@ bonus and a start drawn from N(0, 0.1^2 I)).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, cast
 
 import gymnasium as gym
 import numpy as np
@@ -41,12 +41,12 @@ class MultiGoalEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.position = np.zeros(2)
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):  # type: ignore[override]
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self.position = np.zeros(2)  # deterministic start: the policy alone chooses the mode
         return self.position.astype(np.float32), {}
 
-    def step(self, action):  # type: ignore[no-untyped-def]
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         action = np.clip(np.asarray(action, dtype=np.float64).ravel(), -1.0, 1.0)
         self.position = np.clip(self.position + action, -BOUND, BOUND)
         distances = np.linalg.norm(self.goals - self.position, axis=1)
@@ -81,7 +81,8 @@ def goal_coverage(make_env: Callable[[], gym.Env], policy: Any, episodes: int, s
     goals_explored (goals that training reached at least once, from the run's replay).
     """
     env = make_env()
-    n_goals = len(env.unwrapped.goals)
+    goals = cast(MultiGoalEnv, env.unwrapped).goals  # the task's env is a multi-goal one
+    n_goals = len(goals)
     hits = np.zeros(n_goals)
     rows = []
     for episode in range(episodes):
@@ -105,7 +106,7 @@ def goal_coverage(make_env: Callable[[], gym.Env], policy: Any, episodes: int, s
         entropy = float(-(p * np.log(p)).sum()) + 0.0  # + 0.0: one goal gives 0.0, not -0.0
     (out_dir / "goal_hits.csv").write_text(table_csv(("goal", "share"), [(i, float(s)) for i, s in enumerate(shares)]))
     (out_dir / "trajectories.csv").write_text(table_csv(("episode", "t", "x", "y"), rows))
-    left = env.unwrapped.goals[:, 0] < 0
+    left = goals[:, 0] < 0
     scalars = {
         "reached_fraction": float(reached / episodes),
         "goal_entropy": entropy,
@@ -115,5 +116,5 @@ def goal_coverage(make_env: Callable[[], gym.Env], policy: Any, episodes: int, s
         "left_share": float(hits[left].sum() / reached) if reached > 0 else 0.5,
     }
     scalars.update({f"goal_share_{i}": float(s) for i, s in enumerate(shares)})
-    scalars["goals_explored"] = goals_explored(env.unwrapped.goals, replay)
+    scalars["goals_explored"] = goals_explored(goals, replay)
     return scalars

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import zlib
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Callable, Optional, Union
 
 import numpy as np
 import torch
@@ -108,6 +108,9 @@ PAPER_TARGET = (  # S2AC Sec. 4.1: N(mu, Sigma), analytic entropy about 3.411 na
 )
 
 
+Target = Union[Gaussian, Mixture]
+
+
 def paper_gaussian() -> Gaussian:
     return Gaussian(torch.tensor(PAPER_TARGET[0], dtype=DTYPE), torch.tensor(PAPER_TARGET[1], dtype=DTYPE))
 
@@ -118,7 +121,7 @@ def paper_gaussian() -> Gaussian:
 @dataclass(frozen=True)
 class Setting:
     name: str
-    target: Callable[[], object]
+    target: Callable[..., Target]  # `...`: the lambdas below bind their loop variables as defaults
     init_mean: float
     init_variance: float
     far: bool = False
@@ -205,6 +208,7 @@ def run_baseline(target, x: torch.Tensor, log_q0: torch.Tensor, steps: int, hp: 
     score = target.score_differentiable if isinstance(target, Mixture) else target.score
     for _ in range(steps):
         noise = torch.randn(x.shape, generator=generator, dtype=DTYPE)
+        update: Callable[[torch.Tensor], torch.Tensor]  # SGLD's and HMC's also bind this step's noise
         if isinstance(hp, SGLDHyperparameters):
             def update(y, noise=noise):
                 return y + eps * score(y) + 2.0 * math.sqrt(eps * hp.noise_variance) * noise
@@ -245,8 +249,7 @@ def _trace(setting: str, truth: float, headline: str, sample: Callable[[StepHook
 def run_study(ctx: StudyContext, hp: SamplerHyperparameters) -> dict[str, float]:
     """Every setting of the task's study for one seed; writes entropy.csv and returns the per-run scalars."""
     settings = STUDIES[ctx.task]
-    is_svgd = isinstance(hp, SVGDSamplerHyperparameters)
-    headline = hp.headline_estimator if is_svgd else "trace"
+    headline = hp.headline_estimator if isinstance(hp, SVGDSamplerHyperparameters) else "trace"
     rows, headline_errors, truths, trace_rows = [], [], {}, []
     traced = any(table.name == TRACE_TABLE for table in TASKS[ctx.task].tables)
     first: tuple[float, float] | None = None
@@ -263,7 +266,7 @@ def run_study(ctx: StudyContext, hp: SamplerHyperparameters) -> dict[str, float]
         def sample(n_steps: int, on_step: Optional[StepHook] = None) -> dict[str, torch.Tensor]:
             generator = torch.Generator().manual_seed(init_seed)  # the same draws and noise on every call
             x0, log_q0 = _initial(setting, target.dim, particles, generator)
-            if is_svgd:
+            if isinstance(hp, SVGDSamplerHyperparameters):
                 return run_svgd(target, x0, log_q0, n_steps, hp, setting.kernel_sigma, on_step)
             return run_baseline(target, x0, log_q0, n_steps, hp, generator, on_step)
 
@@ -282,6 +285,7 @@ def run_study(ctx: StudyContext, hp: SamplerHyperparameters) -> dict[str, float]
     if traced:
         ctx.write_table(TRACE_TABLE, TRACE_COLUMNS, trace_rows)
     finite = [e for e in headline_errors if math.isfinite(e)]
+    assert first is not None  # every study has settings
     estimate, truth = first
     return {
         "estimate": estimate,

@@ -79,7 +79,7 @@ def optimal_policy(mdp: TabularMDP, gamma: float, tol: float = 1e-12) -> np.ndar
         value = new
 
 
-def path_from(mdp: TabularMDP, policy: np.ndarray, start: int, horizon: int) -> np.ndarray:
+def path_from(mdp: TabularMDP, policy: np.ndarray, start: int | np.integer, horizon: int) -> np.ndarray:
     """The states s_0..s_{T-1} where `policy` acts from `start` (deterministic dynamics: one path per start)."""
     states = np.empty(horizon, dtype=int)
     s = start

@@ -44,6 +44,7 @@ def entropy_estimates(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
         truth_rows = _headline_rows(tables[study][conditions[0]])
         ax.scatter(np.arange(len(truth_rows)), [r["truth"]["point"] for r in truth_rows], marker="_", s=600,
                    color="black", label="ground truth", zorder=3)
+        assert settings is not None  # conditions[0] exists (just above): the loop set it
         ax.set_xticks(np.arange(len(settings)))
         crowded = len(settings) > 6
         ax.set_xticklabels(settings, rotation=30 if crowded else 0, ha="right" if crowded else "center", fontsize=7)
@@ -124,6 +125,7 @@ def svgd_estimators(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                         label=estimator, capsize=2)
         truth = [next(r for r in rows if r["setting"] == s)["truth"]["point"] for s in settings]
         ax.scatter(np.arange(len(settings)), truth, marker="_", s=600, color="black", label="ground truth", zorder=3)
+        assert settings is not None  # conditions[0] exists (just above): the loop set it
         ax.set_xticks(np.arange(len(settings)))
         ax.set_xticklabels(settings, rotation=20, ha="right", fontsize=7)
         ax.set_title(f"{study} ({_label(stats, condition)})", fontsize=9)

@@ -174,8 +174,10 @@ def _per_step_table(stats: dict[str, Any], folder: Path, table: str, panels: tup
             for c in conditions:
                 rows = tables[task].get(c)
                 if rows:
-                    _band(ax, [int(r["step"]) for r in rows], *([r[value][k] for r in rows] for k in INTERVAL_KEYS),
-                          colors[c], _label(stats, c), marker="o" if len(rows) < 10 else None)
+                    steps = [int(r["step"]) for r in rows]
+                    point, low, high = ([r[value][k] for r in rows] for k in INTERVAL_KEYS)
+                    _band(ax, steps, point, low, high, colors[c], _label(stats, c),
+                          marker="o" if len(rows) < 10 else None)
             if scale == "symlog":
                 ax.set_yscale("symlog", linthresh=1e-2)  # errors can grow by orders of magnitude (Fig. 2)
             else:
