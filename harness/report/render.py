@@ -154,7 +154,7 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
 def _t_mean(stats: dict[str, Any], scalar: str, condition: str, task: str) -> str:
     """`mean_t.<scalar>.<condition>.<task>` as 'point [low, high]', or an en dash where it was not computed."""
     values = {f: stats["statistics"].get(f"mean_t.{scalar}.{condition}.{task}.{f}") for f in ("point", "ci_low", "ci_high")}
-    return "–" if None in values.values() else interval(values)  # type: ignore[arg-type]
+    return "–" if None in values.values() else interval(values)
 
 
 def _model_learning_table(stats: dict[str, Any]) -> dict[str, Any] | None:
