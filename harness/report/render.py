@@ -82,14 +82,12 @@ def _first_sentence(text: str) -> str:
 
 def _budget_summary(stats: dict[str, Any], used_seeds: int, paper_seeds: int) -> str:
     """'5–20% of the paper's steps, 5 of 10 seeds'; studies without env steps: 'the whole study, …'."""
-    shares = sorted(f"{100 * share:.3g}" for share in stats["budget_fraction"]["steps"].values())
+    shares = stats["budget_fraction"]["steps"].values()
     if not shares:
         steps = "the whole study"
-    elif shares[0] == shares[-1]:
-        steps = f"{shares[0]}% of the paper's steps"
     else:
-        low, high = sorted(shares, key=float)[0], sorted(shares, key=float)[-1]
-        steps = f"{low}–{high}% of the paper's steps"
+        low, high = (f"{100 * share:.3g}" for share in (min(shares), max(shares)))
+        steps = f"{low}% of the paper's steps" if low == high else f"{low}–{high}% of the paper's steps"
     return f"{steps}, {used_seeds} of {paper_seeds} seeds"
 
 
