@@ -14,7 +14,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any, Sequence
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -81,7 +81,7 @@ class Manifest(_Strict):
     config: dict[str, Any]
     hyperparameters: dict[str, Any]
     git_sha: str
-    git_dirty: Optional[bool]
+    git_dirty: bool | None
     versions: dict[str, str]
     host: dict[str, Any]
     threads: int
@@ -91,8 +91,8 @@ class Manifest(_Strict):
     finished_at: str
     wall_time_s: float = Field(ge=0)
     steps_per_second: float = Field(ge=0)
-    resumed_from_step: Optional[int]
-    startup_seconds: Optional[float] = Field(default=None, ge=0)  # process start to the first env step
+    resumed_from_step: int | None
+    startup_seconds: float | None = Field(default=None, ge=0)  # process start to the first env step
     command: list[str]
 
 
@@ -197,6 +197,18 @@ class RunRecord:
 
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def write_run_files(folder: Path, summary: Summary, manifest: Manifest, curve: list[CurvePoint],
+                    timing: list[tuple[int, float]] | None = None) -> None:
+    """A run's own files, each written atomically: its curve (and timing) if it trained, summary and manifest.
+    The caller seals the folder with write_checksums once nothing else is left to add or remove."""
+    if curve:
+        write_text_atomic(folder / CURVE_FILE, curve_csv(curve))
+    if curve and timing is not None:
+        write_text_atomic(folder / TIMING_FILE, timing_csv(timing))
+    write_text_atomic(folder / SUMMARY_FILE, dumps_json(summary.model_dump(mode="json")))
+    write_text_atomic(folder / MANIFEST_FILE, dumps_json(manifest.model_dump(mode="json")))
 
 
 def write_checksums(run_dir: Path) -> None:

@@ -10,9 +10,9 @@ import logging
 import random
 import shutil
 import time
-from dataclasses import asdict
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Protocol
+from typing import Any, Callable, Mapping, Protocol
 
 import numpy as np
 import torch
@@ -53,38 +53,63 @@ def restore_env_rng(env, state: dict[str, Any]) -> None:
     env.unwrapped.np_random = generator
 
 
-class RunContext:
-    def __init__(
-        self, *, seed: int, env_id: str, env_kwargs: dict[str, Any], total_steps: int, eval_every: int,
-        eval_episodes: int, checkpoint_every: int, checkpoint_path: Path, config_hash: str, device: str,
-        log: logging.Logger, show_progress: bool | None = None, resumable: bool = True,
-        snapshot_every: int | None = None,
-        out_dir: Path | None = None,
-        keep_final_state: bool = False,
-        source: Any = None,
-        discard_stale_outputs: bool = False,
-    ):
+CHECKPOINT_FILE = "checkpoint.pt"
+"""A run's checkpoint, in its folder (the runner's work folder, sealed into the run once it finishes)."""
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """What the runner fixes for one training run: the claim's budget and config, resolved."""
+
+    seed: int
+    task: str
+    total_steps: int
+    eval_every: int
+    eval_episodes: int
+    checkpoint_every: int
+    config_hash: str
+    """The digest of the run's configuration: a checkpoint of another configuration is not resumed."""
+    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+    device: str = "cpu"
+    resumable: bool = True
+    snapshot_every: int | None = None
+    keep_final_state: bool = False
+    discard_stale_outputs: bool = False
+    """Whether a fresh start empties the folder first (the runner's own work folder only)."""
+
+
+class StudyContext:
+    """What any run gets from the runner: its seed and task, a folder for its tables, progress logging, and the
+    finished data run (harness.results.RunRecord) it builds on, else None."""
+
+    def __init__(self, seed: int, task: str, folder: Path, log: logging.Logger, *, show_progress: bool | None = None,
+                 data: Any = None):
         self.seed = seed
-        self.env_id = env_id
-        self.env_kwargs = env_kwargs
-        self.total_steps = total_steps
-        self.eval_every = eval_every
-        self.eval_episodes = eval_episodes
-        self.checkpoint_every = checkpoint_every
-        self.checkpoint_path = checkpoint_path
-        self.config_hash = config_hash
-        self.device = torch.device(device)
+        self.task = task
+        self.folder = folder
         self.log = log
-        self.resumable = resumable
-        self.snapshot_every = snapshot_every
-        self.keep_final_state = keep_final_state
-        self.source = source
-        self.discard_stale_outputs = discard_stale_outputs
-        """The finished data run (harness.results.RunRecord) this run builds on, else None."""
-        self.wrap_env: Callable[[Any], Any] | None = None
-        """Set by a training loop before it makes envs: wraps training and evaluation envs alike (stacking)."""
-        # Where per-run tables go: the runner's partial directory, which holds the checkpoint too.
-        self.out_dir = out_dir if out_dir is not None else checkpoint_path.parent
+        self.show_progress = show_progress
+        self.data = data
+
+    def write_table(self, name: str, columns: tuple[str, ...], rows: list[tuple[Any, ...]]) -> Path:
+        """`<name>.csv` in the run's folder (harness/results.py::table_csv). Rows a training loop logs must be in
+        its checkpointed state, so that a resumed run writes them all."""
+        path = self.folder / f"{name}.csv"
+        path.write_text(table_csv(columns, rows), encoding="utf-8")
+        return path
+
+
+class RunContext(StudyContext):
+    """What a training loop gets from the runner: envs, evaluation, checkpoints, snapshots and progress."""
+
+    def __init__(self, settings: RunSettings, folder: Path, log: logging.Logger, *, show_progress: bool | None = None,
+                 data: Any = None, wrap_env: Callable[[Any], Any] | None = None):
+        """`wrap_env` wraps the training and evaluation envs alike (a frozen lower level: the stacked LSP)."""
+        super().__init__(settings.seed, settings.task, folder, log, show_progress=show_progress, data=data)
+        self.settings = settings
+        self.device = torch.device(settings.device)
+        self.checkpoint_path = folder / CHECKPOINT_FILE
+        self.wrap_env = wrap_env
         self.curve: list[CurvePoint] = []
         self.scalars: dict[str, float] = {}
         """Per-run scalars a training loop reports beyond the curve's (its algorithm declares them)."""
@@ -99,11 +124,11 @@ class RunContext:
         self._clock_start = time.perf_counter()
         self._last_checkpoint_step = 0
         self._eval_env = None
-        self.progress = Progress(total_steps, log, show_progress)
+        self.progress = Progress(settings.total_steps, log, show_progress)
 
     # -- environments -------------------------------------------------------------------------------------
     def make_env(self):
-        env = make_env(self.env_id, self.env_kwargs)
+        env = make_env(self.task, dict(self.settings.env_kwargs))
         return env if self.wrap_env is None else self.wrap_env(env)
 
     @property
@@ -115,14 +140,14 @@ class RunContext:
 
     # -- evaluation ---------------------------------------------------------------------------------------
     def is_eval_step(self, step: int) -> bool:
-        return step % self.eval_every == 0 or step == self.total_steps
+        return step % self.settings.eval_every == 0 or step == self.settings.total_steps
 
     def evaluate(self, step: int, act: ActFunction) -> CurvePoint:
         """Run `eval_episodes` episodes with `act` on a separate env re-seeded from (seed, evaluation index)."""
         index = len(self.curve)
         returns, lengths = run_episodes(
             self._evaluation_env(), act,
-            (derive_seed(self.seed, "eval", index, episode) for episode in range(self.eval_episodes)),
+            (derive_seed(self.seed, "eval", index, episode) for episode in range(self.settings.eval_episodes)),
         )
         point = CurvePoint(step, float(np.mean(returns)), float(np.std(returns)), float(np.mean(lengths)))
         self.curve.append(point)
@@ -134,7 +159,7 @@ class RunContext:
         """Mean return of `eval_episodes` episodes with `act` on the evaluation env, re-seeded from (seed, label):
         an evaluation of the final policy in another mode, kept off the learning curve."""
         returns, _ = run_episodes(self._evaluation_env(), act,
-                                  (derive_seed(self.seed, label, episode) for episode in range(self.eval_episodes)))
+                                  (derive_seed(self.seed, label, episode) for episode in range(self.settings.eval_episodes)))
         return float(np.mean(returns))
 
     def _evaluation_env(self):
@@ -153,13 +178,13 @@ class RunContext:
 
     # -- checkpoints --------------------------------------------------------------------------------------
     def checkpoint_due(self, step: int) -> bool:
-        return (self.resumable and step < self.total_steps
-                and step - self._last_checkpoint_step >= self.checkpoint_every)
+        return (self.settings.resumable and step < self.settings.total_steps
+                and step - self._last_checkpoint_step >= self.settings.checkpoint_every)
 
     def save_checkpoint(self, step: int, algorithm_state: dict[str, Any]) -> None:
         """Call at an episode boundary, before the env is reset; `algorithm_state` has everything else."""
         state = {
-            "config_hash": self.config_hash,
+            "config_hash": self.settings.config_hash,
             "step": step,
             "algorithm": algorithm_state,
             "curve": [asdict(p) for p in self.curve],
@@ -178,26 +203,27 @@ class RunContext:
 
     # -- snapshots (kept in the finished run, for models fit on its data: harness/experiments/snapshot_models.py)
     def snapshot_due(self, step: int) -> bool:
-        return self.snapshot_every is not None and step % self.snapshot_every == 0
+        every = self.settings.snapshot_every
+        return every is not None and step % every == 0
 
     def save_snapshot(self, step: int, networks: dict[str, Any]) -> None:
         """The agent's networks at `step`; the replay is saved once at the end (its first `step` rows are the
         data the agent had then: data runs never evict, harness/claims/consistency.py checks buffer_size)."""
-        write_torch_file(self.checkpoint_path.parent / snapshot_name(step), {"step": step, "networks": networks})
+        write_torch_file(self.folder / snapshot_name(step), {"step": step, "networks": networks})
         self.log.info("snapshot at step %d", step)
 
     # The two below take a function: a replay's state is a copy of it, made only for a run that keeps it.
     def save_replay(self, buffer_state: Callable[[], dict[str, Any]]) -> None:
-        if self.snapshot_every is not None:
-            write_torch_file(self.checkpoint_path.parent / REPLAY_FILE, buffer_state())
+        if self.settings.snapshot_every is not None:
+            write_torch_file(self.folder / REPLAY_FILE, buffer_state())
 
     def save_final_state(self, state: Callable[[], dict[str, Any]]) -> None:
-        if self.keep_final_state:
-            write_torch_file(self.checkpoint_path.parent / FINAL_STATE_FILE, state())
+        if self.settings.keep_final_state:
+            write_torch_file(self.folder / FINAL_STATE_FILE, state())
 
     def restore(self) -> tuple[int, dict[str, Any]] | None:
         """(step, algorithm state) from the last valid checkpoint of this configuration, or None to start fresh."""
-        if not self.resumable:
+        if not self.settings.resumable:
             if self.checkpoint_path.exists():
                 self.log.info("this algorithm cannot resume: removing %s and starting from scratch",
                               self.checkpoint_path)
@@ -208,9 +234,9 @@ class RunContext:
         if state is None:
             self._start_fresh()
             return None
-        if state.get("config_hash") != self.config_hash:
+        if state.get("config_hash") != self.settings.config_hash:
             self.log.warning("checkpoint %s is for config %s, not %s: starting from scratch",
-                             self.checkpoint_path, state.get("config_hash"), self.config_hash)
+                             self.checkpoint_path, state.get("config_hash"), self.settings.config_hash)
             remove_checkpoint(self.checkpoint_path)
             self._start_fresh()
             return None
@@ -231,7 +257,7 @@ class RunContext:
     def _start_fresh(self) -> None:
         """Drop what an earlier attempt left in the run's folder (snapshots, tables: maybe of another
         configuration), which would otherwise be sealed into this run. Only the runner's own work folder."""
-        stale = sorted(self.out_dir.iterdir()) if self.discard_stale_outputs else []
+        stale = sorted(self.folder.iterdir()) if self.settings.discard_stale_outputs else []
         if stale:
             self.log.warning("starting from scratch: removing %s, left by an earlier attempt",
                              ", ".join(p.name for p in stale))
@@ -239,35 +265,9 @@ class RunContext:
             shutil.rmtree(path) if path.is_dir() else path.unlink()
         return None
 
-    # -- per-run tables -----------------------------------------------------------------------------------
-    def write_table(self, name: str, columns: tuple[str, ...], rows: list[tuple[Any, ...]]) -> Path:
-        """`<name>.csv` in the run directory (harness/results.py::table_csv); rows an algorithm logs during
-        training must be in its checkpointed state, so a resumed run writes them all."""
-        path = self.out_dir / f"{name}.csv"
-        path.write_text(table_csv(columns, rows), encoding="utf-8")
-        return path
-
     def close(self) -> None:
         self.progress.close()
         if self._eval_env is not None:
             self._eval_env.close()
 
 
-class StudyContext:
-    """What a non-RL study gets from the runner: its seed and task, a folder for its tables, progress logging."""
-
-    def __init__(self, *, seed: int, task: str, out_dir: Path, log: logging.Logger, show_progress: bool | None = None,
-                 data: Any = None):
-        self.seed = seed
-        self.data = data
-        """The finished data run (harness.results.RunRecord) a model-fitting study reads, else None."""
-        self.task = task
-        self.out_dir = out_dir
-        self.log = log
-        self.show_progress = show_progress
-
-    def write_table(self, name: str, columns: tuple[str, ...], rows: list[tuple[Any, ...]]) -> Path:
-        """`<name>.csv` in the run directory (harness/results.py::table_csv)."""
-        path = self.out_dir / f"{name}.csv"
-        path.write_text(table_csv(columns, rows), encoding="utf-8")
-        return path

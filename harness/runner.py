@@ -11,7 +11,7 @@ import time
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Callable, Mapping, Optional
+from typing import Callable, Mapping
 
 from harness.algorithms import get_algorithm
 from harness.claims import Claim
@@ -20,11 +20,10 @@ from harness.hyperparameters import Hyperparameters
 from harness.provenance import git_state, host_info, package_versions
 from harness.checkpoint import remove_checkpoint
 from harness.results import (
-    CURVE_FILE, MANIFEST_FILE, SUMMARY_FILE, TIMING_FILE, CurvePoint, Manifest, MetricValue, RunOutputError,
-    RunRecord, Summary, curve_csv, dumps_json, read_run, read_summary, timing_csv, unpublished_absent,
-    verify_checksums, write_checksums, write_text_atomic,
+    SUMMARY_FILE, CurvePoint, Manifest, MetricValue, RunOutputError, RunRecord, Summary, read_run, read_summary,
+    unpublished_absent, verify_checksums, write_checksums, write_run_files,
 )
-from harness.run_context import Policy, RunContext, StudyContext
+from harness.run_context import CHECKPOINT_FILE, Policy, RunContext, RunSettings, StudyContext
 from harness.runspec import (
     RunSpec, checkpoint_interval, config_hash, data_run, partial_dir, resolved_config, run_dir,
 )
@@ -32,7 +31,6 @@ from harness.seeding import configure_torch, seed_everything
 from harness.tasks import TaskInfo, task_info
 
 log = logging.getLogger("harness.run")
-CHECKPOINT_FILE = "checkpoint.pt"
 
 
 class RunError(Exception):
@@ -101,11 +99,7 @@ def run_one(claim: Claim, spec: RunSpec, results: Path | str, *, threads: int = 
         wall_time_s=outcome.wall_time_s, steps_per_second=outcome.steps_per_second,
         resumed_from_step=outcome.resumed_from_step, startup_seconds=outcome.startup_seconds, command=sys.argv,
     )
-    if outcome.curve:
-        write_text_atomic(work / CURVE_FILE, curve_csv(outcome.curve))
-        write_text_atomic(work / TIMING_FILE, timing_csv(outcome.timing))
-    write_text_atomic(work / SUMMARY_FILE, dumps_json(summary.model_dump(mode="json")))
-    write_text_atomic(work / MANIFEST_FILE, dumps_json(manifest.model_dump(mode="json")))
+    write_run_files(work, summary, manifest, outcome.curve, outcome.timing)
     remove_checkpoint(work / CHECKPOINT_FILE)
     write_checksums(work)
     os.rename(work, final)  # the atomic step: a run directory that exists is complete
@@ -143,8 +137,8 @@ class Outcome:
     timing: list[tuple[int, float]] = field(default_factory=list)
     wall_time_s: float = 0.0
     steps_per_second: float = 0.0
-    resumed_from_step: Optional[int] = None
-    startup_seconds: Optional[float] = None
+    resumed_from_step: int | None = None
+    startup_seconds: float | None = None
 
 
 def _train_rl(train: Callable[[RunContext, Hyperparameters], Policy], claim: Claim, spec: RunSpec, config: dict,
@@ -154,20 +148,23 @@ def _train_rl(train: Callable[[RunContext, Hyperparameters], Policy], claim: Cla
     assert budget.eval_every is not None and budget.eval_episodes is not None  # an rl budget's (validated)
     data = _data_record(claim, spec, config, results)
     started = time.perf_counter()
-    ctx = RunContext(
-        seed=spec.seed, env_id=spec.task, env_kwargs=dict(config["env_kwargs"]), total_steps=config["steps"],
-        eval_every=budget.eval_every, eval_episodes=budget.eval_episodes,
-        checkpoint_every=checkpoint_interval(claim, spec), checkpoint_path=work / CHECKPOINT_FILE,
-        config_hash=digest, device=device, log=log, show_progress=show_progress, resumable=resumable, out_dir=work,
+    settings = RunSettings(
+        seed=spec.seed, task=spec.task, total_steps=config["steps"], eval_every=budget.eval_every,
+        eval_episodes=budget.eval_episodes, checkpoint_every=checkpoint_interval(claim, spec), config_hash=digest,
+        env_kwargs=dict(config["env_kwargs"]), device=device, resumable=resumable,
         snapshot_every=config.get("snapshot_every"), keep_final_state=config.get("keep_final_state", False),
-        source=data, discard_stale_outputs=True,
+        discard_stale_outputs=True,
     )
+    algorithm = get_algorithm(claim.experiment.conditions[spec.condition].algorithm)
+    wrap_env = algorithm.load_env_wrapper(settings, data)
+    ctx = RunContext(settings, work, log, show_progress=show_progress, data=data, wrap_env=wrap_env)
     try:
         policy = train(ctx, hyperparameters)
     finally:
         ctx.close()
     wall = time.perf_counter() - started
-    expected = ctx.total_steps // ctx.eval_every + (1 if ctx.total_steps % ctx.eval_every else 0)
+    total, every = settings.total_steps, settings.eval_every
+    expected = total // every + (1 if total % every else 0)
     if len(ctx.curve) != expected:
         raise RunError(f"{spec.label()}: the training loop made {len(ctx.curve)} evaluations, expected {expected}")
     last = ctx.curve[-claim.metric.last_evals:]
@@ -176,7 +173,7 @@ def _train_rl(train: Callable[[RunContext, Hyperparameters], Policy], claim: Cla
         "best_return": max(p.return_mean for p in ctx.curve),
         "mean_return": sum(p.return_mean for p in ctx.curve) / len(ctx.curve),
     }
-    declared = get_algorithm(claim.experiment.conditions[spec.condition].algorithm).scalars
+    declared = algorithm.scalars
     if sorted(ctx.scalars) != sorted(declared):
         raise RunError(f"{spec.label()}: the training loop reported scalars {sorted(ctx.scalars)}, its algorithm "
                        f"declares {sorted(declared)}")
@@ -193,7 +190,7 @@ def _train_rl(train: Callable[[RunContext, Hyperparameters], Policy], claim: Cla
                            "training loop did not keep, though its algorithm declares keeps_replay")
         replay = {"replay": ctx.replay} if analysis.reads_replay else {}
         scalars.update(analyze(ctx.make_env, policy, budget.analysis_episodes, spec.seed, work, **replay))
-    steps_run = ctx.total_steps - (ctx.resumed_from_step or 0)
+    steps_run = total - (ctx.resumed_from_step or 0)
     return Outcome(scalars, ctx.curve, ctx.timing, ctx.elapsed(), steps_run / wall if wall > 0 else 0.0,
                    ctx.resumed_from_step, ctx.startup_seconds)
 
@@ -203,7 +200,6 @@ def _run_study(run: Callable[[StudyContext, Hyperparameters], Mapping[str, float
                show_progress: bool | None) -> Outcome:
     started = time.perf_counter()
     data = _data_record(claim, spec, config, results)
-    ctx = StudyContext(seed=spec.seed, task=spec.task, out_dir=work, log=log, show_progress=show_progress,
-                       data=data)
+    ctx = StudyContext(spec.seed, spec.task, work, log, show_progress=show_progress, data=data)
     scalars = run(ctx, hyperparameters)
     return Outcome(dict(scalars), wall_time_s=time.perf_counter() - started)

@@ -8,12 +8,12 @@ from pathlib import Path
 from typing import Callable
 
 from harness.provenance import host_info, package_versions
-from harness.results import CurvePoint, Manifest, MetricValue, Summary, curve_csv, dumps_json, write_checksums
+from harness.results import CurvePoint, Manifest, MetricValue, Summary, write_checksums, write_run_files
 from harness.runspec import config_hash, expand_runs, resolved_config, run_dir
 
 
 def write_synthetic_runs(claim, budget: str, results: Path, final_return: Callable[[str, int], float],
-              git_sha: Callable[[str, int], str] = lambda condition, seed: "0" * 40) -> None:
+                         git_sha: Callable[[str, int], str] = lambda condition, seed: "0" * 40) -> None:
     """Write run directories whose metric is `final_return(condition, seed)` (the curve rises to it linearly);
     every other scalar the run declares takes the same value."""
     for spec in expand_runs(claim, budget):
@@ -39,7 +39,5 @@ def write_synthetic_runs(claim, budget: str, results: Path, final_return: Callab
         )
         folder = run_dir(results, spec)
         folder.mkdir(parents=True)
-        (folder / "curve.csv").write_text(curve_csv(curve))
-        (folder / "summary.json").write_text(dumps_json(summary.model_dump(mode="json")))
-        (folder / "manifest.json").write_text(dumps_json(manifest.model_dump(mode="json")))
+        write_run_files(folder, summary, manifest, curve)
         write_checksums(folder)

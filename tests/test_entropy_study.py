@@ -68,7 +68,7 @@ def test_dld_entropy_bookkeeping_is_exact_for_its_linear_map() -> None:
 
 
 def test_smoke_a_study_writes_a_row_per_setting_and_estimator(tmp_path: Path) -> None:
-    ctx = StudyContext(seed=0, task="entropy-gaussian", out_dir=tmp_path, log=logging.getLogger("test"))
+    ctx = StudyContext(0, "entropy-gaussian", tmp_path, logging.getLogger("test"))
     scalars = run_study(ctx, SVGDSamplerHyperparameters())
     rows = list(csv.DictReader(open(tmp_path / "entropy.csv")))
     assert len(rows) == len(STUDIES["entropy-gaussian"]) * 4

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 
+from functools import partial
 import numpy as np
 import pytest
 
@@ -21,7 +22,8 @@ def test_sac_balances_the_inverted_pendulum_within_20k_steps(tmp_path) -> None:
 
     configure_torch(1)
     seed_everything(0)
-    ctx = make_context(tmp_path, 20_000, context=StopAtTarget, target=950.0, eval_every=1000, eval_episodes=5)
+    ctx = make_context(tmp_path, 20_000, context=partial(StopAtTarget, target=950.0),
+                       eval_every=1000, eval_episodes=5)
     # Haarnoja et al. 2018b defaults, with the short random start the sac-reference claim uses.
     with pytest.raises(TargetReached) as reached:
         train(ctx, SACHyperparameters(start_steps=1000, update_after=1000))
@@ -41,7 +43,7 @@ def test_s2ac_learns_to_reach_a_multigoal_goal(tmp_path) -> None:
 
     configure_torch(1)
     seed_everything(0)
-    ctx = make_context(tmp_path, 5000, env_id="MultiGoal-v0", eval_every=1000, eval_episodes=5)
+    ctx = make_context(tmp_path, 5000, task="MultiGoal-v0", eval_every=1000, eval_episodes=5)
     hp = S2ACHyperparameters(start_steps=500, update_after=500, svgd_steps=3, critic_hidden_sizes=(64, 64),
                              q0_hidden_sizes=(64, 64, 64))
     agent = train(ctx, hp)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 import copy
 from pathlib import Path
 from types import SimpleNamespace
@@ -131,7 +132,8 @@ def test_lsp_balances_the_inverted_pendulum_within_20k_steps(tmp_path: Path) -> 
 
     configure_torch(1)
     seed_everything(0)
-    ctx = make_context(tmp_path, 20_000, context=StopAtTarget, target=950.0, eval_every=1000, eval_episodes=5)
+    ctx = make_context(tmp_path, 20_000, context=partial(StopAtTarget, target=950.0),
+                       eval_every=1000, eval_episodes=5)
     with pytest.raises(TargetReached) as reached:
         train(ctx, LSPHyperparameters(start_steps=1000, update_after=1000, coupling_hidden_sizes=(64,)))
     assert reached.value.mean_return >= 950.0 and reached.value.step <= 20_000

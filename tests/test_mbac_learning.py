@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 import logging
 import time
 
@@ -26,7 +27,8 @@ def test_mbac_mle_balances_the_inverted_pendulum_within_30k_steps(tmp_path) -> N
 
     configure_torch(1)
     seed_everything(0)
-    ctx = make_context(tmp_path, 30_000, context=StopAtTarget, target=900.0, eval_every=2000, eval_episodes=10)
+    ctx = make_context(tmp_path, 30_000, context=partial(StopAtTarget, target=900.0),
+                       eval_every=2000, eval_episodes=10)
     started = time.perf_counter()
     with pytest.raises(TargetReached) as reached:
         train(ctx, MBACHyperparameters(mle_coefficient=1.0))

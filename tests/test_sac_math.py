@@ -10,6 +10,7 @@ from torch.distributions import Normal, TanhTransform, TransformedDistribution
 
 from harness.algorithms.critic_ensemble import EnsembleQ, polyak_update, soft_bellman_target
 from harness.algorithms.replay_buffer import ReplayBuffer
+from harness.algorithms.s2ac_critic_gradient import min_and_action_gradient
 from harness.algorithms.sac import SACAgent
 from harness.algorithms.tanh_gaussian import TanhGaussianActor, gaussian_log_prob, tanh_log_det_jacobian
 from harness.hyperparameters import SACHyperparameters
@@ -104,7 +105,7 @@ def test_closed_form_min_q_gradient_matches_autograd(activation, hidden) -> None
     ensemble = EnsembleQ(5, 3, hidden, activation).double()
     obs = 3 * torch.randn(20, 5, dtype=torch.float64)  # wide inputs, so that each member is the minimum somewhere
     act = (3 * torch.randn(20, 8, 3, dtype=torch.float64)).requires_grad_(True)
-    q_min, gradient = ensemble.min_and_action_gradient(obs, act)
+    q_min, gradient = min_and_action_gradient(ensemble, obs, act)
     reference = torch.amin(_per_member_q(ensemble, obs, act), 0).view(20, 8)
     reference_gradient = torch.autograd.grad(reference.sum(), act, create_graph=True)[0]
     torch.testing.assert_close(q_min, reference, atol=1e-12, rtol=0)
@@ -123,7 +124,7 @@ def test_closed_form_min_q_gradient_matches_autograd(activation, hidden) -> None
 
 def test_closed_form_min_q_gradient_ignores_critic_weights() -> None:
     ensemble = EnsembleQ(3, 2, (8,), "elu")
-    _, gradient = ensemble.min_and_action_gradient(torch.randn(4, 3), torch.randn(4, 2, 2, requires_grad=True))
+    _, gradient = min_and_action_gradient(ensemble, torch.randn(4, 3), torch.randn(4, 2, 2, requires_grad=True))
     gradient.sum().backward()
     assert all(p.grad is None for p in ensemble.parameters())
 

@@ -122,7 +122,7 @@ def test_eq_13_counts_visits_on_a_cycle_and_is_the_visit_probability_without_rev
 
 
 def _run(tmp_path: Path, task: str = "tabular-random-mdp", seed: int = 0) -> dict[str, float]:
-    ctx = StudyContext(seed=seed, task=task, out_dir=tmp_path, log=logging.getLogger("test"))
+    ctx = StudyContext(seed, task, tmp_path, logging.getLogger("test"))
     tmp_path.mkdir(parents=True, exist_ok=True)
     return run_study(ctx, TabularLemmaHyperparameters(mdps=4, trials=40))
 

@@ -116,7 +116,7 @@ def test_true_model_scores_the_noise_floor_and_the_best_nll() -> None:
 
 
 def _run(tmp_path: Path, seed: int = 0, **overrides) -> dict[str, float]:
-    ctx = StudyContext(seed=seed, task="vaml-artificial-h32", out_dir=tmp_path, log=logging.getLogger("test"))
+    ctx = StudyContext(seed, "vaml-artificial-h32", tmp_path, logging.getLogger("test"))
     return run_study(ctx, VAMLRealizabilityHyperparameters(**{**TINY, **overrides}))
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import importlib
 from dataclasses import dataclass
-from typing import Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 from harness.hyperparameters import (
     DLDHyperparameters, HMCHyperparameters, Hyperparameters, LSPHyperparameters, MBACHyperparameters,
@@ -13,6 +13,10 @@ from harness.hyperparameters import (
     SVGDSamplerHyperparameters, TabularLemmaHyperparameters, VAMLRealizabilityHyperparameters,
 )
 from harness.tasks import TableSpec
+
+if TYPE_CHECKING:  # the registry stays torch-free
+    from harness.results import RunRecord
+    from harness.run_context import RunSettings
 
 
 @dataclass(frozen=True)
@@ -36,9 +40,20 @@ class Algorithm:
     """Whether its training loop leaves its replay buffer on the context (RunContext.replay) for an analysis of
     what training saw (Analysis.reads_replay): the loops of harness/algorithms/off_policy.py do."""
 
+    env_wrapper: str | None = None
+    """`module:function` with signature `f(settings: RunSettings, data: RunRecord | None) -> wrap(env) -> env`:
+    what wraps the run's training and evaluation envs alike (the stacked LSP's frozen lower level)."""
+
     def load_train(self) -> Callable:
-        module_name, function_name = self.entry_point.split(":")
-        return getattr(importlib.import_module(module_name), function_name)
+        return _load(self.entry_point)
+
+    def load_env_wrapper(self, settings: RunSettings, data: RunRecord | None) -> Callable[[Any], Any] | None:
+        return None if self.env_wrapper is None else _load(self.env_wrapper)(settings, data)
+
+
+def _load(entry_point: str) -> Callable:
+    module_name, function_name = entry_point.split(":")
+    return getattr(importlib.import_module(module_name), function_name)
 
 
 MODEL_FITS_TABLE = TableSpec(
@@ -90,7 +105,7 @@ ALGORITHMS: dict[str, Algorithm] = {
             "lsp_stacked", "rl", StackedLSPHyperparameters, "harness.algorithms.lsp:train_stacked", True, 50.0,
             "A new LSP level on the env with the claim's pretrained LSP frozen inside it (its latent is the "
             "action): the LSP report's stacked two-level policy.",
-            scalars=LSP_SCALARS, keeps_replay=True,
+            scalars=LSP_SCALARS, keeps_replay=True, env_wrapper="harness.algorithms.lsp:pretrained_lower_level",
         ),
         Algorithm(
             "vaml_snapshot_fit", "model_fit_on_runs", SnapshotFitHyperparameters,

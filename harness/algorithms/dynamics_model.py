@@ -21,11 +21,13 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass, field
-from typing import Callable, NamedTuple, Optional, cast
+from typing import Callable, NamedTuple, cast
 
 import torch
 from torch import nn
 from torch.nn import functional as F
+
+from harness.algorithms.layers import linear_stack
 
 ValueFunction = Callable[[torch.Tensor], torch.Tensor]
 """States (..., obs_dim) -> values (...,); differentiable in its input (its own parameters frozen)."""
@@ -44,10 +46,6 @@ class ModelTransitions(NamedTuple):
 
     def subset(self, index: torch.Tensor) -> "ModelTransitions":
         return ModelTransitions(self.obs[index], self.act[index], self.next_obs[index])
-
-
-def _linear_stack(sizes: list[int]) -> nn.ModuleList:
-    return nn.ModuleList(nn.Linear(a, b) for a, b in zip(sizes[:-1], sizes[1:]))
 
 
 ENCODER_INITS = ("default", "orthogonal", "glorot")
@@ -97,7 +95,7 @@ class GaussianDynamicsModel(nn.Module):
         self.obs_dim = obs_dim
         self.bounded = bounded
         # One output layer for loc and log-scale (one matmul); its two halves are initialized as raylab's two layers.
-        self.layers = _linear_stack([obs_dim + act_dim, *hidden_sizes, 2 * obs_dim])
+        self.layers = linear_stack([obs_dim + act_dim, *hidden_sizes, 2 * obs_dim])
         for layer in self.layers[:-1]:
             init_encoder_layer(cast(nn.Linear, layer), init)  # a ModuleList yields plain Modules
         head = cast(nn.Linear, self.layers[-1])
@@ -131,7 +129,7 @@ class GaussianDynamicsModel(nn.Module):
         return obs + delta, logvar
 
     def sample(self, obs: torch.Tensor, act: torch.Tensor, n: int,
-               generator: Optional[torch.Generator] = None) -> torch.Tensor:
+               generator: torch.Generator | None = None) -> torch.Tensor:
         """n reparameterized next states per row: (n, batch, obs_dim), differentiable in the model's parameters."""
         mean, logvar = self(obs, act)
         noise = torch.randn((n, *mean.shape), generator=generator, dtype=mean.dtype, device=mean.device)
@@ -160,8 +158,8 @@ def mle_loss(model: GaussianDynamicsModel, batch: ModelTransitions) -> torch.Ten
 
 
 def value_gaps(model: GaussianDynamicsModel, value: ValueFunction, batch: ModelTransitions, samples: int,
-               generator: Optional[torch.Generator] = None,
-               observed_value: Optional[ValueFunction] = None) -> torch.Tensor:
+               generator: torch.Generator | None = None,
+               observed_value: ValueFunction | None = None) -> torch.Tensor:
     """Per row: V(s') - (1/K) sum_k V(s'_k), s'_k ~ P_hat(s, a) reparameterized (the bracket of Eq. 8/9).
 
     `observed_value` (default `value`) scores the observed s': a stochastic V (a soft value by policy samples)
@@ -178,13 +176,13 @@ HALF_SQUARE = 0.5
 
 
 def vaml_loss(model: GaussianDynamicsModel, value: ValueFunction, batch: ModelTransitions, samples: int,
-              generator: Optional[torch.Generator] = None, scale: float = HALF_SQUARE) -> torch.Tensor:
+              generator: torch.Generator | None = None, scale: float = HALF_SQUARE) -> torch.Tensor:
     """Eq. 9 times `scale`: the mean squared value gap, halved by default as the authors' code does."""
     return scale * value_gaps(model, value, batch, samples, generator).pow(2).mean()
 
 
-def model_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction], batch: ModelTransitions,
-               mle_coefficient: float, samples: int, generator: Optional[torch.Generator] = None,
+def model_loss(model: GaussianDynamicsModel, value: ValueFunction | None, batch: ModelTransitions,
+               mle_coefficient: float, samples: int, generator: torch.Generator | None = None,
                value_gap_scale: float = HALF_SQUARE) -> torch.Tensor:
     """Eq. 10: alpha * L_MLE + (1 - alpha) * L_VAML; alpha = 1 needs no value function."""
     loss = torch.zeros((), dtype=batch.obs.dtype, device=batch.obs.device)
@@ -212,9 +210,9 @@ class ModelScores:
 
 
 @torch.no_grad()
-def score_model(model: GaussianDynamicsModel, value: Optional[ValueFunction], data: ModelTransitions, samples: int,
-                generator: Optional[torch.Generator] = None, chunk: int = 4096,
-                observed_value: Optional[ValueFunction] = None, value_gap_scale: float = HALF_SQUARE) -> ModelScores:
+def score_model(model: GaussianDynamicsModel, value: ValueFunction | None, data: ModelTransitions, samples: int,
+                generator: torch.Generator | None = None, chunk: int = 4096,
+                observed_value: ValueFunction | None = None, value_gap_scale: float = HALF_SQUARE) -> ModelScores:
     squared, nll, std, n = 0.0, 0.0, 0.0, len(data)
     for start in range(0, n, chunk):
         part = data.subset(torch.arange(start, min(start + chunk, n)))
@@ -254,13 +252,13 @@ class FitConfig:
     weight_decay: float = 0.0
     batch_size: int = 128
     max_epochs: int = 1000
-    max_steps: Optional[int] = None
+    max_steps: int | None = None
     """Stop after this many gradient steps as well (the MBAC refits: 20 epochs or 200 steps)."""
     patience: int = 3
     samples: int = 10
     """K, model samples per transition in the VAML loss (the report: 10)."""
     value_gap_scale: float = HALF_SQUARE
-    plateau_window: Optional[int] = None
+    plateau_window: int | None = None
     """Also stop, as converged, once the best validation loss improved by less than `plateau_tolerance` (relative)
     over the last `plateau_window` epochs (see `Plateau`); None: early stopping by patience alone."""
     plateau_tolerance: float = 0.01
@@ -278,7 +276,7 @@ class FitResult:
     stopped_early: bool
     """Early stopping by patience ended the fit."""
     validation_losses: list[float] = field(default_factory=list)
-    plateau_epoch: Optional[int] = None
+    plateau_epoch: int | None = None
     """The epoch (1-based) at which the plateau criterion held, if it did."""
 
     @property
@@ -299,9 +297,9 @@ def plateau_reached(losses: list[float], window: int, tolerance: float) -> bool:
 
 
 def fit_model(model: GaussianDynamicsModel, train: ModelTransitions, validation: ModelTransitions,
-              value: Optional[ValueFunction], config: FitConfig, generator: torch.Generator,
-              optimizer: Optional[torch.optim.Optimizer] = None,
-              on_epoch: Optional[Callable[[int, float], None]] = None) -> FitResult:
+              value: ValueFunction | None, config: FitConfig, generator: torch.Generator,
+              optimizer: torch.optim.Optimizer | None = None,
+              on_epoch: Callable[[int, float], None] | None = None) -> FitResult:
     """Minimize Eq. 10 by Adam on shuffled minibatches; validate (the same loss) after every epoch.
 
     All randomness (shuffling, model samples) comes from `generator`, so a fit is reproducible. A caller that
@@ -312,7 +310,7 @@ def fit_model(model: GaussianDynamicsModel, train: ModelTransitions, validation:
         optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
     stopper = EarlyStopping(config.patience)
     result = FitResult(epochs=0, steps=0, best_epoch=-1, stopped_early=False)
-    best_state: Optional[dict[str, torch.Tensor]] = None
+    best_state: dict[str, torch.Tensor] | None = None
     n = len(train)
     for epoch in range(config.max_epochs):
         order = torch.randperm(n, generator=generator, device=generator.device)
@@ -349,7 +347,7 @@ def fit_model(model: GaussianDynamicsModel, train: ModelTransitions, validation:
     return result
 
 
-def validation_loss(model: GaussianDynamicsModel, value: Optional[ValueFunction], data: ModelTransitions,
+def validation_loss(model: GaussianDynamicsModel, value: ValueFunction | None, data: ModelTransitions,
                     config: FitConfig, generator: torch.Generator, chunk: int = 4096) -> float:
     total = 0.0
     with torch.no_grad():

@@ -20,27 +20,24 @@ from typing import Any, Callable
 
 import numpy as np
 import torch
-from torch import nn
 
+from harness.algorithms.layers import PolicyNetwork, sequential_mlp
 from harness.algorithms.off_policy import Behaviour, train_off_policy
 from harness.algorithms.realnvp import ConditionalRealNVP
 from harness.algorithms.sac import SACAgent
 from harness.algorithms.tanh_gaussian import gaussian_log_prob, tanh_log_det_jacobian
 from harness.hyperparameters import LSPHyperparameters, StackedLSPHyperparameters
-from harness.run_context import FINAL_STATE_FILE, RunContext
+from harness.results import RunRecord
+from harness.run_context import FINAL_STATE_FILE, RunContext, RunSettings
 from harness.seeding import derive_seed
+from harness.tasks import make_env
 
 
-
-class LatentSpaceActor(nn.Module):
+class LatentSpaceActor(PolicyNetwork):
     def __init__(self, obs_dim: int, act_dim: int, hp: LSPHyperparameters):
         super().__init__()
-        layers: list[nn.Module] = []
-        fan_in = obs_dim
-        for width in (*hp.embedding_sizes, 2 * act_dim):  # ReLU after every layer, the output included (the code)
-            layers += [nn.Linear(fan_in, width), nn.ReLU()]
-            fan_in = width
-        self.embedding = nn.Sequential(*layers)
+        # ReLU after every layer, the output included (the code)
+        self.embedding = sequential_mlp([obs_dim, *hp.embedding_sizes, 2 * act_dim], "relu", activate_output=True)
         self.flow = ConditionalRealNVP(act_dim, 2 * act_dim, hp.coupling_layers,
                                        tuple(hp.coupling_hidden_sizes or (act_dim,)), hp.identity_init)
         self.act_dim = act_dim
@@ -116,9 +113,9 @@ class Pretrained:
     hp: LSPHyperparameters
     state: dict[str, Any]
 
-    def frozen_actor(self, ctx: RunContext) -> LatentSpaceActor:
+    def frozen_actor(self, settings: RunSettings) -> LatentSpaceActor:
         """The pretrained policy network for this run's env (a CPU module without gradients)."""
-        env = ctx.make_env()  # before any stacking wrapper: the pretrained policy acts in the env's own spaces
+        env = make_env(settings.task, dict(settings.env_kwargs))  # the env's own spaces, which it acts in
         obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
         env.close()
         actor = LatentSpaceActor(obs_dim, act_dim, self.hp)
@@ -126,13 +123,21 @@ class Pretrained:
         return actor.eval().requires_grad_(False)
 
 
-def load_pretrained(ctx: RunContext) -> Pretrained:
-    if ctx.source is None:
+def load_pretrained(data: RunRecord | None) -> Pretrained:
+    if data is None:
         raise ValueError("this LSP run reads a pretrained policy: its claim needs a data condition")
-    hp = LSPHyperparameters.model_validate(ctx.source.manifest.hyperparameters, strict=False)
-    path = ctx.source.path / FINAL_STATE_FILE
-    state = torch.load(path, map_location="cpu", weights_only=True)  # data, never code
+    hp = LSPHyperparameters.model_validate(data.manifest.hyperparameters, strict=False)
+    state = torch.load(data.path / FINAL_STATE_FILE, map_location="cpu", weights_only=True)  # data, never code
     return Pretrained(hp, state)
+
+
+def pretrained_lower_level(settings: RunSettings, data: RunRecord | None) -> Callable[[Any], Any]:
+    """The stacked LSP's env wrapper: the claim's pretrained LSP, frozen, turns the new level's latent into the
+    env's action (the registry's `env_wrapper` for lsp_stacked)."""
+    from harness.envs.latent_action import LatentActionWrapper
+
+    low_level = load_pretrained(data).frozen_actor(settings)
+    return lambda env: LatentActionWrapper(env, low_level)
 
 
 def _check_same_architecture(hp: LSPHyperparameters, pretrained: LSPHyperparameters) -> None:
@@ -153,12 +158,12 @@ def _stochastic_policy(actor: LatentSpaceActor) -> Callable[[np.ndarray], np.nda
 def train(ctx: RunContext, hp: LSPHyperparameters) -> LSPAgent:
     initial_state = behaviour = None
     if hp.reads_pretrained:
-        pretrained = load_pretrained(ctx)
+        pretrained = load_pretrained(ctx.data)
         if hp.initialize_from_pretrained:
             _check_same_architecture(hp, pretrained.hp)
             initial_state = pretrained.state
         else:
-            behaviour = Behaviour(_stochastic_policy(pretrained.frozen_actor(ctx)), hp.behaviour_probability,
+            behaviour = Behaviour(_stochastic_policy(pretrained.frozen_actor(ctx.settings)), hp.behaviour_probability,
                                   hp.behaviour_steps)
     agent = train_off_policy(ctx, hp, lambda obs_dim, act_dim: LSPAgent(obs_dim, act_dim, hp, ctx.device), "lsp",
                              initial_state=initial_state, behaviour=behaviour)
@@ -167,10 +172,7 @@ def train(ctx: RunContext, hp: LSPHyperparameters) -> LSPAgent:
 
 
 def train_stacked(ctx: RunContext, hp: StackedLSPHyperparameters) -> LSPAgent:
-    from harness.envs.latent_action import LatentActionWrapper
-
-    low_level = load_pretrained(ctx).frozen_actor(ctx)
-    ctx.wrap_env = lambda env: LatentActionWrapper(env, low_level)
+    """The new level on the env its context wraps (pretrained_lower_level)."""
     agent = train_off_policy(ctx, hp, lambda obs_dim, act_dim: LSPAgent(obs_dim, act_dim, hp, ctx.device),
                              "lsp-stacked")
     _report_stochastic_return(ctx, agent)

@@ -4,7 +4,7 @@ checkpoints at episode ends (so that a resumed run starts a fresh episode and en
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Optional
+from typing import Any, Callable
 
 import numpy as np
 
@@ -30,8 +30,8 @@ class Behaviour:
 
 
 def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], Any], rng_label: str,
-                     on_step: Optional[StepHook] = None, initial_state: Optional[dict[str, Any]] = None,
-                     behaviour: Optional[Behaviour] = None) -> Any:
+                     on_step: StepHook | None = None, initial_state: dict[str, Any] | None = None,
+                     behaviour: Behaviour | None = None) -> Any:
     """`hp` has start_steps, update_after, update_every, gradient_steps, batch_size and buffer_size; the agent
     has act, act_deterministic, update, state_dict and load_state_dict. `on_step` is for work on the whole
     replay between updates (the model refits of mbac.py); whatever it changes must be in the agent's state.
@@ -43,7 +43,7 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
     agent = make_agent(obs_dim, act_dim)
     # Capacity beyond the run's length is never used; allocating only what is reachable saves memory.
     inherited = 0 if initial_state is None else int(initial_state["buffer"]["size"])
-    buffer = ReplayBuffer(obs_dim, act_dim, min(hp.buffer_size, inherited + ctx.total_steps), ctx.device)
+    buffer = ReplayBuffer(obs_dim, act_dim, min(hp.buffer_size, inherited + ctx.settings.total_steps), ctx.device)
     rng = np.random.default_rng(derive_seed(ctx.seed, rng_label))  # random-phase actions and minibatch indices
     behaviour_rng = np.random.default_rng(derive_seed(ctx.seed, f"{rng_label}-behaviour"))
     fresh = initial_state is None and behaviour is None
@@ -76,7 +76,7 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
 
     by_behaviour = behaviour_episode(step)
 
-    while step < ctx.total_steps:
+    while step < ctx.settings.total_steps:
         if by_behaviour:
             action = np.asarray(behaviour.act(obs), dtype=np.float32)  # type: ignore[union-attr]
         elif step < random_steps:

@@ -14,6 +14,8 @@ from typing import cast
 import torch
 from torch import nn
 
+from harness.algorithms.layers import sequential_mlp
+
 
 def coupling_masks(dim: int, layers: int) -> list[torch.Tensor]:
     """Per layer, 1.0 where the layer transforms a dimension and 0.0 where it keeps it."""
@@ -33,18 +35,13 @@ class AffineCoupling(nn.Module):
         dim = mask.numel()
 
         def net() -> nn.Sequential:
-            layers: list[nn.Module] = []
-            fan_in = dim + condition_dim
-            for width in hidden_sizes:
-                layers += [nn.Linear(fan_in, width), nn.Tanh()]  # tanh hidden layers, as the authors' code
-                fan_in = width
-            out = nn.Linear(fan_in, dim)
+            layers = sequential_mlp([dim + condition_dim, *hidden_sizes, dim], "tanh")  # tanh, as the authors' code
             if identity_init:
                 # g = t = 0: the layer starts as the identity (the report's Sec. 3.3 initialization of a new level).
+                out = cast(nn.Linear, layers[-1])
                 nn.init.zeros_(out.weight)
                 nn.init.zeros_(out.bias)
-            layers.append(out)
-            return nn.Sequential(*layers)
+            return layers
 
         self.scale_net = net()
         self.translation_net = net()

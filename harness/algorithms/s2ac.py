@@ -20,29 +20,16 @@ import numpy as np
 import torch
 from torch import nn
 
-from harness.algorithms.critic_ensemble import ACTIVATIONS, EnsembleQ, polyak_update, soft_bellman_target
+from harness.algorithms.critic_ensemble import EnsembleQ, polyak_update, soft_bellman_target
+from harness.algorithms.layers import MLP
 from harness.algorithms.off_policy import train_off_policy
 from harness.algorithms.replay_buffer import Transitions
+from harness.algorithms.s2ac_critic_gradient import min_and_action_gradient
 from harness.algorithms.temperature import Temperature, make_adam
 from harness.algorithms.svgd import rbf_kernel, svgd_unroll
 from harness.algorithms.tanh_gaussian import gaussian_log_prob, tanh_log_det_jacobian
 from harness.hyperparameters import S2ACHyperparameters
 from harness.run_context import RunContext
-
-
-
-class MLP(nn.Module):
-    def __init__(self, sizes: list[int], activation: str):
-        super().__init__()
-        self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in zip(sizes[:-1], sizes[1:]))
-        self.activation = ACTIVATIONS[activation]
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        for i, layer in enumerate(self.layers):
-            x = layer(x)
-            if i < len(self.layers) - 1:
-                x = self.activation(x)
-        return x
 
 
 @dataclass
@@ -115,17 +102,17 @@ class S2ACAgent:
     def _score_function(self, obs: torch.Tensor, create_graph: bool) -> Callable[[torch.Tensor], torch.Tensor]:
         """u (batch, m, d) -> grad_u log p(u | s) with log p = min_k Q_k(s, input(u)) [/ alpha]; critic weights
         get no gradient (the critic is frozen in the actor step). The gradient is the critic's closed-form
-        backward pass (EnsembleQ.min_and_action_gradient); `create_graph` keeps it differentiable in u."""
+        backward pass (harness/algorithms/s2ac_critic_gradient.py); `create_graph` keeps it differentiable in u."""
         hp = self.hp
         scale = 1.0 / self.alpha() if hp.score_temperature == "alpha" else None
 
         def score(u: torch.Tensor) -> torch.Tensor:
             with torch.set_grad_enabled(create_graph and torch.is_grad_enabled()):
                 if hp.score_input == "pre_tanh":
-                    gradient = self.critic.min_and_action_gradient(obs, u)[1]
+                    gradient = min_and_action_gradient(self.critic, obs, u)[1]
                 else:  # chain rule through a = tanh(u)
                     action = torch.tanh(u)
-                    gradient = self.critic.min_and_action_gradient(obs, action)[1] * (1.0 - action * action)
+                    gradient = min_and_action_gradient(self.critic, obs, action)[1] * (1.0 - action * action)
                 return gradient * scale if scale is not None else gradient
 
         return score

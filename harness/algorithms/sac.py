@@ -9,21 +9,19 @@ critic-weight gradients in the actor loss.
 from __future__ import annotations
 
 import copy
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import torch
 
 from harness.algorithms.critic_ensemble import EnsembleQ, polyak_update, soft_bellman_target
+from harness.algorithms.layers import PolicyNetwork
 from harness.algorithms.off_policy import train_off_policy
 from harness.algorithms.replay_buffer import Transitions
 from harness.algorithms.tanh_gaussian import TanhGaussianActor
 from harness.algorithms.temperature import Temperature, make_adam
 from harness.hyperparameters import SACHyperparameters
 from harness.run_context import RunContext
-
-if TYPE_CHECKING:  # lsp.py imports this module
-    from harness.algorithms.lsp import LatentSpaceActor
 
 
 class SACAgent:
@@ -38,9 +36,8 @@ class SACAgent:
         self.temperature = Temperature(hp.alpha, hp.initial_alpha, hp.target_entropy, act_dim, hp.learning_rate,
                                        device)
 
-    def make_actor(self, obs_dim: int, act_dim: int) -> TanhGaussianActor | LatentSpaceActor:
-        """The policy network: anything with `sample(obs) -> (action, log_prob)` and `deterministic(obs)`
-        (the latent space policy, lsp.py, replaces only this)."""
+    def make_actor(self, obs_dim: int, act_dim: int) -> PolicyNetwork:
+        """The policy network (the latent space policy, lsp.py, replaces only this)."""
         hp = self.hp
         return TanhGaussianActor(obs_dim, act_dim, hp.hidden_sizes, hp.activation, hp.log_std_bounds)
 

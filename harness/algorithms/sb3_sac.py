@@ -10,8 +10,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any, TypedDict
 
 import numpy as np
-from torch import nn
 
+from harness.algorithms.layers import ACTIVATION_MODULES
 from harness.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_TABLE, VALUES as DIAGNOSTICS_VALUES
 from harness.hyperparameters import SB3SACHyperparameters
 from harness.run_context import RunContext
@@ -20,7 +20,6 @@ from harness.seeding import derive_seed
 if TYPE_CHECKING:  # imported when a run trains, not with the registry
     from stable_baselines3 import SAC
 
-_ACTIVATIONS = {"relu": nn.ReLU, "elu": nn.ELU, "tanh": nn.Tanh}
 
 
 class SB3Arguments(TypedDict):
@@ -56,7 +55,7 @@ def sb3_keyword_arguments(hp: SB3SACHyperparameters, total_steps: int) -> SB3Arg
         "gradient_steps": hp.gradient_steps,
         "ent_coef": f"auto_{hp.initial_alpha}" if hp.alpha == "auto" else float(hp.alpha),
         "target_entropy": hp.target_entropy,
-        "policy_kwargs": {"net_arch": list(hp.hidden_sizes), "activation_fn": _ACTIVATIONS[hp.activation]},
+        "policy_kwargs": {"net_arch": list(hp.hidden_sizes), "activation_fn": ACTIVATION_MODULES[hp.activation]},
     }
 
 
@@ -81,7 +80,7 @@ def train(ctx: RunContext, hp: SB3SACHyperparameters) -> SB3Policy:
     ctx.restore()  # not resumable: this only clears a stale checkpoint
     env = ctx.make_env()
     model = SAC("MlpPolicy", env, seed=derive_seed(ctx.seed, "sb3"), device=ctx.device, verbose=0,
-                **sb3_keyword_arguments(hp, ctx.total_steps))
+                **sb3_keyword_arguments(hp, ctx.settings.total_steps))
     # SB3's default logger at verbose=0 still makes an empty /tmp/SB3-<date> folder per run; the harness keeps
     # its own records, so SB3 gets a logger that writes nowhere.
     model.set_logger(Logger(folder=None, output_formats=[]))
@@ -101,7 +100,7 @@ def train(ctx: RunContext, hp: SB3SACHyperparameters) -> SB3Policy:
 
     # log_interval=None: SB3 never dumps (and so never clears) its logger, whose values the diagnostics read.
     # SAC.learn annotates it `int`, but passes it on to collect_rollouts, which takes `int | None`.
-    model.learn(total_timesteps=ctx.total_steps, callback=HarnessEvaluation(),
+    model.learn(total_timesteps=ctx.settings.total_steps, callback=HarnessEvaluation(),
                 log_interval=None,  # type: ignore[arg-type]
                 progress_bar=False)
     ctx.write_table(DIAGNOSTICS_TABLE, DIAGNOSTICS_COLUMNS, rows)

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Literal, Optional, Union
+from typing import Callable, Literal, Union
 
 import torch
 
@@ -80,7 +80,7 @@ def stein_direction(score: torch.Tensor, kernel: Kernel) -> torch.Tensor:
 
 
 def stein_divergence(score: torch.Tensor, kernel: Kernel, estimator: Estimator,
-                     laplacian: Optional[torch.Tensor] = None) -> torch.Tensor:
+                     laplacian: torch.Tensor | None = None) -> torch.Tensor:
     """Tr(d phi(x_i) / d x_i) per particle (..., m), by the chosen estimator (module docstring)."""
     m, d = score.shape[-2], score.shape[-1]
     gamma = kernel.gamma
@@ -112,7 +112,7 @@ class SVGDResult:
 
 def svgd_unroll(x: torch.Tensor, log_q0: torch.Tensor, score_fn: ScoreFunction, steps: int, step_size: float,
                 bandwidth: Bandwidth = "authors", estimator: Estimator = "authors",
-                laplacian_fn: Optional[LaplacianFunction] = None) -> SVGDResult:
+                laplacian_fn: LaplacianFunction | None = None) -> SVGDResult:
     """Run `steps` SVGD steps from particles x (..., m, d) with densities log_q0 (..., m), tracking log q.
 
     The score is computed once per step and serves both the particle update and the density update. Whether

@@ -7,7 +7,7 @@ import math
 import torch
 from torch import nn
 
-from harness.algorithms.critic_ensemble import ACTIVATIONS
+from harness.algorithms.layers import ACTIVATIONS, PolicyNetwork, linear_stack
 
 _LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
 
@@ -27,20 +27,15 @@ def gaussian_log_prob(noise: torch.Tensor, log_std: torch.Tensor | float | None 
     return (log_density - _LOG_SQRT_2PI).sum(-1)
 
 
-class TanhGaussianActor(nn.Module):
+class TanhGaussianActor(PolicyNetwork):
     """pi(a|s): a = tanh(u), u ~ N(mean(s), std(s)); log pi(a|s) = log N(u) - sum log(1 - tanh(u)^2)."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden_sizes: tuple[int, ...], activation: str,
                  log_std_bounds: tuple[float, float]):
         super().__init__()
-        layers: list[nn.Module] = []
-        fan_in = obs_dim
-        for width in hidden_sizes:
-            layers.append(nn.Linear(fan_in, width))
-            fan_in = width
-        self.hidden = nn.ModuleList(layers)
+        self.hidden = linear_stack([obs_dim, *hidden_sizes])
         self.activation = ACTIVATIONS[activation]
-        self.head = nn.Linear(fan_in, 2 * act_dim)  # mean and log std
+        self.head = nn.Linear(hidden_sizes[-1] if hidden_sizes else obs_dim, 2 * act_dim)  # mean and log std
         self.log_std_min, self.log_std_max = log_std_bounds
 
     def distribution(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

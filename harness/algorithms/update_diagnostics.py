@@ -5,7 +5,7 @@ without them."""
 
 from __future__ import annotations
 
-from typing import Any, Mapping, Optional
+from typing import Any, Mapping
 
 import torch
 
@@ -37,7 +37,7 @@ class TrainingDiagnostics:
         return {"sums": {name: float(total.item()) for name, total in self._sums.items()},
                 "counts": dict(self._counts), "rows": list(self.rows)}
 
-    def load_state_dict(self, state: Optional[dict[str, Any]]) -> None:
+    def load_state_dict(self, state: dict[str, Any] | None) -> None:
         """A checkpoint written before diagnostics existed has none: the rows start from the resume."""
         if state is None:
             return

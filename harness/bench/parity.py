@@ -28,17 +28,15 @@ def train_one(precision: str, seed: int, steps: int, threads: int = 1) -> dict[s
 
     from harness.algorithms.sac import train
     from harness.hyperparameters import SACHyperparameters
-    from harness.run_context import RunContext
+    from harness.run_context import RunContext, RunSettings
     from harness.seeding import configure_torch, seed_everything
 
     configure_torch(threads, "cpu", precision)
     seed_everything(seed)
     with tempfile.TemporaryDirectory() as folder:
-        ctx = RunContext(
-            seed=seed, env_id="InvertedPendulum-v5", env_kwargs={}, total_steps=steps, eval_every=1000,
-            eval_episodes=5, checkpoint_every=10**9, checkpoint_path=Path(folder) / "checkpoint.pt",
-            config_hash="parity", device="cpu", log=logging.getLogger("parity"), show_progress=False,
-        )
+        settings = RunSettings(seed=seed, task="InvertedPendulum-v5", total_steps=steps, eval_every=1000,
+                               eval_episodes=5, checkpoint_every=10**9, config_hash="parity")
+        ctx = RunContext(settings, Path(folder), logging.getLogger("parity"), show_progress=False)
         started = time.perf_counter()
         train(ctx, SACHyperparameters(start_steps=1000, update_after=1000))
         seconds = time.perf_counter() - started
