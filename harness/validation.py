@@ -4,8 +4,8 @@ from __future__ import annotations
 
 
 class FieldError(ValueError):
-    """`field` is relative to the model that raised it; harness/claims/loading.py joins it to the model's own
-    location."""
+    """`field` is relative to the model that raised it (harness/claims/errors.py joins it to the model's own
+    location), or to the claim's root for the cross-field checks (harness/claims/consistency.py)."""
 
     def __init__(self, field: str, message: str):
         self.field, self.message = field, message

@@ -1,14 +1,15 @@
-"""Claim files: their pydantic schema (schema), cross-field checks (consistency), and a safe YAML loader with
-errors that name the file and the field (loading). Every public name is re-exported here."""
+"""Claim files: their pydantic schema (schema), cross-field checks (consistency), a hardened YAML reader
+(yaml_loader), errors that name the file and the field (errors), and the loading that runs them in that order
+(loading). Every public name is re-exported here."""
 
 from harness.claims.schema import (
     BUDGET_NAMES, SCHEMA_VERSION, Amendment, Budget, Budgets, Claim, Compare, Condition, Control, Experiment, Metric,
     Normalization, PaperResult, PathName, Source, StrictModel, VerdictRules,
 )
 from harness.claims.consistency import MAX_NOMINAL_RATE, reads_data_run, rule_vocabulary
-from harness.claims.loading import (
-    MAX_CLAIM_BYTES, MAX_FLOW_DEPTH, ClaimError, claim_paths, load_claim, load_claims, parse_yaml, validate_claim_data,
-)
+from harness.claims.errors import ClaimError
+from harness.claims.loading import MAX_CLAIM_BYTES, claim_paths, load_claim, load_claims, validate_claim_data
+from harness.claims.yaml_loader import MAX_FLOW_DEPTH, parse_yaml
 
 __all__ = [
     "BUDGET_NAMES", "SCHEMA_VERSION", "Amendment", "Budget", "Budgets", "Claim", "Compare", "Condition", "Control",

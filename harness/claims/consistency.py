@@ -1,15 +1,15 @@
-"""Cross-field checks of a claim (tasks, conditions, budgets, data condition, verdict rules) that Claim's
-validator runs; each failure is a FieldError naming the field."""
+"""Cross-field checks of a claim whose every field is valid (tasks, conditions, budgets, data condition, verdict
+rules), run by harness/claims/loading.py after the schema's; each failure is a FieldError naming the field."""
 
 from __future__ import annotations
 
 import math
-from typing import Optional, Union, cast
+from typing import Union, cast
 
 from pydantic import ValidationError
 
 from harness.algorithms import ALGORITHMS
-from harness.claims.loading import _describe
+from harness.claims.errors import describe_error
 from harness.claims.schema import BUDGET_NAMES, Budget, Claim, Compare
 from harness.hyperparameters import LSPHyperparameters
 from harness.tasks import CONDITION_NAME, SNAPSHOT_FIT_SCALARS, TaskInfo, UnknownTask, is_task, task_info, task_slug
@@ -21,6 +21,16 @@ from harness.rule_logic import (
 from harness.verdict import (
     CALIBRATED_FAMILIES, FALSE_VERDICT_AIM, Rule, RuleError, check_rule, rule_statistics, statistic_vocabulary, uncalibrated_bounds,
 )
+
+
+def check_consistency(claim: Claim) -> None:
+    """Raise a FieldError (its field from the claim's root) at the first check the claim fails."""
+    _check_tasks(claim)
+    _check_conditions(claim)
+    for budget_name in BUDGET_NAMES:
+        _check_budget(claim, budget_name)
+    _check_data_condition(claim)
+    _check_verdict(claim)
 
 
 def _check_tasks(claim: Claim) -> None:
@@ -215,7 +225,7 @@ def _check_budget(claim: Claim, name: str) -> None:
         try:
             claim.hyperparameters_for(condition, name)
         except ValidationError as error:
-            field, message = _describe(error.errors()[0], override)
+            field, message = describe_error(error.errors()[0], override)
             raise FieldError(f"{prefix}.overrides.{condition}.{field}".rstrip("."), message) from None
 
 
@@ -304,7 +314,7 @@ def _check_can_hold_and_fail(rule: Rule) -> None:
         raise RuleError("can never fail (it holds for every value of its statistics)")
 
 
-def rule_vocabulary(claim: Claim, budget: Optional[str] = None) -> set[str]:
+def rule_vocabulary(claim: Claim, budget: str | None = None) -> set[str]:
     """The statistics stats.json provides for the claim: at `budget` (its tasks and conditions), or at any."""
     compare = claim.verdict.compare
     conditions = [c for c in (claim.conditions_for(budget) if budget else claim.experiment.conditions)

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Annotated, Any, Literal, Optional, Union
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, create_model, model_validator
+from pydantic import BaseModel, ConfigDict, Field, create_model
 
 from harness.algorithms import ALGORITHMS
 from harness.experiment_kinds import EXPERIMENT_KINDS, ExperimentKind
@@ -27,7 +27,7 @@ PathName = Annotated[str, Field(pattern=PATH_COMPONENT.pattern, max_length=64)]
 
 
 class Source(StrictModel):
-    document: Optional[str] = Field(
+    document: str | None = Field(
         description="The source document's file name, or null for the harness's own checks."
     )
     reference: str = Field(min_length=1, description="Citation, with the figure/table/section the claim is from.")
@@ -36,7 +36,7 @@ class Source(StrictModel):
 
 class PaperResult(StrictModel):
     summary: str = Field(min_length=1, description="What the source reports, for the side-by-side table.")
-    seeds: Optional[int] = Field(None, ge=1, description="Seeds the source used, if stated.")
+    seeds: int | None = Field(None, ge=1, description="Seeds the source used, if stated.")
 
 
 def _condition_model(name: str, hyperparameters: type[Hyperparameters]) -> type[BaseModel]:
@@ -45,9 +45,9 @@ def _condition_model(name: str, hyperparameters: type[Hyperparameters]) -> type[
         __base__=StrictModel,
         # A Literal of a runtime value: pydantic builds it, a static checker cannot type it.
         algorithm=(Literal[name], Field(description=ALGORITHMS[name].description)),  # type: ignore[arg-type]
-        label=(Optional[str], Field(None, description="Display name in the report (default: the condition key).")),
+        label=(str | None, Field(None, description="Display name in the report (default: the condition key).")),
         hyperparameters=(hyperparameters, Field(default_factory=hyperparameters)),
-        notes=(Optional[str], Field(None, description="Why this condition is in the claim.")),
+        notes=(str | None, Field(None, description="Why this condition is in the claim.")),
     )
 
 
@@ -57,9 +57,9 @@ if TYPE_CHECKING:
         """What every condition model above has, for the type checker (the union is built at runtime)."""
 
         algorithm: str
-        label: Optional[str]
+        label: str | None
         hyperparameters: Hyperparameters
-        notes: Optional[str]
+        notes: str | None
 else:
     Condition = Annotated[Union[_CONDITION_MODELS], Field(discriminator="algorithm")]
 
@@ -92,7 +92,7 @@ class Experiment(StrictModel):
         default_factory=list, max_length=64,
         description="Pairs reported with a probability of improvement besides verdict.compare.",
     )
-    data_condition: Optional[str] = Field(
+    data_condition: str | None = Field(
         None, description="model_fit_on_runs (required): the rl condition whose runs write the snapshots that "
         "every other condition's runs fit models on (same task and seed). rl (optional): the condition that "
         "pretrains what other conditions build on (an lsp policy continued, stacked on or used as a behaviour "
@@ -112,7 +112,7 @@ class Metric(StrictModel):
         "e.g. `final_return`: the mean evaluation return over the last `last_evals` evaluations."
     )
     last_evals: int = Field(1, ge=1, le=1000, description="rl: how many final evaluations `final_return` averages.")
-    normalize: Optional[dict[str, Normalization]] = Field(
+    normalize: dict[str, Normalization] | None = Field(
         None, description="Per-task (score - min) / (max - min), applied before aggregating across tasks."
     )
     higher_is_better: bool = Field(
@@ -126,33 +126,33 @@ class Budget(StrictModel):
     steps: Union[int, dict[str, int], None] = Field(
         None, description="rl (required): env steps per run, or a mapping task -> steps."
     )
-    eval_every: Optional[int] = Field(None, ge=1, description="rl (required): env steps between evaluations.")
-    eval_episodes: Optional[int] = Field(None, ge=1, le=1000, description="rl (required): episodes per evaluation.")
+    eval_every: int | None = Field(None, ge=1, description="rl (required): env steps between evaluations.")
+    eval_episodes: int | None = Field(None, ge=1, le=1000, description="rl (required): episodes per evaluation.")
     analysis_episodes: int = Field(
         100, ge=1, le=100_000, description="rl tasks with an analysis (harness/tasks.py): episodes it rolls out."
     )
-    tasks: Optional[list[str]] = Field(None, min_length=1, description="Subset of experiment.tasks (default: all).")
-    conditions: Optional[list[str]] = Field(
+    tasks: list[str] | None = Field(None, min_length=1, description="Subset of experiment.tasks (default: all).")
+    conditions: list[str] | None = Field(
         None, min_length=1, description="Subset of experiment.conditions (default: all)."
     )
-    checkpoint_every: Optional[int] = Field(
+    checkpoint_every: int | None = Field(
         None, ge=1, description="Env steps between checkpoints (taken at the next episode end); default steps/10."
     )
     data_steps: Union[int, dict[str, int], None] = Field(
         None, description="rl claims with a data condition: env steps of its (pretraining) runs, or a mapping "
         "task -> steps (default: `steps`)."
     )
-    snapshot_every: Optional[int] = Field(
+    snapshot_every: int | None = Field(
         None, ge=1, description="model_fit_on_runs (required): env steps between the data runs' snapshots "
         "(policy, critics, temperature; the replay is saved once)."
     )
     overrides: dict[str, dict[str, Any]] = Field(
         default_factory=dict, description="condition -> hyperparameters replaced at this budget (say why in notes)."
     )
-    bootstrap_reps: Optional[int] = Field(
+    bootstrap_reps: int | None = Field(
         None, ge=10, le=1_000_000, description="Bootstrap replications (default: smoke 200, reduced 2000, paper 50000)."
     )
-    notes: Optional[str] = Field(None, description="Why this budget is what it is.")
+    notes: str | None = Field(None, description="Why this budget is what it is.")
 
     def steps_for(self, task: str) -> int:
         """Env steps of an rl run (0 for studies, which have no environment)."""
@@ -174,7 +174,7 @@ class Budgets(StrictModel):
 
 
 class VerdictRules(StrictModel):
-    compare: Optional[Compare] = Field(None, description="The pair whose probability of improvement P(x > y) is computed.")
+    compare: Compare | None = Field(None, description="The pair whose probability of improvement P(x > y) is computed.")
     supported_if: str = Field(min_length=1, description="Rule (harness/verdict.py grammar) under which the claim holds.")
     contradicted_if: str = Field(min_length=1, description="Rule under which the claim is contradicted.")
     rationale: str = Field(min_length=1, description="Why these thresholds, written before anything ran.")
@@ -221,19 +221,6 @@ class Claim(StrictModel):
         "were seen (the report shows them beside the verdict; the old wording stays in git history)."
     )
     deviations: list[str] = Field(default_factory=list, description="Every known departure from the source.")
-
-    @model_validator(mode="after")
-    def _check_consistency(self) -> "Claim":
-        from harness.claims.consistency import (  # lazily: consistency imports this module's types
-            _check_budget, _check_conditions, _check_data_condition, _check_tasks, _check_verdict,
-        )
-        _check_tasks(self)
-        _check_conditions(self)
-        for budget_name in BUDGET_NAMES:
-            _check_budget(self, budget_name)
-        _check_data_condition(self)
-        _check_verdict(self)
-        return self
 
     # -- resolved views -------------------------------------------------------------------------------------
     @property
