@@ -11,7 +11,7 @@ import csv
 import io
 import math
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 from harness.results import RunOutputError, RunRecord
 
@@ -24,7 +24,7 @@ on the batch. An algorithm without one of them leaves it empty."""
 COLUMNS = ("step", "updates", *VALUES)
 
 
-def read_diagnostics(path: Path) -> list[dict[str, Optional[float]]]:
+def read_diagnostics(path: Path) -> list[dict[str, float | None]]:
     """diagnostics.csv as rows of floats (None where the algorithm has no such value; NaN kept: it diverged)."""
     try:
         rows = list(csv.DictReader(io.StringIO(path.read_text(encoding="utf-8"))))
@@ -34,7 +34,7 @@ def read_diagnostics(path: Path) -> list[dict[str, Optional[float]]]:
         raise RunOutputError(f"{path}: cannot read ({error})") from None
 
 
-def diverged(rows: list[dict[str, Optional[float]]], limit: float = 1e8) -> Optional[str]:
+def diverged(rows: list[dict[str, float | None]], limit: float = 1e8) -> str | None:
     """Why a run's diagnostics look diverged (a NaN or infinite value, or a loss or Q beyond `limit`), else None."""
     for row in rows:
         for name in VALUES:
@@ -48,13 +48,13 @@ def diverged(rows: list[dict[str, Optional[float]]], limit: float = 1e8) -> Opti
     return None
 
 
-def run_diagnostics(record: RunRecord) -> Optional[list[dict[str, Optional[float]]]]:
+def run_diagnostics(record: RunRecord) -> list[dict[str, float | None]] | None:
     """A finished run's diagnostics; None for a run without them (a study, or made before they existed)."""
     path = record.path / DIAGNOSTICS_FILE
     return read_diagnostics(path) if path.is_file() else None
 
 
-def pooled_diagnostics(runs: dict[tuple[str, str], list[RunRecord]]) -> Optional[dict[str, Any]]:
+def pooled_diagnostics(runs: dict[tuple[str, str], list[RunRecord]]) -> dict[str, Any] | None:
     """stats.json's `training_diagnostics`: per condition and task the evaluation steps and, per value, one
     series per seed (None where a seed has no value there or it is not finite), and the runs that diverged.
     None where no run has diagnostics, so the stats of claims whose runs predate them are unchanged."""

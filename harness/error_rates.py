@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Any, Mapping, Optional
+from typing import Any, Mapping
 
 import numpy as np
 from scipy import stats as scipy_stats
@@ -51,8 +51,8 @@ class Source:
 
     kind: str
     values: np.ndarray
-    other: Optional[np.ndarray] = None
-    seeds: Optional[int] = None
+    other: np.ndarray | None = None
+    seeds: int | None = None
     confidence: float = CONFIDENCE  # of the t and P(improvement) intervals; the bootstrap's is rliable's 95%
 
 
@@ -122,7 +122,7 @@ STRICT = {"<=": "<", ">=": ">", "<": "<", ">": ">"}
 
 
 def comparison_fires(source: Source, field: str, comparator: str, boundary: float, seed: int,
-                     simulations: int = SIMULATIONS) -> Optional[np.ndarray]:
+                     simulations: int = SIMULATIONS) -> np.ndarray | None:
     """Whether `field comparator boundary` holds, on each of `simulations` data sets drawn with the truth on the
     boundary; None where the runs show no spread at all (resampling them cannot say how the statistic varies).
 
@@ -137,7 +137,7 @@ def comparison_fires(source: Source, field: str, comparator: str, boundary: floa
 
 
 def comparison_rate(source: Source, field: str, comparator: str, boundary: float, seed: int,
-                    simulations: int = SIMULATIONS) -> Optional[float]:
+                    simulations: int = SIMULATIONS) -> float | None:
     """The share of `comparison_fires`: how often the comparison holds with the truth on its boundary."""
     fires = comparison_fires(source, field, comparator, boundary, seed, simulations)
     return None if fires is None else float(fires.mean())
@@ -148,7 +148,7 @@ REJECTS_NOTHING = "rejects nothing"
 verdict by itself, it can only stop the rule firing, so it is taken to hold every time."""
 
 
-def combined_rate(rule: Rule, fires: list) -> Optional[float]:
+def combined_rate(rule: Rule, fires: list) -> float | None:
     """The rule's false-verdict rate from its comparisons' simulated outcomes (`fires`, one per leaf: an array,
     REJECTS_NOTHING, or None where unknown): the largest share of draws on which the rule holds, over every way of
     making each comparison true, or false on its boundary, that leaves the rule itself false. A true comparison
@@ -201,14 +201,14 @@ def leaf_fires(comparison: Comparison, sources: Mapping[str, Source], seed: int,
 
 
 def rule_rate(rule: Rule, sources: Mapping[str, Source], seed: int, simulations: int = SIMULATIONS
-              ) -> Optional[float]:
+              ) -> float | None:
     """The rule's false-verdict rate at its worst case (see the module docstring); None where it cannot be bounded."""
     fires = [leaf_fires(leaf, sources, seed + i, simulations) for i, leaf in enumerate(leaves(rule))]
     return combined_rate(rule, fires)
 
 
 def verdict_error_rates(rules: Mapping[str, str], sources: Mapping[str, Source], seed: int
-                        ) -> dict[str, dict[str, Optional[float]]]:
+                        ) -> dict[str, dict[str, float | None]]:
     """{rule name: {"rate": bound or None, "simulations": n}} for the claim's two rules."""
     return {name: {"rate": rule_rate(parse_rule(text), sources, seed), "simulations": SIMULATIONS}
             for name, text in rules.items()}
@@ -224,7 +224,7 @@ ERROR_RATE_RATIONALE = (
     "cannot be estimated (no spread, as for exact computations) is shown as unknown and stops nothing.")
 
 
-def seeds_behind(rule: Rule, sources: Mapping[str, Source]) -> Optional[int]:
+def seeds_behind(rule: Rule, sources: Mapping[str, Source]) -> int | None:
     """The fewest runs per condition behind any statistic the rule reads (None where it reads none we simulate)."""
     sizes = []
     for statistic in rule_statistics(rule):
@@ -236,7 +236,7 @@ def seeds_behind(rule: Rule, sources: Mapping[str, Source]) -> Optional[int]:
 
 
 def seeds_within_aim(rule: Rule, sources: Mapping[str, Source], seed: int, seeds_now: int,
-                     most: int = MOST_SEEDS_SEARCHED) -> Optional[tuple[int, float]]:
+                     most: int = MOST_SEEDS_SEARCHED) -> tuple[int, float] | None:
     """(seeds, rate): the fewest seeds per condition above `seeds_now` at which the rule's simulated rate is under
     the aim (by two standard errors of the simulation), the same runs resampled at that many seeds; None if none up
     to `most`."""
@@ -249,7 +249,7 @@ def seeds_within_aim(rule: Rule, sources: Mapping[str, Source], seed: int, seeds
 
 
 def error_rate_check(held: Mapping[str, str], error_rates: Mapping[str, Mapping[str, Any]],
-                     sources: Mapping[str, Source], seed: int, search: bool = True) -> Optional[ControlResult]:
+                     sources: Mapping[str, Source], seed: int, search: bool = True) -> ControlResult | None:
     """The built-in control on the verdict's own reliability: each rule that held (`held`: name -> text) must
     have a simulated false-verdict rate at most the aim. None where no rule held (no verdict to guard). Where
     one fails, the reason says how many seeds would bring it under the aim (`search`: look for that number)."""
@@ -257,7 +257,7 @@ def error_rate_check(held: Mapping[str, str], error_rates: Mapping[str, Mapping[
         return None
     measured, failures = {}, []
     for name, text in held.items():
-        rate: Optional[float] = error_rates[name]["rate"]
+        rate: float | None = error_rates[name]["rate"]
         if rate is None:
             continue
         measured[f"{name}.false_verdict_rate"] = rate

@@ -5,7 +5,7 @@ Every default cites its source; every departure from a paper is marked DEVIATION
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal, Optional, Union
+from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
@@ -309,7 +309,7 @@ class SnapshotFitHyperparameters(ModelFitHyperparameters):
         10, ge=1, description=f"Epochs without a validation decrease before stopping. {VAML}: 10 (Sec. 5.2; "
         "daml-for-ac experiments/experiment1.py:187)."
     )
-    plateau_window: Optional[int] = Field(
+    plateau_window: int | None = Field(
         None, ge=1, le=10_000, description="Also stop, and count the fit as converged, once the best validation loss "
         "improved by less than `plateau_tolerance` (relative) over the last `plateau_window` epochs. Not in the "
         "authors' code (patience alone, up to 1000 epochs); a claim whose epoch cap is below what patience needs "
@@ -448,7 +448,7 @@ class MBACHyperparameters(SACHyperparameters):
         "the warm-up) to 0 at `mle_coefficient_decay_end`, as the report's reg-VAML arm ('0.001, linearly "
         "decaying towards 0 throughout training', Sec. 5.3)."
     )
-    mle_coefficient_decay_end: Optional[int] = Field(
+    mle_coefficient_decay_end: int | None = Field(
         60_000, ge=1, description="Env step at which the linear decay reaches 0: 60k whatever the task in the "
         "authors' code (daml-for-ac experiments/experiment5.py:13, :24, timesteps_total = 6e4); null: the run's "
         "last step (the report's 'throughout training')."
@@ -507,7 +507,7 @@ class LSPHyperparameters(SACHyperparameters):
         f"condition of every coupling). {LSP_CODE}: preprocessing_hidden_sizes (128, 128, 2|A|), output ReLU."
     )
     coupling_layers: int = Field(2, ge=1, le=16, description=f"RealNVP coupling layers. {LSP_CODE}: 2.")
-    coupling_hidden_sizes: Optional[IntTuple] = Field(
+    coupling_hidden_sizes: IntTuple | None = Field(
         None, description=f"Hidden layers (tanh) of each coupling's scale and shift nets; None = one layer of |A| "
         f"units. {LSP_CODE}: policy_s_t_layers 1, policy_s_t_units = |A|."
     )

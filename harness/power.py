@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 from scipy import stats as scipy_stats
@@ -33,7 +32,7 @@ def welch_power(effect: float, sd_x: float, sd_y: float, n: int, alpha: float = 
     return float(scipy_stats.nct.sf(critical, df, noncentrality) + scipy_stats.nct.cdf(-critical, df, noncentrality))
 
 
-def welch_seeds_needed(x: np.ndarray, y: np.ndarray, power: float = 0.8, alpha: float = 0.05) -> Optional[int]:
+def welch_seeds_needed(x: np.ndarray, y: np.ndarray, power: float = 0.8, alpha: float = 0.05) -> int | None:
     """Smallest n (runs per condition, ≥ 2) reaching `power`; None when no difference was observed."""
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     effect = float(x.mean() - y.mean())
@@ -55,7 +54,7 @@ class Projection:
     statistic: str
     comparator: str
     threshold: float
-    seeds_needed: Optional[int]
+    seeds_needed: int | None
     reason: str
 
     def as_dict(self) -> dict[str, object]:
@@ -63,7 +62,7 @@ class Projection:
                 "threshold": self.threshold, "seeds_needed": self.seeds_needed, "reason": self.reason}
 
 
-def seeds_for_bound(point: float, bound: float, seeds: int, comparator: str, threshold: float) -> tuple[Optional[int], str]:
+def seeds_for_bound(point: float, bound: float, seeds: int, comparator: str, threshold: float) -> tuple[int | None, str]:
     """Seeds at which a CI bound would satisfy `bound comparator threshold`, if the point estimate held."""
     if COMPARATORS[comparator](bound, threshold):
         return seeds, "already satisfied"

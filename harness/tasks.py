@@ -6,7 +6,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import TYPE_CHECKING, Any, Optional, Union, cast
+from typing import TYPE_CHECKING, Any, Union, cast
 
 if TYPE_CHECKING:  # gymnasium is imported only to make an env
     from gymnasium.spaces import Box
@@ -65,7 +65,7 @@ class TaskInfo:
     version_notes: str
     """How this version differs from the papers' (rewards, observations, termination)."""
     env_kwargs: dict[str, Any] = field(default_factory=dict)
-    analysis: Optional[Analysis] = None
+    analysis: Analysis | None = None
     kind: str = "rl"
 
     @property

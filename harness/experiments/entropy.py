@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import zlib
 from dataclasses import dataclass
-from typing import Callable, Optional, Union
+from typing import Callable, Union
 
 import numpy as np
 import torch
@@ -125,9 +125,9 @@ class Setting:
     init_mean: float
     init_variance: float
     far: bool = False
-    particles: Optional[int] = None
-    steps: Optional[int] = None
-    kernel_sigma: Optional[float] = None
+    particles: int | None = None
+    steps: int | None = None
+    kernel_sigma: float | None = None
 
 
 _PAIRS = [(10, 20), (20, 20), (100, 100), (200, 200)]
@@ -172,7 +172,7 @@ def _initial(setting: Setting, dim: int, particles: int, generator: torch.Genera
 
 
 def run_svgd(target, x: torch.Tensor, log_q0: torch.Tensor, steps: int, hp: SVGDSamplerHyperparameters,
-             kernel_sigma: Optional[float], on_step: Optional[StepHook] = None) -> dict[str, torch.Tensor]:
+             kernel_sigma: float | None, on_step: StepHook | None = None) -> dict[str, torch.Tensor]:
     """Final log q per particle under each of the four estimators, along one SVGD trajectory; `on_step` sees
     the estimates and the particles before and after each step."""
     bandwidth = kernel_sigma if kernel_sigma is not None else hp.bandwidth
@@ -199,7 +199,7 @@ def run_svgd(target, x: torch.Tensor, log_q0: torch.Tensor, steps: int, hp: SVGD
 
 
 def run_baseline(target, x: torch.Tensor, log_q0: torch.Tensor, steps: int, hp: SamplerHyperparameters,
-                 generator: torch.Generator, on_step: Optional[StepHook] = None) -> dict[str, torch.Tensor]:
+                 generator: torch.Generator, on_step: StepHook | None = None) -> dict[str, torch.Tensor]:
     """SGLD, DLD or HMC: each step is a per-particle map (noise drawn first, then held fixed) whose Jacobian
     autograd gives; "trace" is the first-order change of variables, "exact" the log-determinant."""
     estimates = {"trace": log_q0.clone(), "exact": log_q0.clone()}
@@ -263,7 +263,7 @@ def run_study(ctx: StudyContext, hp: SamplerHyperparameters) -> dict[str, float]
         # Initial particles depend on (seed, setting) only: every sampler starts from the same draws.
         init_seed = derive_seed(ctx.seed, "entropy-init", index, zlib.crc32(ctx.task.encode()))
 
-        def sample(n_steps: int, on_step: Optional[StepHook] = None) -> dict[str, torch.Tensor]:
+        def sample(n_steps: int, on_step: StepHook | None = None) -> dict[str, torch.Tensor]:
             generator = torch.Generator().manual_seed(init_seed)  # the same draws and noise on every call
             x0, log_q0 = _initial(setting, target.dim, particles, generator)
             if isinstance(hp, SVGDSamplerHyperparameters):
