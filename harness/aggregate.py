@@ -27,6 +27,11 @@ from harness.stats import (
     CONFIDENCE, DEFAULT_BOOTSTRAP_REPS, Interval, aggregate_intervals, group_mean_intervals, iqm_curve,
     iqm_difference, normalize, performance_profile, t_interval,
 )
+from harness.stats_file import (
+    BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, ErrorRate, PerformanceProfile, Power,
+    ProfileCurve, Projection, Rules, StatsFile, TableRow, TrainingDiagnostics, Verdict, Welch, STATS_SCHEMA_VERSION,
+    write_stats,
+)
 from harness.rank_interval import design_shortfall, probability_of_improvement_interval, smallest_exact_p
 from harness.tasks import TableSpec, task_slug
 from harness.verdict import (
@@ -34,7 +39,6 @@ from harness.verdict import (
 )
 
 log = logging.getLogger("harness.aggregate")
-STATS_SCHEMA_VERSION = 1
 STATS_FILE, PROVENANCE_FILE, FIGURES_DIR = "stats.json", "provenance.json", "figures"
 
 
@@ -99,16 +103,16 @@ def _curve_arrays(runs: list[RunRecord]) -> tuple[list[int], np.ndarray]:
     return steps, np.array([[p.return_mean for p in r.curve] for r in ordered], dtype=float)
 
 
-def budget_fraction(claim: Claim, budget: str) -> dict[str, Any]:
+def budget_fraction(claim: Claim, budget: str) -> BudgetFraction:
     """How far this budget is below the paper budget: steps per task and seeds, as fractions."""
     used, paper = claim.budget(budget), claim.budgets.paper
     tasks = claim.tasks_for(budget)
-    return {
-        "steps": {t: used.steps_for(t) / paper.steps_for(t) for t in tasks
-                  if t in claim.tasks_for("paper") and paper.steps_for(t) > 0},
-        "seeds": used.seeds / paper.seeds,
-        "tasks": len(tasks) / len(claim.tasks_for("paper")),
-    }
+    return BudgetFraction(
+        steps={t: used.steps_for(t) / paper.steps_for(t) for t in tasks
+               if t in claim.tasks_for("paper") and paper.steps_for(t) > 0},
+        seeds=used.seeds / paper.seeds,
+        tasks=len(tasks) / len(claim.tasks_for("paper")),
+    )
 
 
 def budget_note(claim: Claim, budget: str) -> str:
@@ -118,10 +122,10 @@ def budget_note(claim: Claim, budget: str) -> str:
     fraction = budget_fraction(claim, budget)
     used, paper = claim.budget(budget), claim.budgets.paper
     parts = []
-    if fraction["steps"]:
-        steps = ", ".join(f"{task} {100 * share:.3g}%" for task, share in fraction["steps"].items())
+    if fraction.steps:
+        steps = ", ".join(f"{task} {100 * share:.3g}%" for task, share in fraction.steps.items())
         parts.append(f"{steps} of the paper's env steps")
-    parts.append(f"{used.seeds} of its {paper.seeds} seeds ({100 * fraction['seeds']:.3g}%)")
+    parts.append(f"{used.seeds} of its {paper.seeds} seeds ({100 * fraction.seeds:.3g}%)")
     parts.append(f"{len(claim.tasks_for(budget))} of {len(claim.tasks_for('paper'))} tasks")
     return f"{budget} budget: " + "; ".join(parts)
 
@@ -156,7 +160,7 @@ def _profile_taus(scores: dict[str, np.ndarray], normalized: bool) -> np.ndarray
     return np.linspace(low, high, 81)
 
 
-def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[RunRecord]]) -> dict[str, Any]:
+def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[RunRecord]]) -> StatsFile:
     reps = claim.budget(budget).bootstrap_reps or DEFAULT_BOOTSTRAP_REPS[budget]
     tasks, conditions = claim.tasks_for(budget), claim.compared_conditions(budget)
     norm = claim.metric.normalize
@@ -183,8 +187,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         poi = probability_of_improvement_interval(better[x], better[y], confidence)
         sources[f"probability_of_improvement.{x}.{y}"] = Source("poi", better[x], better[y], confidence=confidence)
         diff = iqm_difference(better[x], better[y], reps, f"{label}/iqm_difference/{x}/{y}")
-        comparisons.append({"x": x, "y": y, "probability_of_improvement": poi.as_dict(),
-                            "iqm_difference": diff.as_dict()})
+        comparisons.append(Comparison(x=x, y=y, probability_of_improvement=poi, iqm_difference=diff))
         for name, interval in (("probability_of_improvement", poi), ("iqm_difference", diff)):
             _add(statistics, f"{name}.{x}.{y}", interval)
             if claim.verdict.compare and (x, y) == (claim.verdict.compare.x, claim.verdict.compare.y):
@@ -203,11 +206,11 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
     if claim.experiment_kind.trains_agents:
         curves, sample_efficiency = _learning_curves(claim, runs, conditions, tasks, bounds, reps, label)
         taus = _profile_taus(scores, normalized)
-        profile = {"taus": taus.tolist(), "conditions": {}}
+        profile_curves = {}
         for c in conditions:
             point, low, high = performance_profile(scores[c], taus, reps, f"{label}/profile/{c}")
-            profile["conditions"][c] = {"fraction": point.tolist(), "ci_low": low.tolist(),
-                                        "ci_high": high.tolist()}
+            profile_curves[c] = ProfileCurve(fraction=point.tolist(), ci_low=low.tolist(), ci_high=high.tolist())
+        profile = PerformanceProfile(taus=taus.tolist(), conditions=profile_curves)
 
     controls = evaluate_controls({name: (c.kind, c.rule) for name, c in claim.controls.items()}, statistics)
     rationales = {name: c.rationale for name, c in claim.controls.items()}
@@ -228,47 +231,48 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
     power = None
     if verdict.rules_outcome in ("inconclusive", NOT_JUDGED):  # what would settle it
         power = _power_analysis(claim, conditions, better, statistics)
-    return {
-        "schema_version": STATS_SCHEMA_VERSION,
-        "claim": claim.id,
-        "kind": claim.experiment.kind,
-        "budget": budget,
-        "bootstrap_reps": reps,
-        "confidence": CONFIDENCE,
-        "verdict_confidence": confidence,
-        "metric": claim.metric.name,
-        "normalized": normalized,
-        "tasks": tasks,
-        "conditions": {c: {"label": claim.label(c), "algorithm": claim.experiment.conditions[c].algorithm,
-                           "runs_per_task": int(raw[c].shape[0])} for c in conditions},
-        "scores": {c: {t: raw[c][:, i].tolist() for i, t in enumerate(tasks)} for c in conditions},
-        "aggregates": {c: {n: iv.as_dict() for n, iv in named.items()} for c, named in aggregates.items()},
-        "comparisons": comparisons,
-        "primary_comparison": ([claim.verdict.compare.x, claim.verdict.compare.y]
-                               if claim.verdict.compare and (claim.verdict.compare.x, claim.verdict.compare.y) in pairs
-                               else None),
-        "statistics": dict(sorted(statistics.items())),
-        "verdict": verdict.as_dict(),
-        "controls": [dict(c.as_dict(), rationale=rationales[c.name]) for c in controls],
-        "amendments": [a.model_dump() for a in claim.amendments],
-        "paired": paired,
-        "rules": rules,
-        "error_rates": error_rates,
-        "power": power,
-        "budget_fraction": budget_fraction(claim, budget),
-        "scalars": scalars,
-        "tables": tables,
-        "curves": curves,
+    compare = claim.verdict.compare
+    diagnostics = pooled_diagnostics(runs)
+    return StatsFile(
+        schema_version=STATS_SCHEMA_VERSION,
+        claim=claim.id,
+        kind=claim.experiment.kind,
+        budget=budget,
+        bootstrap_reps=reps,
+        confidence=CONFIDENCE,
+        verdict_confidence=confidence,
+        metric=claim.metric.name,
+        normalized=normalized,
+        tasks=tasks,
+        conditions={c: ConditionInfo(label=claim.label(c), algorithm=claim.experiment.conditions[c].algorithm,
+                                     runs_per_task=int(raw[c].shape[0])) for c in conditions},
+        scores={c: {t: raw[c][:, i].tolist() for i, t in enumerate(tasks)} for c in conditions},
+        aggregates=aggregates,
+        comparisons=comparisons,
+        primary_comparison=(compare.x, compare.y) if compare and (compare.x, compare.y) in pairs else None,
+        statistics=dict(sorted(statistics.items())),
+        verdict=Verdict(outcome=verdict.outcome, text=verdict.text, supported_rule_held=verdict.supported_rule_held,
+                        contradicted_rule_held=verdict.contradicted_rule_held, rules_outcome=verdict.rules_outcome,
+                        failed_controls=list(verdict.failed_controls)),
+        controls=[Control.model_validate(dict(c.as_dict(), rationale=rationales[c.name])) for c in controls],
+        amendments=list(claim.amendments),
+        paired=paired,
+        rules=Rules(**rules),
+        error_rates={name: ErrorRate.model_validate(e) for name, e in error_rates.items()},
+        power=power,
+        budget_fraction=budget_fraction(claim, budget),
+        scalars=scalars,
+        tables=tables,
+        curves=curves,
         # cast: data_curves is set above whenever there is a data condition.
-        "data_condition": ({"name": data, "label": claim.label(data),
-                            "curves": cast(dict[str, Any], data_curves)[data],
-                            "readers": [c for c in conditions if reads_data_run(claim, c, budget)]}
-                           if data is not None else None),
-        "sample_efficiency": sample_efficiency,
-        "performance_profile": profile,
-        # Only where runs have them: the stats of runs made before diagnostics existed keep their bytes.
-        **({"training_diagnostics": diagnostics} if (diagnostics := pooled_diagnostics(runs)) is not None else {}),
-    }
+        data_condition=(DataCondition(name=data, label=claim.label(data),
+                                      curves=cast(dict[str, dict[str, Curve]], data_curves)[data],
+                                      readers=[c for c in conditions if reads_data_run(claim, c, budget)])
+                        if data is not None else None),
+        sample_efficiency=sample_efficiency,
+        performance_profile=profile,
+        training_diagnostics=(TrainingDiagnostics.model_validate(diagnostics) if diagnostics is not None else None),
+    )
 
 
 RANK_DESIGN_RATIONALE = (
@@ -296,32 +300,32 @@ def _rank_design_checks(claim: Claim, pairs: list[tuple[str, str]], scores: dict
 
 def _learning_curves(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str],
                      tasks: list[str], bounds: dict[str, tuple[float, float]] | None, reps: int,
-                     label: str) -> tuple[dict[str, Any], dict[str, Any] | None]:
+                     label: str) -> tuple[dict[str, dict[str, Curve]], dict[str, Curve] | None]:
     """Per task: IQM over seeds at each evaluation; across tasks (when they share evaluation steps): the IQM
     of normalized returns over all runs and tasks (rliable's sample-efficiency curve)."""
-    curves: dict[str, dict[str, Any]] = {c: {} for c in conditions}
-    sample_efficiency: dict[str, Any] | None = {}
+    curves: dict[str, dict[str, Curve]] = {c: {} for c in conditions}
+    sample_efficiency: dict[str, Curve] | None = {}
     for c in conditions:
         for t in tasks:
             steps, returns = _curve_arrays(runs[(c, t)])
             point, low, high = iqm_curve(returns[:, None, :], reps, f"{label}/curve/{c}/{t}")
-            curves[c][t] = {"steps": steps, "iqm": point.tolist(), "ci_low": low.tolist(), "ci_high": high.tolist()}
+            curves[c][t] = Curve(steps=steps, iqm=point.tolist(), ci_low=low.tolist(), ci_high=high.tolist())
         aligned = _aligned_curves(claim, runs, c, tasks, bounds)
         if aligned is None or sample_efficiency is None:
             sample_efficiency = None
         else:
             steps, stacked = aligned
             point, low, high = iqm_curve(stacked, reps, f"{label}/sample_efficiency/{c}")
-            sample_efficiency[c] = {"steps": steps, "iqm": point.tolist(), "ci_low": low.tolist(),
-                                    "ci_high": high.tolist()}
+            sample_efficiency[c] = Curve(steps=steps, iqm=point.tolist(), ci_low=low.tolist(),
+                                         ci_high=high.tolist())
     return curves, sample_efficiency
 
 
 def _scalar_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str],
                       tasks: list[str], reps: int, label: str, statistics: dict[str, float],
-                      sources: dict[str, Source]) -> dict[str, Any]:
+                      sources: dict[str, Source]) -> dict[str, dict[str, dict[str, Interval]]]:
     """Mean over seeds, with a 95% bootstrap CI, of every per-run scalar, per condition and task."""
-    result: dict[str, dict[str, dict[str, Any]]] = {}
+    result: dict[str, dict[str, dict[str, Interval]]] = {}
     for t in tasks:
         for c in conditions:
             for name in claim.scalars_of(c, t):
@@ -329,7 +333,7 @@ def _scalar_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
                                                                               key=lambda r: r.summary.seed)])
                 point, low, high = group_mean_intervals(values, reps, f"{label}/scalar/{name}/{c}/{t}")
                 interval = Interval(float(point[0]), float(low[0]), float(high[0]))
-                result.setdefault(name, {}).setdefault(c, {})[task_slug(t)] = interval.as_dict()
+                result.setdefault(name, {}).setdefault(c, {})[task_slug(t)] = interval
                 _add(statistics, f"{name}.{c}.{task_slug(t)}", interval)
                 sources[f"{name}.{c}.{task_slug(t)}"] = Source("bootstrap", values[:, 0])
     return result
@@ -359,7 +363,7 @@ def _t_means(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditi
 
 def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], pairs: list[tuple[str, str]],
                       tasks: list[str], statistics: dict[str, float], sources: dict[str, Source],
-                      confidence: float) -> dict[str, Any]:
+                      confidence: float) -> dict[str, dict[str, dict[str, dict[str, Interval]]]]:
     """Per pair, task and scalar both arms report: the mean over seeds of x - y, of log(x / y) (both arms
     positive) and of (x - y) / |y| at the same seed, with Student-t intervals (paired t). Seeds of one task
     share the environment, data and initial model across arms, so the per-seed difference removes what the seed
@@ -367,7 +371,7 @@ def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
     symmetric about their truth however skewed each arm is, where the t interval holds its coverage (simulated
     in tests/test_t_intervals.py). (x - y) / |y| is not symmetric, so it stays descriptive. Nothing is written
     for fewer than two seeds (no interval exists)."""
-    result: dict[str, Any] = {}
+    result: dict[str, dict[str, dict[str, dict[str, Interval]]]] = {}
     for t in tasks:
         slug = task_slug(t)
         for x, y in pairs:
@@ -386,16 +390,15 @@ def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
                         continue
                     _add(statistics, f"{family}.{name}.{x}.{y}.{slug}", interval)
                     sources[f"{family}.{name}.{x}.{y}.{slug}"] = Source("t", np.array(values), confidence=confidence)
-                    result.setdefault(family, {}).setdefault(name, {}).setdefault(f"{x}.{y}", {})[slug] = \
-                        interval.as_dict()
+                    result.setdefault(family, {}).setdefault(name, {}).setdefault(f"{x}.{y}", {})[slug] = interval
     return result
 
 
 def _tables(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str],
-            reps: int, label: str) -> dict[str, Any]:
+            reps: int, label: str) -> dict[str, dict[str, dict[str, list[TableRow]]]]:
     """Each run's tables: "grouped" ones pooled over seeds (mean and CI per key), "first_seed" ones kept as
     seed 0 wrote them, "per_seed" ones kept whole with a `seed` column."""
-    result: dict[str, dict[str, Any]] = {}
+    result: dict[str, dict[str, dict[str, list[TableRow]]]] = {}
     for t in tasks:
         for c in conditions:
             for spec in claim.tables_of(c, t):
@@ -408,7 +411,8 @@ def _tables(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditio
                 else:
                     rows = _grouped_rows(spec, tables, reps, f"{label}/table/{spec.name}/{c}/{t}",
                                          [r.path for r in records])
-                result.setdefault(spec.name, {}).setdefault(task_slug(t), {})[c] = rows
+                # cast: read_table gives key columns as text and values as floats, _grouped_rows values as Intervals.
+                result.setdefault(spec.name, {}).setdefault(task_slug(t), {})[c] = cast(list[TableRow], rows)
     return result
 
 
@@ -423,26 +427,26 @@ def _grouped_rows(spec: TableSpec, tables: list[list[dict[str, object]]], reps: 
         matrix = np.array([[row[value] for row in table] for table in tables], dtype=float)  # (seeds, groups)
         point, low, high = group_mean_intervals(matrix, reps, f"{label}/{value}")
         for i, row in enumerate(rows):
-            row[value] = {"point": float(point[i]), "ci_low": float(low[i]), "ci_high": float(high[i])}
+            row[value] = Interval(float(point[i]), float(low[i]), float(high[i]))
     return rows
 
 
 def _power_analysis(claim: Claim, conditions: list[str], scores: dict[str, np.ndarray],
-                    statistics: dict[str, float]) -> dict[str, Any]:
+                    statistics: dict[str, float]) -> Power:
     """Seeds the observed effect and spread would need, for each interval bound the rules test."""
     seeds = min(scores[c].shape[0] for c in conditions)
-    projections = [p.as_dict() for rule in ("supported_if", "contradicted_if")
+    projections = [Projection.model_validate(p.as_dict()) for rule in ("supported_if", "contradicted_if")
                    for p in project_rule(rule, getattr(claim.verdict, rule), statistics, seeds)]
     welch = None
     compare = claim.verdict.compare
     if compare is not None and compare.x in scores and compare.y in scores:
         # Per-seed score averaged over tasks: one number per seed index and condition (Colas et al. 2018).
         x, y = scores[compare.x].mean(axis=1), scores[compare.y].mean(axis=1)
-        welch = {"x": compare.x, "y": compare.y, "effect": float(x.mean() - y.mean()),
-                 "sd_x": float(x.std(ddof=1)) if x.size > 1 else 0.0,
-                 "sd_y": float(y.std(ddof=1)) if y.size > 1 else 0.0,
-                 "seeds_needed": welch_seeds_needed(x, y), "alpha": 0.05, "power": 0.8}
-    return {"seeds_now": seeds, "projections": projections, "welch": welch}
+        welch = Welch(x=compare.x, y=compare.y, effect=float(x.mean() - y.mean()),
+                      sd_x=float(x.std(ddof=1)) if x.size > 1 else 0.0,
+                      sd_y=float(y.std(ddof=1)) if y.size > 1 else 0.0,
+                      seeds_needed=welch_seeds_needed(x, y), alpha=0.05, power=0.8)
+    return Power(seeds_now=seeds, projections=projections, welch=welch)
 
 
 def compute_provenance(runs: dict[tuple[str, str], list[RunRecord]]) -> dict[str, Any]:
@@ -500,8 +504,8 @@ def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool
     figures = out / FIGURES_DIR
     figures.mkdir(parents=True, exist_ok=True)
     draw_claim_figures(stats, figures)
-    write_text_atomic(out / STATS_FILE, dumps_json(stats))
+    write_stats(out / STATS_FILE, stats)
     provenance["inputs_digest"] = digest
     write_text_atomic(out / PROVENANCE_FILE, dumps_json(provenance))  # last: it marks a finished aggregation
-    log.info("claim %s (%s): %s", claim.id, budget, stats["verdict"]["text"])
+    log.info("claim %s (%s): %s", claim.id, budget, stats.verdict.text)
     return out / STATS_FILE

@@ -7,10 +7,11 @@ the global generator right before it, from a label naming the statistic. No torc
 from __future__ import annotations
 
 import zlib
-from dataclasses import dataclass
 from typing import Callable, Mapping
 
 import numpy as np
+from pydantic import ConfigDict
+from pydantic.dataclasses import dataclass
 from rliable import library as rly
 from rliable import metrics
 from scipy import stats as scipy_stats
@@ -19,8 +20,10 @@ CONFIDENCE = 0.95
 DEFAULT_BOOTSTRAP_REPS = {"smoke": 200, "reduced": 2000, "paper": 50000}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=ConfigDict(extra="forbid", allow_inf_nan=False))
 class Interval:
+    """A point estimate and its confidence interval: the one shape of every interval stats.json holds."""
+
     point: float
     ci_low: float
     ci_high: float

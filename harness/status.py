@@ -3,13 +3,12 @@
 Per claim: the verdict and its controls as last aggregated, runs and env steps done against planned, the compute
 the runs took, and what is missing or out of date. "Out of date" is decided by content, never by file times (a
 fresh clone gives every file the same time): a run whose configuration hash differs from what the claim now asks,
-a stats.json whose scores are not the done runs' metric values, or whose rules and amendments are not the claim's.
-No torch.
+a stats.json of another schema version, whose scores are not the done runs' metric values, or whose rules and
+amendments are not the claim's. No torch.
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Optional
@@ -19,6 +18,7 @@ from harness.claims import Claim
 from harness.diagnostics import diverged, run_diagnostics
 from harness.results import RunOutputError, RunRecord, read_run
 from harness.runspec import RunSpec, claim_dir, config_hash, expand_runs, resolved_config, run_dir, run_steps
+from harness.stats_file import StaleStatsFile, StatsFile, read_stats
 
 MISSING_SHOWN = 3  # run ids listed per claim before "and N more"
 
@@ -67,16 +67,16 @@ def _read_done(claim: Claim, spec: RunSpec, results: Path) -> tuple[Optional[Run
     return record, ""
 
 
-def _aggregate_state(claim: Claim, stats: Optional[dict[str, Any]], done: dict[RunSpec, RunRecord],
+def _aggregate_state(claim: Claim, stats: Optional[StatsFile], done: dict[RunSpec, RunRecord],
                      specs: list[RunSpec]) -> str:
     if stats is None:
         return "missing"
-    rules = {"supported_if": claim.verdict.supported_if, "contradicted_if": claim.verdict.contradicted_if}
-    if stats.get("rules") != rules:
+    if (stats.rules.supported_if, stats.rules.contradicted_if) != (claim.verdict.supported_if,
+                                                                   claim.verdict.contradicted_if):
         return "out of date: the claim's rules changed"
-    if len(stats.get("amendments", [])) != len(claim.amendments):
+    if len(stats.amendments) != len(claim.amendments):
         return "out of date: the claim's amendments changed"
-    for condition, by_task in stats.get("scores", {}).items():
+    for condition, by_task in stats.scores.items():
         for task, values in by_task.items():
             runs = sorted((s for s in specs if s.condition == condition and s.task == task), key=lambda s: s.seed)
             current = [done[s].summary.metric.value for s in runs if s in done]
@@ -97,23 +97,24 @@ def claim_status(claim: Claim, budget: str, results: Path | str) -> ClaimStatus:
         else:
             done[spec] = record
     stats_path = claim_dir(results, budget, claim.id) / STATS_FILE
-    try:
-        stats = json.loads(stats_path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        stats = None
-    except (OSError, json.JSONDecodeError) as error:
-        raise RunOutputError(f"{stats_path}: not valid JSON ({error})") from None
-    controls = (stats or {}).get("controls", [])
+    stats: Optional[StatsFile] = None
+    stale = ""
+    if stats_path.exists():
+        try:
+            stats = read_stats(stats_path)
+        except StaleStatsFile as error:  # its verdict is of a harness that wrote another format: not shown
+            stale = f"out of date: {str(error).removeprefix(f'{stats_path}: ')}"
+    controls = stats.controls if stats is not None else []
     return ClaimStatus(
         claim=claim.id, budget=budget,
-        verdict=stats["verdict"]["outcome"] if stats else None,
-        controls_passed=sum(1 for c in controls if c["passed"]), controls=len(controls),
-        failed_controls=[c["name"] for c in controls if not c["passed"]],
+        verdict=stats.verdict.outcome if stats is not None else None,
+        controls_passed=sum(1 for c in controls if c.passed), controls=len(controls),
+        failed_controls=[c.name for c in controls if not c.passed],
         runs_done=len(done), runs_planned=len(specs),
         steps_done=sum(r.summary.steps for r in done.values()),
         steps_planned=sum(run_steps(claim, s) for s in specs) if claim.experiment_kind.runs_in_env else 0,
         cpu_hours=sum(r.manifest.wall_time_s * r.manifest.threads for r in done.values()) / 3600,
-        aggregate=_aggregate_state(claim, stats, done, specs),
+        aggregate=stale or _aggregate_state(claim, stats, done, specs),
         missing=missing,
         # `reason`, not `why`: a walrus in a comprehension binds in this function, where `why` is a str.
         diverged=[f"{_run_id(spec)}: {reason}" for spec, record in done.items()

@@ -107,7 +107,7 @@ def test_aggregation_pools_each_seeds_diagnostics_and_draws_them(claim_data: dic
     results = tmp_path / "results"
     write_synthetic_runs(claim, "smoke", results, lambda c, s: 10.0 * s)
     without = aggregate_claim(claim, "smoke", results)
-    assert "training_diagnostics" not in json.loads(without.read_text())  # runs from before diagnostics
+    assert json.loads(without.read_text())["training_diagnostics"] is None  # runs from before diagnostics
     for spec in expand_runs(claim, "smoke"):
         folder = run_dir(results, spec)
         loss = float("inf") if (spec.condition, spec.seed) == ("sb3", 1) else 1.0 + spec.seed

@@ -7,6 +7,7 @@ import math
 import pytest
 
 from harness.report.numbers import interval, number
+from harness.stats import Interval
 
 
 @pytest.mark.parametrize("value, text", [
@@ -28,4 +29,4 @@ def test_a_number_gets_three_significant_digits(value, text) -> None:
     ((3.3e13, 1.2e12, 5.0e13), "3.3e13 [1.2e12, 5e13]"),
 ])
 def test_an_interval_shows_the_digits_its_width_justifies(triple, text) -> None:
-    assert interval(dict(zip(("point", "ci_low", "ci_high"), triple))) == text
+    assert interval(Interval(*triple)) == text

@@ -21,9 +21,11 @@ from harness.hyperparameters import TabularLemmaHyperparameters
 from harness.report.figures import FIGURES_BY_KIND, draw_claim_figures
 from harness.results import dumps_json
 from harness.run_context import StudyContext
+from harness.stats import Interval
 from harness.tasks import TABULAR_LEMMA_SCALARS, TABULAR_LEMMA_TABLES, task_info
 from harness.verdict import decide
 from tests.conftest import REPO
+from tests.stats_files import minimal_stats
 
 # A 3-state chain, gamma = 0.9. By hand: at s1 both actions go to s2, so pi*(s1) = 1 (0.9 > -0.2); at s2 staying
 # pays 1 forever (V = 10) against 0.1 + 0.9 V(s0) = 8.569; at s0 moving on gives 0.5 + 0.9 V(s1) = 9.41.
@@ -178,14 +180,15 @@ def test_the_claims_rules_decide_as_written(violations, ci_high, mismatch, expec
 
 
 def test_the_tabular_figure_is_drawn_from_stats_alone(tmp_path: Path) -> None:
-    interval = lambda p: {"point": p, "ci_low": p - 0.02, "ci_high": p + 0.02}  # noqa: E731
+    interval = lambda p: Interval(p, p - 0.02, p + 0.02)  # noqa: E731
     rows = [{"episodes": str(d), **{v: interval(1 - 0.5 ** d) for v in TABULAR_LEMMA_TABLES[0].values}}
             for d in (1, 2, 3, 4)]
     for row, stated in zip(rows, (3.0, -1.0, 5.0, -7.0)):  # a stated bound alternating outside [0, 1]
         row["stated_bound"] = interval(stated)
-    stats = {"kind": "tabular", "confidence": 0.95, "metric": "stated_bound_violation_rate",
-             "conditions": {"mc-q-learning": {"label": "MC", "algorithm": "mc_q_learning"}},
-             "tables": {TABLE: {t: {"mc-q-learning": rows} for t in _TASKS}}}
+    stats = minimal_stats(kind="tabular", metric="stated_bound_violation_rate",
+                          conditions={"mc-q-learning": {"label": "MC", "algorithm": "mc_q_learning",
+                                                        "runs_per_task": 3}},
+                          tables={TABLE: {t: {"mc-q-learning": rows} for t in _TASKS}})
     figures = draw_claim_figures(stats, tmp_path)
     assert [f.name for f in figures] == ["tabular_bounds"] and len(FIGURES_BY_KIND["tabular"]) == 1
     assert "outside [0, 1]" in figures[0].caption

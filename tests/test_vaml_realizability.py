@@ -21,9 +21,11 @@ from harness.hyperparameters import VAMLRealizabilityHyperparameters
 from harness.report.figures import FIGURES_BY_KIND, draw_claim_figures
 from harness.results import dumps_json
 from harness.run_context import StudyContext
+from harness.stats import Interval
 from harness.tasks import VAML_REALIZABILITY_SCALARS, VAML_WIDTHS, task_info
 from harness.verdict import decide, evaluate_controls
 from tests.conftest import REPO
+from tests.stats_files import minimal_stats
 
 TINY = dict(train_transitions=600, test_transitions=100, max_epochs=2, eval_samples=10)
 
@@ -186,14 +188,15 @@ def test_an_unrealizable_model_that_fits_as_well_means_not_judged() -> None:
 
 def test_model_learning_figures_are_drawn_from_stats_alone(tmp_path: Path) -> None:
     conditions = {"mle": "MLE", "vaml": "VAML"}
-    interval = lambda p: {"point": p, "ci_low": p * 0.9, "ci_high": p * 1.1}  # noqa: E731
+    interval = lambda p: Interval(p, p * 0.9, p * 1.1)  # noqa: E731
     scalars = {name: {c: {f"vaml-artificial-h{h}": interval(0.05 + 0.001 * h) for h in _WIDTHS} for c in conditions}
                for name in VAML_REALIZABILITY_SCALARS}
     paired = {"paired_log_ratio": {
-        name: {"vaml.mle": {f"vaml-artificial-h{h}": {"point": -0.02, "ci_low": -0.08, "ci_high": 0.04} for h in _WIDTHS}}
+        name: {"vaml.mle": {f"vaml-artificial-h{h}": Interval(-0.02, -0.08, 0.04) for h in _WIDTHS}}
         for name in ("value_aware_error_realizable", "value_aware_error_unrealizable")}}
-    stats = {"kind": "model_learning", "confidence": 0.95, "scalars": scalars, "paired": paired,
-             "conditions": {c: {"label": label} for c, label in conditions.items()}}
+    stats = minimal_stats(kind="model_learning", scalars=scalars, paired=paired,
+                          conditions={c: {"label": label, "algorithm": "vaml", "runs_per_task": 3}
+                                      for c, label in conditions.items()})
     figures = draw_claim_figures(stats, tmp_path)
     assert [f.name for f in figures] == ["value_aware_error_by_width", "paired_differences_by_width",
                                          "nll_gap_by_width", "predicted_std_by_width"]

@@ -4,7 +4,9 @@ values in compact scientific notation. No torch."""
 from __future__ import annotations
 
 import math
-from typing import Mapping, Optional
+from typing import Optional
+
+from harness.stats import Interval
 
 SIGNIFICANT = 3
 """Digits of a number shown without an interval (or with one of zero width)."""
@@ -39,9 +41,9 @@ def interval_decimals(low: float, high: float, point: float) -> Optional[int]:
     return max(0, 1 - math.floor(math.log10(width)))
 
 
-def interval(value: Mapping[str, float]) -> str:
+def interval(value: Interval) -> str:
     """'point [ci_low, ci_high]', all three with the places the interval's width justifies."""
-    point, low, high = value["point"], value["ci_low"], value["ci_high"]
+    point, low, high = value.point, value.ci_low, value.ci_high
     if max(abs(point), abs(low), abs(high)) >= 1e6:
         return f"{number(point)} [{number(low)}, {number(high)}]"
     decimals = interval_decimals(low, high, point)

@@ -19,8 +19,10 @@ from harness.report.figures import read_figure_index
 from harness.report.numbers import interval, number
 from harness.results import RunOutputError
 from harness.runspec import claim_dir
+from harness.stats import Interval
+from harness.stats_file import StatsFile, read_stats
 from harness.tasks import task_info
-from harness.verdict import parse_rule, rule_statistics
+from harness.verdict import INTERVAL_FIELDS, parse_rule, rule_statistics
 
 log = logging.getLogger("harness.report")
 HTML_FILE, PDF_FILE = "index.html", "report.pdf"
@@ -35,25 +37,31 @@ def _read_json(path: Path) -> dict[str, Any]:
         raise RunOutputError(f"{path}: not valid JSON ({error})") from None
 
 
-def _measured(stats: dict[str, Any]) -> list[str]:
+def _statistic_interval(stats: StatsFile, family: str) -> Interval | None:
+    """`<family>.point|ci_low|ci_high` of the statistics as an Interval; None where any of them is absent (a
+    statistic the runs did not give, e.g. a mean over fewer than two seeds)."""
+    point, low, high = (stats.statistics.get(f"{family}.{field}") for field in INTERVAL_FIELDS)
+    return None if point is None or low is None or high is None else Interval(point, low, high)
+
+
+def _measured(stats: StatsFile) -> list[str]:
     """The summary table's 'what we measured' cell: every statistic the verdict rules name, with its CI."""
-    names = rule_statistics(parse_rule(stats["rules"]["supported_if"])) | rule_statistics(
-        parse_rule(stats["rules"]["contradicted_if"]))
+    names = rule_statistics(parse_rule(stats.rules.supported_if)) | rule_statistics(
+        parse_rule(stats.rules.contradicted_if))
     families = sorted({name.rsplit(".", 1)[0] for name in names})
     lines = []
     for family in families:
-        values = {field: stats["statistics"].get(f"{family}.{field}") for field in ("point", "ci_low", "ci_high")}
-        if None in values.values():
-            continue
-        lines.append(f"{_pretty(family, stats)} = {interval(values)}")
+        value = _statistic_interval(stats, family)
+        if value is not None:
+            lines.append(f"{_pretty(family, stats)} = {interval(value)}")
     return lines
 
 
-def _pretty(family: str, stats: dict[str, Any]) -> str:
+def _pretty(family: str, stats: StatsFile) -> str:
     """`probability_of_improvement` -> `P(x > y)` for the verdict's pair; other names as they are."""
-    primary = stats.get("primary_comparison")
+    primary = stats.primary_comparison
     if family in ("probability_of_improvement", "iqm_difference") and primary:
-        x, y = (stats["conditions"][c]["label"] for c in primary)
+        x, y = (stats.conditions[c].label for c in primary)
         return f"P({x} > {y})" if family == "probability_of_improvement" else f"IQM({x}) − IQM({y})"
     return family
 
@@ -80,9 +88,9 @@ def _first_sentence(text: str) -> str:
     return text[:match.start()] + ("." if text[match.start()] == "." else " …")
 
 
-def _budget_summary(stats: dict[str, Any], used_seeds: int, paper_seeds: int) -> str:
+def _budget_summary(stats: StatsFile, used_seeds: int, paper_seeds: int) -> str:
     """'5–20% of the paper's steps, 5 of 10 seeds'; studies without env steps: 'the whole study, …'."""
-    shares = stats["budget_fraction"]["steps"].values()
+    shares = stats.budget_fraction.steps.values()
     if not shares:
         steps = "the whole study"
     else:
@@ -91,32 +99,36 @@ def _budget_summary(stats: dict[str, Any], used_seeds: int, paper_seeds: int) ->
     return f"{steps}, {used_seeds} of {paper_seeds} seeds"
 
 
-def _found(stats: dict[str, Any]) -> str:
+def _found(stats: StatsFile) -> str:
     """The verdict in words: a held rule is named, not repeated (the rule table below gives it in full)."""
-    outcome, text = stats["verdict"]["outcome"], stats["verdict"]["text"]
-    rule = {"supported": "supported_if", "contradicted": "contradicted_if"}.get(outcome)
-    if rule is None or not text.startswith(f"{outcome}: {stats['rules'][rule]}"):
+    outcome, text = stats.verdict.outcome, stats.verdict.text
+    rules = {"supported": ("supported_if", stats.rules.supported_if),
+             "contradicted": ("contradicted_if", stats.rules.contradicted_if)}
+    if outcome not in rules:
         return text
-    return f"{outcome}: the pre-registered rule {rule} held" + text[len(f"{outcome}: {stats['rules'][rule]}"):]
+    rule, rule_text = rules[outcome]
+    if not text.startswith(f"{outcome}: {rule_text}"):
+        return text
+    return f"{outcome}: the pre-registered rule {rule} held" + text[len(f"{outcome}: {rule_text}"):]
 
 
-def _settled_by(stats: dict[str, Any]) -> str | None:
+def _settled_by(stats: StatsFile) -> str | None:
     """For a verdict the rules did not reach: the fewest seeds a rule's projection needs, where one does."""
-    if stats["verdict"]["outcome"] not in ("inconclusive", "not judged") or not stats.get("power"):
+    if stats.verdict.outcome not in ("inconclusive", "not judged") or stats.power is None:
         return None
-    needed = [p["seeds_needed"] for p in stats["power"]["projections"] if p.get("seeds_needed") is not None]
+    needed = [p.seeds_needed for p in stats.power.projections if p.seeds_needed is not None]
     if not needed:
         return None
-    return (f"about {min(needed)} seeds per condition and task (now {stats['power']['seeds_now']}), if the "
+    return (f"about {min(needed)} seeds per condition and task (now {stats.power.seeds_now}), if the "
             "observed effect and spread held")
 
 
 def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> dict[str, Any]:
     folder = claim_dir(results, budget, claim.id)
-    stats = _read_json(folder / STATS_FILE)
+    stats = read_stats(folder / STATS_FILE)
     provenance = _read_json(folder / PROVENANCE_FILE)
-    if stats.get("claim") != claim.id or stats.get("budget") != budget:
-        raise RunOutputError(f"{folder / STATS_FILE}: is for {stats.get('claim')!r} at {stats.get('budget')!r}")
+    if stats.claim != claim.id or stats.budget != budget:
+        raise RunOutputError(f"{folder / STATS_FILE}: is for {stats.claim!r} at {stats.budget!r}")
     source_figures = folder / FIGURES_DIR
     target = output / "figures" / claim.id
     target.mkdir(parents=True, exist_ok=True)
@@ -130,15 +142,14 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
     deviations = list(claim.deviations) + [f"{t}: {task_info(t).version_notes} (paper: {task_info(t).paper_versions})"
                                            for t in claim.tasks_for(budget)]
     per_task = {
-        c: {t: _mean_sd(stats["scores"][c][t]) for t in stats["tasks"]} for c in stats["conditions"]
+        c: {t: _mean_sd(stats.scores[c][t]) for t in stats.tasks} for c in stats.conditions
     }
-    controls = stats.get("controls", [])
-    hyperparameters = {c: _hyperparameter_rows(claim, c, budget) for c in stats["conditions"]}
+    hyperparameters = {c: _hyperparameter_rows(claim, c, budget) for c in stats.conditions}
     return {
         "claim": claim, "stats": stats, "provenance": provenance, "figures": figures, "measured": _measured(stats),
         "paper_headline": _first_sentence(claim.paper_result.summary), "found": _found(stats),
         "budget_summary": _budget_summary(stats, used.seeds, claim.budgets.paper.seeds),
-        "controls_passed": sum(1 for k in controls if k["passed"]), "settled_by": _settled_by(stats),
+        "controls_passed": sum(1 for k in stats.controls if k.passed), "settled_by": _settled_by(stats),
         "set_hyperparameters": {c: [r for r in rows if r["origin"] != "default"]
                                 for c, rows in hyperparameters.items()},
         "deviations": deviations, "per_task": per_task, "budget": used, "paper_budget": claim.budgets.paper,
@@ -149,28 +160,28 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
     }
 
 
-def _t_mean(stats: dict[str, Any], scalar: str, condition: str, task: str) -> str:
+def _t_mean(stats: StatsFile, scalar: str, condition: str, task: str) -> str:
     """`mean_t.<scalar>.<condition>.<task>` as 'point [low, high]', or an en dash where it was not computed."""
-    values = {f: stats["statistics"].get(f"mean_t.{scalar}.{condition}.{task}.{f}") for f in ("point", "ci_low", "ci_high")}
-    return "–" if None in values.values() else interval(values)
+    value = _statistic_interval(stats, f"mean_t.{scalar}.{condition}.{task}")
+    return "–" if value is None else interval(value)
 
 
-def _model_learning_table(stats: dict[str, Any]) -> dict[str, Any] | None:
+def _model_learning_table(stats: StatsFile) -> dict[str, Any] | None:
     """Per width h: the true dynamics' value-aware error (the noise floor) and each arm's, per realizability; the
     unrealizable - realizable NLL gap of the MLE fits; the rollouts' mean |s| after steps 1, 20 and 200. Means over
     seeds with Student-t 95% intervals. The environment depends on (seed, h) only, so its columns are read once."""
-    if stats.get("kind") != "model_learning" or not stats.get("conditions"):
+    if stats.kind != "model_learning" or not stats.conditions:
         return None
-    conditions = list(stats["conditions"])
+    conditions = list(stats.conditions)
     first = conditions[0]
     columns = ["h"]
     for realizability in ("realizable", "unrealizable"):
-        columns += [f"{realizability}: true (floor)"] + [f"{realizability}: {stats['conditions'][c]['label']}"
+        columns += [f"{realizability}: true (floor)"] + [f"{realizability}: {stats.conditions[c].label}"
                                                          for c in conditions]
     columns += ["NLL gap (MLE fits)" if "mle" in conditions else f"NLL gap ({first})",
                 "mean |s| step 1", "mean |s| step 20", "mean |s| step 200"]
     rows = []
-    for task in sorted(stats["tasks"], key=lambda t: int(t.rsplit("h", 1)[-1])):
+    for task in sorted(stats.tasks, key=lambda t: int(t.rsplit("h", 1)[-1])):
         row = [task.rsplit("h", 1)[-1]]
         for realizability in ("realizable", "unrealizable"):
             row.append(_t_mean(stats, "value_aware_error_true", first, task))
@@ -211,8 +222,7 @@ def render_report(claims: list[Claim], budget: str, results: Path | str, output:
                       undefined=StrictUndefined, trim_blocks=True, lstrip_blocks=True)
     css = (Path(__file__).parent / "style.css").read_text(encoding="utf-8")
     env.filters["num"] = number
-    builtin = sorted({k["rationale"] for c in contexts for k in c["stats"].get("controls", [])
-                      if k["rationale"].startswith("built in")})
+    builtin = sorted({k.rationale for c in contexts for k in c["stats"].controls if k.rationale.startswith("built in")})
     html = env.get_template("index.html.j2").render(claims=contexts, budget=budget, css=css, interval=interval,
                                                     bench=_bench(results), builtin_rationales=builtin)
     html_path, pdf_path = output / HTML_FILE, output / PDF_FILE

@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
 
 # .common first: it selects the Agg backend before any module of the package imports pyplot.
 from .common import INDEX_FILE, Figure, FigureFunction, scalar_intervals
@@ -17,6 +16,7 @@ from .model_learning import (data_run_curves, model_diagnostics, nll_gap_by_widt
 from .rl import (goal_shares, goal_trajectories, heading_polar, interval_estimates, learning_curves,
                  performance_profile, pretrained_then_arms, probability_of_improvement, sample_efficiency)
 from .tabular import tabular_bounds
+from harness.stats_file import StatsFile
 
 FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
     "rl": [learning_curves, sample_efficiency, interval_estimates, probability_of_improvement, performance_profile,
@@ -30,10 +30,10 @@ FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
 }
 
 
-def draw_claim_figures(stats: dict[str, Any], folder: Path) -> list[Figure]:
+def draw_claim_figures(stats: StatsFile, folder: Path) -> list[Figure]:
     """Draw every figure the claim's kind has and write `index.json` (names and captions, in order)."""
     folder.mkdir(parents=True, exist_ok=True)
-    figures = [f for draw in FIGURES_BY_KIND[stats["kind"]] if (f := draw(stats, folder)) is not None]
+    figures = [f for draw in FIGURES_BY_KIND[stats.kind] if (f := draw(stats, folder)) is not None]
     (folder / INDEX_FILE).write_text(json.dumps([asdict(f) for f in figures], indent=2) + "\n", encoding="utf-8")
     return figures
 

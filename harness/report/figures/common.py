@@ -15,6 +15,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import seaborn as sns  # noqa: E402
 
+from harness.stats import Interval  # noqa: E402
+from harness.stats_file import StatsFile, TableRow  # noqa: E402
+
 INDEX_FILE = "index.json"
 # Fixed metadata keeps a figure's bytes a function of its data (no software version, no date).
 _METADATA = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None}}
@@ -27,15 +30,15 @@ class Figure:
     caption: str
 
 
-FigureFunction = Callable[[dict[str, Any], Path], Optional[Figure]]
+FigureFunction = Callable[[StatsFile, Path], Optional[Figure]]
 
 
 def _palette(conditions: list[str]) -> dict[str, Any]:
     return dict(zip(conditions, sns.color_palette("colorblind", len(conditions))))
 
 
-def _label(stats: dict[str, Any], condition: str) -> str:
-    return stats["conditions"][condition]["label"]
+def _label(stats: StatsFile, condition: str) -> str:
+    return stats.conditions[condition].label
 
 
 def _save(fig: plt.Figure, folder: Path, name: str, caption: str) -> Figure:
@@ -56,7 +59,20 @@ def _steps_axis(ax: plt.Axes) -> None:
     ax.set_xlabel("environment steps")
 
 
-INTERVAL_KEYS = ("point", "ci_low", "ci_high")
+def _cell_interval(row: TableRow, column: str) -> Interval:
+    """A value column of a table pooled over seeds (`summary: grouped`): its mean with a CI."""
+    value = row[column]
+    if not isinstance(value, Interval):
+        raise TypeError(f"table column {column!r} holds {value!r}, not an interval (is the table pooled over seeds?)")
+    return value
+
+
+def _cell_int(row: TableRow, column: str) -> int:
+    """A key column holding a whole number: text as the run's CSV wrote it, or the `seed` a per-seed table adds."""
+    value = row[column]
+    if isinstance(value, Interval):
+        raise TypeError(f"table column {column!r} holds an interval, not a key")
+    return int(value)
 
 
 def _band(ax: plt.Axes, x: list[Any], point: list[float], low: list[float], high: list[float], color: Any,
@@ -66,43 +82,43 @@ def _band(ax: plt.Axes, x: list[Any], point: list[float], low: list[float], high
     ax.fill_between(x, low, high, color=color, alpha=0.2, lw=0)
 
 
-def _ci_percent(stats: dict[str, Any]) -> int:
-    return int(round(stats["confidence"] * 100))
+def _ci_percent(stats: StatsFile) -> int:
+    return int(round(stats.confidence * 100))
 
 
-def _verdict_ci_percent(stats: dict[str, Any]) -> str:
+def _verdict_ci_percent(stats: StatsFile) -> str:
     """The confidence of the intervals rules read (Student-t, P(improvement)), e.g. "95" or "98.3"."""
-    return f"{100 * stats.get('verdict_confidence', stats['confidence']):.3g}"
+    return f"{100 * stats.verdict_confidence:.3g}"
 
 
-def _score_axis(stats: dict[str, Any]) -> str:
-    return "normalized score" if stats["normalized"] else stats["metric"].replace("_", " ")
+def _score_axis(stats: StatsFile) -> str:
+    return "normalized score" if stats.normalized else stats.metric.replace("_", " ")
 
 
 # -- a figure several kinds draw ----------------------------------------------------------------------------
 
 
-def scalar_intervals(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+def scalar_intervals(stats: StatsFile, folder: Path) -> Optional[Figure]:
     """The claim's metric per condition and task, mean over seeds with CIs (non-RL kinds)."""
-    scalar = stats["scalars"].get(stats["metric"])
+    scalar = stats.scalars.get(stats.metric)
     if not scalar:
         return None
-    conditions = list(stats["conditions"])
+    conditions = list(stats.conditions)
     colors = _palette(conditions)
     tasks = [task for task in next(iter(scalar.values()))]
     fig, ax = plt.subplots(figsize=(1.6 * len(tasks) * len(conditions) / 2 + 3, 3.4), layout="constrained")
     for offset, c in enumerate(conditions):
         values = [scalar[c][t] for t in tasks]
         x = np.arange(len(tasks)) + (offset - (len(conditions) - 1) / 2) * 0.15
-        point = np.array([v["point"] for v in values])
-        ax.errorbar(x, point, yerr=[point - [v["ci_low"] for v in values], [v["ci_high"] for v in values] - point],
+        point = np.array([v.point for v in values])
+        ax.errorbar(x, point, yerr=[point - [v.ci_low for v in values], [v.ci_high for v in values] - point],
                     fmt="o", color=colors[c], label=_label(stats, c), capsize=3)
     ax.set_xticks(np.arange(len(tasks)))
     ax.set_xticklabels(tasks, fontsize=8)
-    ax.set_ylabel(stats["metric"].replace("_", " "))
+    ax.set_ylabel(stats.metric.replace("_", " "))
     ax.set_yscale("symlog", linthresh=1)
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     return _save(fig, folder, "metric_by_task",
-                 f"{stats['metric'].replace('_', ' ')} per condition and task: mean over seeds with "
+                 f"{stats.metric.replace('_', ' ')} per condition and task: mean over seeds with "
                  f"{_ci_percent(stats)}% bootstrap CIs (symmetric-log axis).")

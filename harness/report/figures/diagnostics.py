@@ -3,34 +3,36 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Optional
+from typing import Optional
 
 # .common first: it selects the Agg backend before pyplot is imported.
 from .common import Figure, _palette, _save, _steps_axis
 import matplotlib.pyplot as plt
 
 from harness.diagnostics import VALUES
+from harness.stats_file import StatsFile
 
 TITLES = {"critic_loss": "critic loss", "actor_loss": "actor loss", "alpha": "temperature α",
           "entropy": "policy entropy (nats)", "mean_q": "mean Q(s, a)"}
 POSITIVE = {"critic_loss", "alpha"}  # drawn on a log axis: they span decades while training
 
 
-def _condition_label(stats: dict[str, Any], condition: str) -> str:
-    if condition in stats["conditions"]:
-        return stats["conditions"][condition]["label"]
-    data = stats.get("data_condition") or {}
-    return data.get("label", condition) if data.get("name") == condition else condition
+def _condition_label(stats: StatsFile, condition: str) -> str:
+    if condition in stats.conditions:
+        return stats.conditions[condition].label
+    data = stats.data_condition
+    return data.label if data is not None and data.name == condition else condition
 
 
-def training_diagnostics(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    pooled = stats.get("training_diagnostics")
-    if not pooled:
+def training_diagnostics(stats: StatsFile, folder: Path) -> Optional[Figure]:
+    pooled = stats.training_diagnostics
+    if pooled is None:
         return None
-    by_condition = pooled["by_condition"]
+    by_condition = pooled.by_condition
     conditions = list(by_condition)
     tasks = sorted({task for by_task in by_condition.values() for task in by_task})
-    names = [n for n in VALUES if any(n in entry for by_task in by_condition.values() for entry in by_task.values())]
+    names = [n for n in VALUES if any(getattr(entry, n) is not None for by_task in by_condition.values()
+                                      for entry in by_task.values())]
     colors = _palette(conditions)
     fig, axes = plt.subplots(len(tasks), len(names), figsize=(2.5 * len(names), 1.9 * len(tasks) + 0.6),
                              squeeze=False, layout="constrained")
@@ -38,8 +40,10 @@ def training_diagnostics(stats: dict[str, Any], folder: Path) -> Optional[Figure
         for ax, name in zip(row, names):
             for condition in conditions:
                 entry = by_condition[condition].get(task)
-                for k, series in enumerate((entry or {}).get(name, [])):
-                    ax.plot(entry["steps"], [float("nan") if v is None else v for v in series], lw=0.9,
+                if entry is None:
+                    continue
+                for k, series in enumerate(getattr(entry, name) or []):
+                    ax.plot(entry.steps, [float("nan") if v is None else v for v in series], lw=0.9,
                             alpha=0.75, color=colors[condition],
                             label=_condition_label(stats, condition) if k == 0 else None)
             if name in POSITIVE and ax.has_data() and all(y > 0 for line in ax.get_lines() for y in line.get_ydata()
@@ -55,6 +59,6 @@ def training_diagnostics(stats: dict[str, Any], folder: Path) -> Optional[Figure
     caption = ("Training diagnostics at each evaluation: the mean over the gradient updates since the previous "
                "one, one line per seed. Entropy is the batch estimate −E[log π(a|s)]; SB3 reports no entropy or "
                "Q, and its losses are its last update phase's.")
-    if pooled["diverged"]:
-        caption += " Diverged: " + "; ".join(pooled["diverged"]) + "."
+    if pooled.diverged:
+        caption += " Diverged: " + "; ".join(pooled.diverged) + "."
     return _save(fig, folder, "training_diagnostics", caption)

@@ -4,29 +4,38 @@ and SVGD's four estimators side by side."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Optional
+from typing import Optional
 
 # .common first: it selects the Agg backend before pyplot is imported.
-from .common import Figure, _band, _ci_percent, _label, _palette, _save
+from .common import Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save
 import matplotlib.pyplot as plt
 import matplotlib.ticker
 import numpy as np
 import seaborn as sns
 
+from harness.stats_file import StatsFile, TableRow
+
 
 # -- entropy estimation --------------------------------------------------------------------------------------
 
 
-def _headline_rows(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def _headline_rows(rows: list[TableRow]) -> list[TableRow]:
     """The rows of each run's headline estimator (the one behind its scalars)."""
-    return [r for r in rows if r["headline"]["point"] > 0.5]
+    return [r for r in rows if _cell_interval(r, "headline").point > 0.5]
 
 
-def entropy_estimates(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    tables = stats.get("tables", {}).get("entropy")
+def _points(rows: list[TableRow], column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(point, ci_low, ci_high) of a pooled table's value column, row by row."""
+    cells = [_cell_interval(r, column) for r in rows]
+    return (np.array([c.point for c in cells]), np.array([c.ci_low for c in cells]),
+            np.array([c.ci_high for c in cells]))
+
+
+def entropy_estimates(stats: StatsFile, folder: Path) -> Optional[Figure]:
+    tables = stats.tables.get("entropy")
     if not tables:
         return None
-    conditions = list(stats["conditions"])
+    conditions = list(stats.conditions)
     colors = _palette(conditions)
     studies = list(tables)
     fig, axes = plt.subplots(len(studies), 1, figsize=(11, 3.1 * len(studies)), squeeze=False, layout="constrained")
@@ -36,13 +45,11 @@ def entropy_estimates(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
             rows = _headline_rows(tables[study][c])
             settings = [r["setting"] for r in rows]
             x = np.arange(len(rows)) + (offset - (len(conditions) - 1) / 2) * 0.12
-            point = np.array([r["estimate"]["point"] for r in rows])
-            low = np.array([r["estimate"]["ci_low"] for r in rows])
-            high = np.array([r["estimate"]["ci_high"] for r in rows])
+            point, low, high = _points(rows, "estimate")
             ax.errorbar(x, point, yerr=[point - low, high - point], fmt="o", ms=4, color=colors[c],
                         label=_label(stats, c), capsize=2)
         truth_rows = _headline_rows(tables[study][conditions[0]])
-        ax.scatter(np.arange(len(truth_rows)), [r["truth"]["point"] for r in truth_rows], marker="_", s=600,
+        ax.scatter(np.arange(len(truth_rows)), _points(truth_rows, "truth")[0], marker="_", s=600,
                    color="black", label="ground truth", zorder=3)
         assert settings is not None  # conditions[0] exists (just above): the loop set it
         ax.set_xticks(np.arange(len(settings)))
@@ -61,13 +68,13 @@ def entropy_estimates(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                  "ground truth (black); symmetric-log axis.")
 
 
-def entropy_by_step(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+def entropy_by_step(stats: StatsFile, folder: Path) -> Optional[Figure]:
     """Per start: each sampler's estimate at every step of a continued trajectory (top) and how far its
     particles moved in that step (bottom, log scale)."""
-    tables = stats.get("tables", {}).get("entropy_steps")
+    tables = stats.tables.get("entropy_steps")
     if not tables:
         return None
-    conditions = list(stats["conditions"])
+    conditions = list(stats.conditions)
     colors = _palette(conditions)
     study = next(iter(tables))
     settings = list(dict.fromkeys(r["setting"] for r in tables[study][conditions[0]]))
@@ -77,11 +84,12 @@ def entropy_by_step(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
         top, bottom = axes[0, column], axes[1, column]
         for c in conditions:
             rows = [r for r in tables[study][c] if r["setting"] == setting]
-            steps = [int(r["step"]) for r in rows]
+            steps = [_cell_int(r, "step") for r in rows]
             for ax, value in ((top, "estimate"), (bottom, "movement")):
-                _band(ax, steps, [r[value]["point"] for r in rows], [r[value]["ci_low"] for r in rows],
-                      [r[value]["ci_high"] for r in rows], colors[c], _label(stats, c))
-        top.axhline(rows[0]["truth"]["point"], color="black", linestyle="--", linewidth=1, label="ground truth")
+                point, low, high = _points(rows, value)
+                _band(ax, steps, point.tolist(), low.tolist(), high.tolist(), colors[c], _label(stats, c))
+        truth = _cell_interval(rows[0], "truth").point
+        top.axhline(truth, color="black", linestyle="--", linewidth=1, label="ground truth")
         top.set_title(f"{study}: {setting}")
         top.set_ylabel("entropy estimate (nats)")
         top.set_yscale("symlog", linthresh=10)
@@ -102,9 +110,9 @@ def entropy_by_step(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                  "particles have stopped moving is no longer tracking their distribution.")
 
 
-def svgd_estimators(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    tables = stats.get("tables", {}).get("entropy")
-    svgd = [c for c, info in stats["conditions"].items() if info["algorithm"] == "svgd_sampler"]
+def svgd_estimators(stats: StatsFile, folder: Path) -> Optional[Figure]:
+    tables = stats.tables.get("entropy")
+    svgd = [c for c, info in stats.conditions.items() if info.algorithm == "svgd_sampler"]
     if not tables or not svgd:
         return None
     condition = svgd[0]
@@ -118,12 +126,10 @@ def svgd_estimators(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
         for offset, estimator in enumerate(estimators):
             chosen = [next(r for r in rows if r["setting"] == s and r["estimator"] == estimator) for s in settings]
             x = np.arange(len(settings)) + (offset - 1.5) * 0.15
-            point = np.array([r["estimate"]["point"] for r in chosen])
-            low = np.array([r["estimate"]["ci_low"] for r in chosen])
-            high = np.array([r["estimate"]["ci_high"] for r in chosen])
+            point, low, high = _points(chosen, "estimate")
             ax.errorbar(x, point, yerr=[point - low, high - point], fmt="o", ms=4, color=colors[estimator],
                         label=estimator, capsize=2)
-        truth = [next(r for r in rows if r["setting"] == s)["truth"]["point"] for s in settings]
+        truth = [_cell_interval(next(r for r in rows if r["setting"] == s), "truth").point for s in settings]
         ax.scatter(np.arange(len(settings)), truth, marker="_", s=600, color="black", label="ground truth", zorder=3)
         assert settings is not None  # conditions[0] exists (just above): the loop set it
         ax.set_xticks(np.arange(len(settings)))

@@ -7,10 +7,13 @@ from pathlib import Path
 from typing import Any, Optional
 
 # .common first: it selects the Agg backend before pyplot is imported.
-from .common import (INTERVAL_KEYS, Figure, _band, _ci_percent, _label, _palette, _save, _steps_axis,
+from .common import (Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save, _steps_axis,
                      _verdict_ci_percent)
 import matplotlib.pyplot as plt
 import numpy as np
+
+from harness.stats import Interval
+from harness.stats_file import StatsFile
 
 
 # -- model learning (VAML) --------------------------------------------------------------------------------
@@ -21,14 +24,14 @@ def _width_of_slug(slug: str) -> int:
     return int(slug.rsplit("-h", 1)[1])
 
 
-def _by_width(values: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _by_width(values: dict[str, Interval]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(widths, point, ci_low, ci_high) of one condition's per-task intervals, sorted by width."""
     slugs = sorted(values, key=_width_of_slug)
-    return (np.array([_width_of_slug(s) for s in slugs]), np.array([values[s]["point"] for s in slugs]),
-            np.array([values[s]["ci_low"] for s in slugs]), np.array([values[s]["ci_high"] for s in slugs]))
+    return (np.array([_width_of_slug(s) for s in slugs]), np.array([values[s].point for s in slugs]),
+            np.array([values[s].ci_low for s in slugs]), np.array([values[s].ci_high for s in slugs]))
 
 
-def _width_errorbars(ax: plt.Axes, values: dict[str, Any], color: Any, label: str, linestyle: str = "-",
+def _width_errorbars(ax: plt.Axes, values: dict[str, Interval], color: Any, label: str, linestyle: str = "-",
                      shift: float = 0.0) -> None:
     """One condition's per-width intervals as error bars; `shift` moves them sideways (x is log2)."""
     widths, point, low, high = _by_width(values)
@@ -42,25 +45,25 @@ def _width_axis(ax: plt.Axes) -> None:
     ax.grid(alpha=0.3)
 
 
-def _width_lines(ax: plt.Axes, stats: dict[str, Any], scalar: str, colors: dict[str, Any]) -> None:
-    for offset, c in enumerate(stats["conditions"]):
+def _width_lines(ax: plt.Axes, stats: StatsFile, scalar: str, colors: dict[str, Any]) -> None:
+    for offset, c in enumerate(stats.conditions):
         # Conditions side by side at each width, so overlapping bars stay readable.
-        _width_errorbars(ax, stats["scalars"][scalar][c], colors[c], _label(stats, c),
-                         shift=(offset - (len(stats["conditions"]) - 1) / 2) * 0.06)
+        _width_errorbars(ax, stats.scalars[scalar][c], colors[c], _label(stats, c),
+                         shift=(offset - (len(stats.conditions) - 1) / 2) * 0.06)
     _width_axis(ax)
 
 
-def value_aware_error_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    scalars = stats.get("scalars", {})
+def value_aware_error_by_width(stats: StatsFile, folder: Path) -> Optional[Figure]:
+    scalars = stats.scalars
     names = ["value_aware_error_realizable", "value_aware_error_unrealizable"]
     if not all(n in scalars for n in names):
         return None
-    colors = _palette(list(stats["conditions"]))
+    colors = _palette(list(stats.conditions))
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.6), sharey=True, squeeze=False, layout="constrained")
     for ax, name, title in zip(axes[0], names, ("realizable", "unrealizable")):
         _width_lines(ax, stats, name, colors)
         if "value_aware_error_true" in scalars:
-            first = next(iter(stats["conditions"]))
+            first = next(iter(stats.conditions))
             widths, point, _, _ = _by_width(scalars["value_aware_error_true"][first])
             ax.plot(widths, point, color="black", ls=":", marker="x", lw=1.2, label="true dynamics (noise floor)")
         ax.set_title(title)
@@ -75,11 +78,11 @@ def value_aware_error_by_width(stats: dict[str, Any], folder: Path) -> Optional[
                  "except by chance.")
 
 
-def nll_gap_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    scalars = stats.get("scalars", {})
+def nll_gap_by_width(stats: StatsFile, folder: Path) -> Optional[Figure]:
+    scalars = stats.scalars
     if not all(n in scalars for n in ("nll_realizable", "nll_unrealizable")):
         return None
-    conditions = list(stats["conditions"])
+    conditions = list(stats.conditions)
     colors = _palette(conditions)
     fig, axes = plt.subplots(1, len(conditions), figsize=(3.6 * len(conditions), 3.4), sharey=True, squeeze=False,
                              layout="constrained")
@@ -101,17 +104,17 @@ def nll_gap_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                  "dynamics' NLL.")
 
 
-def predicted_std_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    scalars = stats.get("scalars", {})
+def predicted_std_by_width(stats: StatsFile, folder: Path) -> Optional[Figure]:
+    scalars = stats.scalars
     names = ["mean_std_realizable", "mean_std_unrealizable"]
     if not all(n in scalars for n in names):
         return None
-    colors = _palette(list(stats["conditions"]))
+    colors = _palette(list(stats.conditions))
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.4), sharey=True, squeeze=False, layout="constrained")
     for ax, name, title in zip(axes[0], names, ("realizable", "unrealizable")):
         _width_lines(ax, stats, name, colors)
         if "mean_std_true" in scalars:
-            widths, point, _, _ = _by_width(scalars["mean_std_true"][next(iter(stats["conditions"]))])
+            widths, point, _, _ = _by_width(scalars["mean_std_true"][next(iter(stats.conditions))])
             ax.plot(widths, point, color="black", ls=":", marker="x", lw=1.2, label="true dynamics")
         ax.set_yscale("log")
         ax.set_title(title)
@@ -125,15 +128,15 @@ def predicted_std_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figu
                  "c sum w^2 sigma^2 / K for a locally linear value function.")
 
 
-def paired_differences_by_width(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+def paired_differences_by_width(stats: StatsFile, folder: Path) -> Optional[Figure]:
     """Each arm's paired per-seed log ratio to MLE in test value-aware error, per width and realizability: what
     the verdict rules read."""
-    family = stats.get("paired", {}).get("paired_log_ratio", {})
+    family = stats.paired.get("paired_log_ratio", {})
     names = ["value_aware_error_realizable", "value_aware_error_unrealizable"]
     if not all(n in family for n in names):
         return None
     pairs = sorted(family[names[0]])
-    colors = _palette(list(stats["conditions"]))
+    colors = _palette(list(stats.conditions))
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.4), sharey=True, squeeze=False, layout="constrained")
     for ax, name, title in zip(axes[0], names, ("realizable", "unrealizable")):
         for offset, pair in enumerate(pairs):
@@ -157,14 +160,14 @@ def paired_differences_by_width(stats: dict[str, Any], folder: Path) -> Optional
 # -- models fit on training runs' snapshots (VAML Sec. 5.2) ---------------------------------------------------
 
 
-def _per_step_table(stats: dict[str, Any], folder: Path, table: str, panels: tuple[tuple[str, str, str], ...],
+def _per_step_table(stats: StatsFile, folder: Path, table: str, panels: tuple[tuple[str, str, str], ...],
                     name: str, caption: str) -> Optional[Figure]:
     """A per-run table keyed by env step, pooled over seeds: one row of panels per value column (its label and
     y scale), one column per task, a line with its CI band per condition."""
-    tables = stats.get("tables", {}).get(table)
+    tables = stats.tables.get(table)
     if not tables:
         return None
-    tasks, conditions = list(tables), list(stats["conditions"])
+    tasks, conditions = list(tables), list(stats.conditions)
     colors = _palette(conditions)
     fig, axes = plt.subplots(len(panels), len(tasks), figsize=(4.4 * len(tasks), 2.8 * len(panels)),
                              squeeze=False, layout="constrained", sharex="col")
@@ -174,8 +177,10 @@ def _per_step_table(stats: dict[str, Any], folder: Path, table: str, panels: tup
             for c in conditions:
                 rows = tables[task].get(c)
                 if rows:
-                    steps = [int(r["step"]) for r in rows]
-                    point, low, high = ([r[value][k] for r in rows] for k in INTERVAL_KEYS)
+                    steps = [_cell_int(r, "step") for r in rows]
+                    cells = [_cell_interval(r, value) for r in rows]
+                    point, low, high = ([c.point for c in cells], [c.ci_low for c in cells],
+                                        [c.ci_high for c in cells])
                     _band(ax, steps, point, low, high, colors[c], _label(stats, c),
                           marker="o" if len(rows) < 10 else None)
             if scale == "symlog":
@@ -192,7 +197,7 @@ def _per_step_table(stats: dict[str, Any], folder: Path, table: str, panels: tup
     return _save(fig, folder, name, caption)
 
 
-def snapshot_fits(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+def snapshot_fits(stats: StatsFile, folder: Path) -> Optional[Figure]:
     return _per_step_table(
         stats, folder, "snapshot_fit",
         (("value_aware_error", "test value-aware error", "log"), ("nll", "test NLL (nats, symmetric log)", "symlog"),
@@ -204,28 +209,28 @@ def snapshot_fits(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     )
 
 
-def data_run_curves(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    data = stats.get("data_condition")
-    if not data:
+def data_run_curves(stats: StatsFile, folder: Path) -> Optional[Figure]:
+    data = stats.data_condition
+    if data is None:
         return None
-    tasks = list(data["curves"])
+    tasks = list(data.curves)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.2), squeeze=False, layout="constrained")
     for ax, task in zip(axes[0], tasks):
-        curve = data["curves"][task]
-        _band(ax, curve["steps"], curve["iqm"], curve["ci_low"], curve["ci_high"], "#444444", data["label"])
+        curve = data.curves[task]
+        _band(ax, curve.steps, curve.iqm, curve.ci_low, curve.ci_high, "#444444", data.label)
         ax.set_title(task)
         _steps_axis(ax)
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("evaluation return")
     return _save(fig, folder, "data_run_curves",
-                 f"The training runs whose snapshots the models are fit on ({data['label']}): evaluation return, "
+                 f"The training runs whose snapshots the models are fit on ({data.label}): evaluation return, "
                  f"IQM over seeds with {_ci_percent(stats)}% CIs (the report's Fig. 4).")
 
 
 # -- Model-based actor-critic -------------------------------------------------------------------------------
 
 
-def model_diagnostics(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+def model_diagnostics(stats: StatsFile, folder: Path) -> Optional[Figure]:
     """The VAML report's Fig. 3 (model panels): held-out value-aware error and NLL at each refit, per condition."""
     return _per_step_table(
         stats, folder, "model_fits",

@@ -4,35 +4,37 @@ performance profiles, multi-goal trajectories and shares, and the latent-space-p
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Optional
+from typing import Optional
 
 # .common first: it selects the Agg backend before pyplot is imported.
-from .common import (Figure, _band, _ci_percent, _label, _palette, _save, _score_axis, _steps_axis,
-                     _verdict_ci_percent)
+from .common import (Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save, _score_axis,
+                     _steps_axis, _verdict_ci_percent)
 import matplotlib.pyplot as plt
 import numpy as np
 
 from harness.report.numbers import interval
+from harness.stats_file import DataCondition, StatsFile
 
 
-def _return_curves(stats: dict[str, Any], folder: Path, name: str, caption: str,
-                   pretraining: Optional[dict[str, Any]] = None) -> Figure:
+def _return_curves(stats: StatsFile, folder: Path, name: str, caption: str,
+                   pretraining: Optional[DataCondition] = None) -> Figure:
     """Evaluation return per task and condition; with `pretraining` (the data condition's curves) drawn first
     and every arm that builds on it shifted to start where it ended (an unaided arm starts at 0)."""
-    tasks, conditions = stats["tasks"], list(stats["conditions"])
+    tasks, conditions = stats.tasks, list(stats.conditions)
+    assert stats.curves is not None  # the callers draw only claims whose agents train
     colors = _palette(conditions)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.4 * len(tasks), 3.4), squeeze=False, layout="constrained")
     for ax, task in zip(axes[0], tasks):
         offset = 0
         if pretraining is not None:
-            pre = pretraining["curves"][task]
-            _band(ax, pre["steps"], pre["iqm"], pre["ci_low"], pre["ci_high"], "#444444", pretraining["label"])
-            offset = pre["steps"][-1]
+            pre = pretraining.curves[task]
+            _band(ax, pre.steps, pre.iqm, pre.ci_low, pre.ci_high, "#444444", pretraining.label)
+            offset = pre.steps[-1]
             ax.axvline(offset, color="#444444", lw=0.8, ls=":")
         for c in conditions:
-            curve = stats["curves"][c][task]
-            shift = offset if pretraining is None or c in pretraining.get("readers", conditions) else 0
-            _band(ax, [shift + s for s in curve["steps"]], curve["iqm"], curve["ci_low"], curve["ci_high"],
+            curve = stats.curves[c][task]
+            shift = offset if pretraining is None or c in pretraining.readers else 0
+            _band(ax, [shift + s for s in curve.steps], curve.iqm, curve.ci_low, curve.ci_high,
                   colors[c], _label(stats, c))
         ax.set_title(task)
         _steps_axis(ax)
@@ -42,21 +44,21 @@ def _return_curves(stats: dict[str, Any], folder: Path, name: str, caption: str,
     return _save(fig, folder, name, caption)
 
 
-def learning_curves(stats: dict[str, Any], folder: Path) -> Figure:
+def learning_curves(stats: StatsFile, folder: Path) -> Figure:
     return _return_curves(stats, folder, "learning_curves", "Evaluation return per task: IQM over seeds with "
                           f"{_ci_percent(stats)}% stratified bootstrap CIs.")
 
 
-def sample_efficiency(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    curves = stats.get("sample_efficiency")
-    if not curves or len(stats["tasks"]) < 2:
+def sample_efficiency(stats: StatsFile, folder: Path) -> Optional[Figure]:
+    curves = stats.sample_efficiency
+    if not curves or len(stats.tasks) < 2:
         return None
-    conditions = list(stats["conditions"])
+    conditions = list(stats.conditions)
     colors = _palette(conditions)
     fig, ax = plt.subplots(figsize=(5.2, 3.4), layout="constrained")
     for c in conditions:
         curve = curves[c]
-        _band(ax, curve["steps"], curve["iqm"], curve["ci_low"], curve["ci_high"], colors[c], _label(stats, c))
+        _band(ax, curve.steps, curve.iqm, curve.ci_low, curve.ci_high, colors[c], _label(stats, c))
     _steps_axis(ax)
     ax.set_ylabel(f"IQM {_score_axis(stats)}")
     ax.grid(alpha=0.3)
@@ -65,19 +67,19 @@ def sample_efficiency(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                  f"Sample efficiency: IQM over all runs and tasks at each evaluation, {_ci_percent(stats)}% CIs.")
 
 
-def interval_estimates(stats: dict[str, Any], folder: Path) -> Figure:
-    conditions = list(stats["conditions"])
+def interval_estimates(stats: StatsFile, folder: Path) -> Figure:
+    conditions = list(stats.conditions)
     colors = _palette(conditions)
-    names = [n for n in ("iqm", "mean", "median", "optimality_gap") if n in stats["aggregates"][conditions[0]]]
+    names = [n for n in ("iqm", "mean", "median", "optimality_gap") if n in stats.aggregates[conditions[0]]]
     titles = {"iqm": "IQM", "mean": "Mean", "median": "Median", "optimality_gap": "Optimality gap"}
     fig, axes = plt.subplots(1, len(names), figsize=(3.2 * len(names), 0.45 * len(conditions) + 1.5),
                              squeeze=False, layout="constrained")
     for ax, name in zip(axes[0], names):
         for row, c in enumerate(conditions):
-            interval = stats["aggregates"][c][name]
-            ax.plot([interval["ci_low"], interval["ci_high"]], [row, row], color=colors[c], lw=6, alpha=0.6,
+            estimate = stats.aggregates[c][name]
+            ax.plot([estimate.ci_low, estimate.ci_high], [row, row], color=colors[c], lw=6, alpha=0.6,
                     solid_capstyle="butt")
-            ax.plot([interval["point"]], [row], marker="|", color="black", ms=14)
+            ax.plot([estimate.point], [row], marker="|", color="black", ms=14)
         ax.set_yticks(range(len(conditions)))
         ax.set_ylim(-0.6, len(conditions) - 0.4)
         ax.set_yticklabels([_label(stats, c) for c in conditions] if name == names[0] else [""] * len(conditions))
@@ -89,23 +91,23 @@ def interval_estimates(stats: dict[str, Any], folder: Path) -> Figure:
                  "stratified bootstrap CI (bar).")
 
 
-def probability_of_improvement(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    comparisons = stats.get("comparisons") or []
+def probability_of_improvement(stats: StatsFile, folder: Path) -> Optional[Figure]:
+    comparisons = stats.comparisons
     if not comparisons:
         return None
     fig, ax = plt.subplots(figsize=(6.4, 0.5 * len(comparisons) + 1.3), layout="constrained")
     for row, pair in enumerate(comparisons):
-        poi = pair["probability_of_improvement"]
-        ax.plot([poi["ci_low"], poi["ci_high"]], [row, row], color="#4c72b0", lw=6, alpha=0.6, solid_capstyle="butt")
+        poi = pair.probability_of_improvement
+        ax.plot([poi.ci_low, poi.ci_high], [row, row], color="#4c72b0", lw=6, alpha=0.6, solid_capstyle="butt")
         # A dot, not a tick: at P = 0 or 1 with a zero-width interval the bar vanishes and a tick sits on the frame.
-        ax.plot([poi["point"]], [row], marker="o", color="black", ms=5, clip_on=False, zorder=3)
+        ax.plot([poi.point], [row], marker="o", color="black", ms=5, clip_on=False, zorder=3)
         ax.annotate(interval(poi), (1.02, row), xycoords=("axes fraction", "data"), va="center", fontsize=7.5,
                     annotation_clip=False)
     ax.axvline(0.5, color="gray", ls="--", lw=1)
     ax.set_xlim(-0.02, 1.02)
     ax.set_ylim(-0.6, len(comparisons) - 0.4)
     ax.set_yticks(range(len(comparisons)))
-    ax.set_yticklabels([f"P({_label(stats, p['x'])} > {_label(stats, p['y'])})" for p in comparisons])
+    ax.set_yticklabels([f"P({_label(stats, p.x)} > {_label(stats, p.y)})" for p in comparisons])
     ax.set_xlabel("probability of improvement")
     ax.grid(axis="x", alpha=0.3)
     return _save(fig, folder, "probability_of_improvement",
@@ -113,15 +115,16 @@ def probability_of_improvement(stats: dict[str, Any], folder: Path) -> Optional[
                  f"{_verdict_ci_percent(stats)}% CIs; 0.5 (dashed) means no difference.")
 
 
-def performance_profile(stats: dict[str, Any], folder: Path) -> Figure:
-    profile = stats["performance_profile"]
-    conditions = list(stats["conditions"])
+def performance_profile(stats: StatsFile, folder: Path) -> Figure:
+    profile = stats.performance_profile
+    assert profile is not None  # drawn only for claims whose agents train
+    conditions = list(stats.conditions)
     colors = _palette(conditions)
     fig, ax = plt.subplots(figsize=(5.2, 3.4), layout="constrained")
     for c in conditions:
-        curve = profile["conditions"][c]
-        ax.plot(profile["taus"], curve["fraction"], color=colors[c], label=_label(stats, c), lw=1.8)
-        ax.fill_between(profile["taus"], curve["ci_low"], curve["ci_high"], color=colors[c], alpha=0.2, lw=0)
+        curve = profile.conditions[c]
+        ax.plot(profile.taus, curve.fraction, color=colors[c], label=_label(stats, c), lw=1.8)
+        ax.fill_between(profile.taus, curve.ci_low, curve.ci_high, color=colors[c], alpha=0.2, lw=0)
     ax.set_xlabel(f"{_score_axis(stats)} τ")
     ax.set_ylabel("fraction of runs with score > τ")
     ax.set_ylim(-0.02, 1.02)
@@ -134,13 +137,13 @@ def performance_profile(stats: dict[str, Any], folder: Path) -> Figure:
 # -- Multi-goal ------------------------------------------------------------------------------------------
 
 
-def goal_trajectories(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    tables = stats.get("tables", {}).get("trajectories")
+def goal_trajectories(stats: StatsFile, folder: Path) -> Optional[Figure]:
+    tables = stats.tables.get("trajectories")
     if not tables:
         return None
     from harness.envs.multigoal import BOUND, GOALS
 
-    tasks, conditions = list(tables), list(stats["conditions"])
+    tasks, conditions = list(tables), list(stats.conditions)
     goals_by_task = {t: GOALS["asymmetric" if "asymmetric" in t else "symmetric"] for t in tasks}
     fig, axes = plt.subplots(len(tasks), len(conditions), figsize=(3.4 * len(conditions), 3.4 * len(tasks)),
                              squeeze=False, layout="constrained")
@@ -153,8 +156,8 @@ def goal_trajectories(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
             ax = axes[row][col]
             ax.contour(xx, yy, cost, levels=12, cmap="Greys", linewidths=0.6)
             points = tables[task][c]
-            for episode in sorted({p["episode"] for p in points}, key=int):
-                path = [p for p in points if p["episode"] == episode]
+            for episode in sorted({str(p["episode"]) for p in points}, key=int):
+                path = [p for p in points if str(p["episode"]) == episode]
                 ax.plot([p["x"] for p in path], [p["y"] for p in path], lw=0.8, color="#1f77b4", alpha=0.7)
             ax.scatter(goals[:, 0], goals[:, 1], color="red", s=30, zorder=3)
             ax.set_xlim(-BOUND, BOUND)
@@ -166,20 +169,21 @@ def goal_trajectories(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
                  "landscape (contours: squared distance to the nearest goal; red: goals).")
 
 
-def goal_shares(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
-    tables = stats.get("tables", {}).get("goal_hits")
+def goal_shares(stats: StatsFile, folder: Path) -> Optional[Figure]:
+    tables = stats.tables.get("goal_hits")
     if not tables:
         return None
-    tasks, conditions = list(tables), list(stats["conditions"])
+    tasks, conditions = list(tables), list(stats.conditions)
     colors = _palette(conditions)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.4 * len(tasks), 3.2), squeeze=False, layout="constrained")
     for ax, task in zip(axes[0], tasks):
         for offset, c in enumerate(conditions):
             rows = tables[task][c]
             x = np.arange(len(rows)) + (offset - (len(conditions) - 1) / 2) * 0.25
-            point = np.array([r["share"]["point"] for r in rows])
-            low = np.array([r["share"]["ci_low"] for r in rows])
-            high = np.array([r["share"]["ci_high"] for r in rows])
+            shares = [_cell_interval(r, "share") for r in rows]
+            point = np.array([s.point for s in shares])
+            low = np.array([s.ci_low for s in shares])
+            high = np.array([s.ci_high for s in shares])
             ax.bar(x, point, width=0.24, color=colors[c], label=_label(stats, c))
             ax.errorbar(x, point, yerr=[point - low, high - point], fmt="none", color="black", capsize=2)
         ax.set_xticks(np.arange(len(tables[task][conditions[0]])))
@@ -195,14 +199,14 @@ def goal_shares(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
 # -- Latent space policies ----------------------------------------------------------------------------------
 
 
-def pretrained_then_arms(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+def pretrained_then_arms(stats: StatsFile, folder: Path) -> Optional[Figure]:
     """The LSP report's Fig. 8: the pretraining run, then each arm's curve from where the pretraining ended."""
-    data = stats.get("data_condition")
-    if not data or stats.get("curves") is None:
+    data = stats.data_condition
+    if data is None or stats.curves is None:
         return None
     return _return_curves(
         stats, folder, "pretrained_then_arms",
-        f"The pretraining run ({data['label']}, grey), then each arm that builds on it from the step it ended "
+        f"The pretraining run ({data.label}, grey), then each arm that builds on it from the step it ended "
         f"(dotted): those arms' total budgets are equal; an unaided arm starts at 0. IQM over seeds with "
         f"{_ci_percent(stats)}% CIs (the report's Fig. 8).", data)
 
@@ -211,10 +215,10 @@ HEADING_MODE_TITLES = {"resampled": "h redrawn every step", "fixed": "h fixed pe
                        "deterministic": "evaluation action"}
 
 
-def heading_polar(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+def heading_polar(stats: StatsFile, folder: Path) -> Optional[Figure]:
     """Where the rollouts go: one polar panel per (training seed, sampling mode), a dot per rollout at its
     heading and distance (the LSP report's Fig. 4 as numbers)."""
-    tables = stats.get("tables", {}).get("headings")
+    tables = stats.tables.get("headings")
     if not tables:
         return None
     task = next(iter(tables))
@@ -223,15 +227,14 @@ def heading_polar(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     from harness.envs.ant_directions import MIN_DISTANCE
 
     rows = tables[task][condition]
-    seeds = sorted({int(r["seed"]) for r in rows})
+    seeds = sorted({_cell_int(r, "seed") for r in rows})
     modes = [m for m in HEADING_MODE_TITLES if any(r["mode"] == m for r in rows)]
     fig, axes = plt.subplots(len(modes), len(seeds), figsize=(2.3 * len(seeds), 2.5 * len(modes)),
                              subplot_kw={"projection": "polar"}, squeeze=False, layout="constrained")
-    scalars = stats.get("scalars", {})
     for i, mode in enumerate(modes):
         for j, seed in enumerate(seeds):
             ax = axes[i][j]
-            points = [r for r in rows if r["mode"] == mode and int(r["seed"]) == seed]
+            points = [r for r in rows if r["mode"] == mode and _cell_int(r, "seed") == seed]
             dx, dy = np.array([p["dx"] for p in points]), np.array([p["dy"] for p in points])
             heading, distance = np.arctan2(dy, dx), np.hypot(dx, dy)
             ax.scatter(heading, distance, s=8, color="#1f77b4", alpha=0.7)
@@ -242,8 +245,8 @@ def heading_polar(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
             reach = float(distance.max()) if len(distance) else 0.0
             ax.set_title(f"seed {seed}: {HEADING_MODE_TITLES[mode]}\nR-bar {r:.2f}, {moved.mean():.0%} moved, "
                          f"rim {reach:.1f} m", fontsize=7)
-    r_bar = scalars.get("mean_resultant_length_fixed", {}).get(condition, {}).get(task)
-    note = f" Mean R-bar (h fixed) over seeds: {r_bar['point']:.2f}." if r_bar else ""
+    r_bar = stats.scalars.get("mean_resultant_length_fixed", {}).get(condition, {}).get(task)
+    note = f" Mean R-bar (h fixed) over seeds: {r_bar.point:.2f}." if r_bar else ""
     return _save(fig, folder, "heading_polar",
                  "Headings of final - initial torso position, one dot per rollout (radius: distance travelled, the "
                  "rim the farthest), per training seed (columns) and latent sampling mode (rows); R-bar over the "

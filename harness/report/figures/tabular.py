@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Optional
+from typing import Optional
 
 # .common first: it selects the Agg backend before pyplot is imported.
-from .common import Figure, _ci_percent, _save
+from .common import Figure, _cell_int, _cell_interval, _ci_percent, _save
 import matplotlib.pyplot as plt
 import numpy as np
+
+from harness.stats_file import StatsFile
 
 
 # -- The tabular lemma (LSP report Sec. 3.5) ------------------------------------------------------------------
@@ -25,10 +27,10 @@ _TABULAR_LINES = (
 _TABULAR_YLIM = (-0.05, 1.05)
 
 
-def tabular_bounds(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
+def tabular_bounds(stats: StatsFile, folder: Path) -> Optional[Figure]:
     """Success probability vs D per task, with Lemma 1's bound as stated and corrected; bounds leaving [0, 1] are
     clipped to the axis and marked there (the stated one alternates sign with D where p(s) > 1)."""
-    tables = stats.get("tables", {}).get("tabular_bounds")
+    tables = stats.tables.get("tabular_bounds")
     if not tables:
         return None
     tasks = list(tables)
@@ -37,11 +39,12 @@ def tabular_bounds(stats: dict[str, Any], folder: Path) -> Optional[Figure]:
     clipped_any = False
     for ax, task in zip(axes[0], tasks):
         rows = tables[task][condition]
-        episodes = [int(r["episodes"]) for r in rows]
+        episodes = [_cell_int(r, "episodes") for r in rows]
         for column, label, color, style in _TABULAR_LINES:
-            point = np.array([r[column]["point"] for r in rows])
+            cells = [_cell_interval(r, column) for r in rows]
+            point = np.array([c.point for c in cells])
             if style == "o":
-                low, high = (np.array([r[column][k] for r in rows]) for k in ("ci_low", "ci_high"))
+                low, high = np.array([c.ci_low for c in cells]), np.array([c.ci_high for c in cells])
                 ax.errorbar(episodes, point, yerr=[point - low, high - point], fmt="o", ms=4, color=color,
                             label=label, capsize=2, zorder=3)
                 continue

@@ -1,0 +1,254 @@
+"""stats.json as one strict model: what aggregation writes and the report, the figures and `harness status` read.
+
+Every key is always present (null where a claim has none of it), so a reader never guesses with `.get`. The file
+is canonical JSON (sorted keys, floats as Python's repr), so the same model gives the same bytes. No torch.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Optional, Union
+
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from harness.claims.schema import Amendment
+from harness.results import RunOutputError, dumps_json, write_text_atomic
+from harness.stats import Interval
+from harness.verdict import VerdictOutcome
+
+STATS_SCHEMA_VERSION = 2
+"""1: the untyped dict, with `training_diagnostics` and `verdict_confidence` sometimes absent."""
+
+
+class StatsFileError(RunOutputError):
+    """A stats.json that is missing, not JSON or not this schema; the message is one line starting with the path."""
+
+
+class StaleStatsFile(StatsFileError):
+    """A stats.json written by a harness with another schema version: aggregate the claim again."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class ConditionInfo(_Strict):
+    label: str
+    algorithm: str
+    runs_per_task: int
+
+
+class Comparison(_Strict):
+    """"x improves on y" (on an error metric: x scores lower)."""
+
+    x: str
+    y: str
+    probability_of_improvement: Interval
+    iqm_difference: Interval
+
+
+class Verdict(_Strict):
+    """harness.verdict.Verdict as written."""
+
+    outcome: VerdictOutcome
+    text: str
+    supported_rule_held: bool
+    contradicted_rule_held: bool
+    rules_outcome: VerdictOutcome
+    failed_controls: list[str]
+
+
+class Control(_Strict):
+    """harness.verdict.ControlResult as written, with the claim's (or the built-in check's) rationale."""
+
+    name: str
+    kind: str
+    rule: str
+    passed: bool
+    measured: dict[str, Optional[float]]
+    """None: the statistic was missing (the control then fails)."""
+    rationale: str
+
+
+class Rules(_Strict):
+    supported_if: str
+    contradicted_if: str
+
+
+class ErrorRate(_Strict):
+    rate: Optional[float]
+    """The rule's false-verdict rate at its least favourable truth; None where it cannot be bounded."""
+    simulations: int
+
+
+class Projection(_Strict):
+    """harness.power.Projection as written."""
+
+    rule: str
+    statistic: str
+    comparator: str
+    threshold: float
+    seeds_needed: Optional[int]
+    reason: str
+
+
+class Welch(_Strict):
+    x: str
+    y: str
+    effect: float
+    sd_x: float
+    sd_y: float
+    seeds_needed: Optional[int]
+    alpha: float
+    power: float
+
+
+class Power(_Strict):
+    """What would settle an inconclusive or unjudged verdict."""
+
+    seeds_now: int
+    projections: list[Projection]
+    welch: Optional[Welch]
+
+
+class BudgetFraction(_Strict):
+    steps: dict[str, float]
+    """Per task of the paper's budget: this budget's env steps over the paper's."""
+    seeds: float
+    tasks: float
+
+
+class Curve(_Strict):
+    """IQM of evaluation returns at each step, with its confidence band."""
+
+    steps: list[int]
+    iqm: list[float]
+    ci_low: list[float]
+    ci_high: list[float]
+
+
+class ProfileCurve(_Strict):
+    fraction: list[float]
+    ci_low: list[float]
+    ci_high: list[float]
+
+
+class PerformanceProfile(_Strict):
+    taus: list[float]
+    conditions: dict[str, ProfileCurve]
+
+
+class DataCondition(_Strict):
+    """The training runs the compared arms build on: reported, never compared."""
+
+    name: str
+    label: str
+    curves: dict[str, Curve]
+    readers: list[str]
+    """The compared conditions that read the data run."""
+
+
+class DiagnosticSeries(_Strict):
+    """One condition and task: per value (harness.diagnostics.VALUES) one series per seed, None where a seed
+    has no finite value at that step; the whole value None where no seed has one."""
+
+    steps: list[int]
+    seeds: list[int]
+    critic_loss: Optional[list[list[Optional[float]]]] = None
+    actor_loss: Optional[list[list[Optional[float]]]] = None
+    alpha: Optional[list[list[Optional[float]]]] = None
+    entropy: Optional[list[list[Optional[float]]]] = None
+    mean_q: Optional[list[list[Optional[float]]]] = None
+
+
+class TrainingDiagnostics(_Strict):
+    by_condition: dict[str, dict[str, DiagnosticSeries]]
+    diverged: list[str]
+
+
+TableCell = Union[Interval, str, int, float]
+"""Key columns as text, `seed` as an int, values as floats, or as an Interval in a table pooled over seeds."""
+TableRow = dict[str, TableCell]
+
+
+class StatsFile(_Strict):
+    """One claim at one budget, aggregated. `<task slug>` is harness.tasks.task_slug(task)."""
+
+    schema_version: int
+    claim: str
+    kind: str
+    budget: str
+    bootstrap_reps: int
+    confidence: float
+    """Of rliable's descriptive bootstrap intervals."""
+    verdict_confidence: float
+    """Of the intervals the rules read (Student-t, P(improvement))."""
+    metric: str
+    normalized: bool
+    tasks: list[str]
+    conditions: dict[str, ConditionInfo]
+    """The compared conditions, in the claim's order."""
+    scores: dict[str, dict[str, list[float]]]
+    """condition -> task -> the metric's raw value per seed, in seed order."""
+    aggregates: dict[str, dict[str, Interval]]
+    """condition -> iqm, mean, median (and optimality_gap for normalized scores)."""
+    comparisons: list[Comparison]
+    primary_comparison: Optional[tuple[str, str]]
+    """The verdict's (x, y), where both are compared at this budget."""
+    statistics: dict[str, float]
+    """Every name a rule or control may read, `<family>.point|ci_low|ci_high` (harness.verdict)."""
+    verdict: Verdict
+    controls: list[Control]
+    amendments: list[Amendment]
+    paired: dict[str, dict[str, dict[str, dict[str, Interval]]]]
+    """family -> scalar -> "x.y" -> task slug -> the mean per-seed difference (paired t)."""
+    rules: Rules
+    error_rates: dict[str, ErrorRate]
+    """Per rule name."""
+    power: Optional[Power]
+    budget_fraction: BudgetFraction
+    scalars: dict[str, dict[str, dict[str, Interval]]]
+    """scalar -> condition -> task slug -> mean over seeds with a bootstrap CI."""
+    tables: dict[str, dict[str, dict[str, list[TableRow]]]]
+    """table -> task slug -> condition -> rows."""
+    curves: Optional[dict[str, dict[str, Curve]]]
+    """condition -> task; None for kinds that train no agents."""
+    data_condition: Optional[DataCondition]
+    sample_efficiency: Optional[dict[str, Curve]]
+    """Per condition, across tasks; None where the tasks' evaluation steps differ or no agents train."""
+    performance_profile: Optional[PerformanceProfile]
+    training_diagnostics: Optional[TrainingDiagnostics]
+    """None where no run has diagnostics."""
+
+
+def dumps_stats(stats: StatsFile) -> str:
+    """The file's text: canonical JSON, so the same statistics give the same bytes."""
+    return dumps_json(stats.model_dump(mode="json"))
+
+
+def write_stats(path: Path, stats: StatsFile) -> None:
+    write_text_atomic(path, dumps_stats(stats))
+
+
+def read_stats(path: Path) -> StatsFile:
+    """The stats.json at `path`, validated; StaleStatsFile for another schema version, StatsFileError for a
+    missing, unreadable or malformed file (its first bad field named)."""
+    try:
+        data: Any = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise StatsFileError(f"{path}: missing (run `harness aggregate` for this claim first)") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise StatsFileError(f"{path}: not valid JSON ({' '.join(str(error).split())})") from None
+    if not isinstance(data, dict):
+        raise StatsFileError(f"{path}: not a JSON object")
+    version = data.get("schema_version")
+    if version != STATS_SCHEMA_VERSION:
+        raise StaleStatsFile(f"{path}: schema_version {version!r}, this harness reads {STATS_SCHEMA_VERSION} "
+                             "(run `harness aggregate` for this claim again)")
+    try:
+        return StatsFile.model_validate(data)
+    except ValidationError as error:
+        first = error.errors()[0]
+        field = ".".join(str(p) for p in first["loc"])
+        raise StatsFileError(f"{path}: {field}: {' '.join(first['msg'].split())}") from None
