@@ -28,6 +28,11 @@ class StatsFileError(RunOutputError):
 class StaleStatsFile(StatsFileError):
     """A stats.json written by a harness with another schema version: aggregate the claim again."""
 
+    def __init__(self, path: Path, version: object) -> None:
+        super().__init__(f"{path}: schema_version {version!r}, this harness reads {STATS_SCHEMA_VERSION} "
+                         "(run `harness aggregate` for this claim again)")
+        self.version = version
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
@@ -244,8 +249,7 @@ def read_stats(path: Path) -> StatsFile:
         raise StatsFileError(f"{path}: not a JSON object")
     version = data.get("schema_version")
     if version != STATS_SCHEMA_VERSION:
-        raise StaleStatsFile(f"{path}: schema_version {version!r}, this harness reads {STATS_SCHEMA_VERSION} "
-                             "(run `harness aggregate` for this claim again)")
+        raise StaleStatsFile(path, version)
     try:
         return StatsFile.model_validate(data)
     except ValidationError as error:

@@ -18,7 +18,7 @@ from harness.claims import Claim
 from harness.diagnostics import diverged, run_diagnostics
 from harness.results import RunOutputError, RunRecord, read_run
 from harness.runspec import RunSpec, claim_dir, config_hash, expand_runs, resolved_config, run_dir, run_steps
-from harness.stats_file import StaleStatsFile, StatsFile, read_stats
+from harness.stats_file import STATS_SCHEMA_VERSION, StaleStatsFile, StatsFile, read_stats
 
 MISSING_SHOWN = 3  # run ids listed per claim before "and N more"
 
@@ -103,7 +103,7 @@ def claim_status(claim: Claim, budget: str, results: Path | str) -> ClaimStatus:
         try:
             stats = read_stats(stats_path)
         except StaleStatsFile as error:  # its verdict is of a harness that wrote another format: not shown
-            stale = f"out of date: {str(error).removeprefix(f'{stats_path}: ')}"
+            stale = f"out of date: schema version {error.version!r} (this harness writes {STATS_SCHEMA_VERSION})"
     controls = stats.controls if stats is not None else []
     return ClaimStatus(
         claim=claim.id, budget=budget,

@@ -103,5 +103,5 @@ def test_a_file_of_the_old_schema_is_out_of_date(claims_dir: Path, tmp_path: Pat
     with pytest.raises(StaleStatsFile, match=r"schema_version 1, this harness reads 2"):
         read_stats(path)
     status = claim_status(claim, BUDGET, results)
-    assert status.aggregate.startswith("out of date: schema_version 1, this harness reads 2")
+    assert status.aggregate == "out of date: schema version 1 (this harness writes 2)"
     assert status.verdict is None and status.runs_done == status.runs_planned
