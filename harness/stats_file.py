@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any, Optional, Union
+from typing import Any, Union
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
@@ -71,7 +71,7 @@ class Control(_Strict):
     kind: str
     rule: str
     passed: bool
-    measured: dict[str, Optional[float]]
+    measured: dict[str, float | None]
     """None: the statistic was missing (the control then fails)."""
     rationale: str
 
@@ -82,7 +82,7 @@ class Rules(_Strict):
 
 
 class ErrorRate(_Strict):
-    rate: Optional[float]
+    rate: float | None
     """The rule's false-verdict rate at its least favourable truth; None where it cannot be bounded."""
     simulations: int
 
@@ -94,7 +94,7 @@ class Projection(_Strict):
     statistic: str
     comparator: str
     threshold: float
-    seeds_needed: Optional[int]
+    seeds_needed: int | None
     reason: str
 
 
@@ -104,7 +104,7 @@ class Welch(_Strict):
     effect: float
     sd_x: float
     sd_y: float
-    seeds_needed: Optional[int]
+    seeds_needed: int | None
     alpha: float
     power: float
 
@@ -114,7 +114,7 @@ class Power(_Strict):
 
     seeds_now: int
     projections: list[Projection]
-    welch: Optional[Welch]
+    welch: Welch | None
 
 
 class BudgetFraction(_Strict):
@@ -160,11 +160,11 @@ class DiagnosticSeries(_Strict):
 
     steps: list[int]
     seeds: list[int]
-    critic_loss: Optional[list[list[Optional[float]]]] = None
-    actor_loss: Optional[list[list[Optional[float]]]] = None
-    alpha: Optional[list[list[Optional[float]]]] = None
-    entropy: Optional[list[list[Optional[float]]]] = None
-    mean_q: Optional[list[list[Optional[float]]]] = None
+    critic_loss: list[list[float | None]] | None = None
+    actor_loss: list[list[float | None]] | None = None
+    alpha: list[list[float | None]] | None = None
+    entropy: list[list[float | None]] | None = None
+    mean_q: list[list[float | None]] | None = None
 
 
 class TrainingDiagnostics(_Strict):
@@ -199,7 +199,7 @@ class StatsFile(_Strict):
     aggregates: dict[str, dict[str, Interval]]
     """condition -> iqm, mean, median (and optimality_gap for normalized scores)."""
     comparisons: list[Comparison]
-    primary_comparison: Optional[tuple[str, str]]
+    primary_comparison: tuple[str, str] | None
     """The verdict's (x, y), where both are compared at this budget."""
     statistics: dict[str, float]
     """Every name a rule or control may read, `<family>.point|ci_low|ci_high` (harness.verdict)."""
@@ -211,19 +211,19 @@ class StatsFile(_Strict):
     rules: Rules
     error_rates: dict[str, ErrorRate]
     """Per rule name."""
-    power: Optional[Power]
+    power: Power | None
     budget_fraction: BudgetFraction
     scalars: dict[str, dict[str, dict[str, Interval]]]
     """scalar -> condition -> task slug -> mean over seeds with a bootstrap CI."""
     tables: dict[str, dict[str, dict[str, list[TableRow]]]]
     """table -> task slug -> condition -> rows."""
-    curves: Optional[dict[str, dict[str, Curve]]]
+    curves: dict[str, dict[str, Curve]] | None
     """condition -> task; None for kinds that train no agents."""
-    data_condition: Optional[DataCondition]
-    sample_efficiency: Optional[dict[str, Curve]]
+    data_condition: DataCondition | None
+    sample_efficiency: dict[str, Curve] | None
     """Per condition, across tasks; None where the tasks' evaluation steps differ or no agents train."""
-    performance_profile: Optional[PerformanceProfile]
-    training_diagnostics: Optional[TrainingDiagnostics]
+    performance_profile: PerformanceProfile | None
+    training_diagnostics: TrainingDiagnostics | None
     """None where no run has diagnostics."""
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Optional
+from typing import Any, Iterable
 
 from harness.aggregate import STATS_FILE
 from harness.claims import Claim
@@ -27,7 +27,7 @@ MISSING_SHOWN = 3  # run ids listed per claim before "and N more"
 class ClaimStatus:
     claim: str
     budget: str
-    verdict: Optional[str]
+    verdict: str | None
     """The outcome in stats.json; None where the claim was never aggregated at this budget."""
     controls_passed: int
     controls: int
@@ -53,7 +53,7 @@ def _run_id(spec: RunSpec) -> str:
     return f"{spec.condition}/{spec.task}/seed{spec.seed}"
 
 
-def _read_done(claim: Claim, spec: RunSpec, results: Path) -> tuple[Optional[RunRecord], str]:
+def _read_done(claim: Claim, spec: RunSpec, results: Path) -> tuple[RunRecord | None, str]:
     """(the run, "") where it is done and current; else (None, why not)."""
     folder = run_dir(results, spec)
     if not folder.is_dir():
@@ -67,7 +67,7 @@ def _read_done(claim: Claim, spec: RunSpec, results: Path) -> tuple[Optional[Run
     return record, ""
 
 
-def _aggregate_state(claim: Claim, stats: Optional[StatsFile], done: dict[RunSpec, RunRecord],
+def _aggregate_state(claim: Claim, stats: StatsFile | None, done: dict[RunSpec, RunRecord],
                      specs: list[RunSpec]) -> str:
     if stats is None:
         return "missing"
@@ -97,7 +97,7 @@ def claim_status(claim: Claim, budget: str, results: Path | str) -> ClaimStatus:
         else:
             done[spec] = record
     stats_path = claim_dir(results, budget, claim.id) / STATS_FILE
-    stats: Optional[StatsFile] = None
+    stats: StatsFile | None = None
     stale = ""
     if stats_path.exists():
         try:

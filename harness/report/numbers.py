@@ -4,7 +4,6 @@ values in compact scientific notation. No torch."""
 from __future__ import annotations
 
 import math
-from typing import Optional
 
 from harness.stats import Interval
 
@@ -17,7 +16,7 @@ def _scientific(value: float) -> str:
     return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
 
 
-def number(value: Optional[float], decimals: Optional[int] = None) -> str:
+def number(value: float | None, decimals: int | None = None) -> str:
     """`value` with `decimals` places (default: SIGNIFICANT significant digits); 1e6 and above, and without
     `decimals` non-zero values below 1e-3, in scientific notation; a value that rounds to zero is "0"."""
     if value is None:
@@ -32,7 +31,7 @@ def number(value: Optional[float], decimals: Optional[int] = None) -> str:
     return "0" if float(text) == 0 else text
 
 
-def interval_decimals(low: float, high: float, point: float) -> Optional[int]:
+def interval_decimals(low: float, high: float, point: float) -> int | None:
     """Places that show the interval's width to two significant digits (none for a zero-width interval:
     the point's own significant digits then)."""
     width = high - low

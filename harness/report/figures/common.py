@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any, Callable
 
 import matplotlib
 import matplotlib.ticker
@@ -30,7 +30,7 @@ class Figure:
     caption: str
 
 
-FigureFunction = Callable[[StatsFile, Path], Optional[Figure]]
+FigureFunction = Callable[[StatsFile, Path], Figure | None]
 
 
 def _palette(conditions: list[str]) -> dict[str, Any]:
@@ -76,7 +76,7 @@ def _cell_int(row: TableRow, column: str) -> int:
 
 
 def _band(ax: plt.Axes, x: list[Any], point: list[float], low: list[float], high: list[float], color: Any,
-          label: str, marker: Optional[str] = None) -> None:
+          label: str, marker: str | None = None) -> None:
     """A point estimate as a line over its confidence band."""
     ax.plot(x, point, color=color, label=label, lw=1.8, marker=marker)
     ax.fill_between(x, low, high, color=color, alpha=0.2, lw=0)
@@ -98,7 +98,7 @@ def _score_axis(stats: StatsFile) -> str:
 # -- a figure several kinds draw ----------------------------------------------------------------------------
 
 
-def scalar_intervals(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def scalar_intervals(stats: StatsFile, folder: Path) -> Figure | None:
     """The claim's metric per condition and task, mean over seeds with CIs (non-RL kinds)."""
     scalar = stats.scalars.get(stats.metric)
     if not scalar:

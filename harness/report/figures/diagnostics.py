@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 # .common first: it selects the Agg backend before pyplot is imported.
 from .common import Figure, _palette, _save, _steps_axis
@@ -24,7 +23,7 @@ def _condition_label(stats: StatsFile, condition: str) -> str:
     return data.label if data is not None and data.name == condition else condition
 
 
-def training_diagnostics(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def training_diagnostics(stats: StatsFile, folder: Path) -> Figure | None:
     pooled = stats.training_diagnostics
     if pooled is None:
         return None

@@ -4,7 +4,6 @@ and SVGD's four estimators side by side."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 # .common first: it selects the Agg backend before pyplot is imported.
 from .common import Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save
@@ -31,7 +30,7 @@ def _points(rows: list[TableRow], column: str) -> tuple[np.ndarray, np.ndarray, 
             np.array([c.ci_high for c in cells]))
 
 
-def entropy_estimates(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def entropy_estimates(stats: StatsFile, folder: Path) -> Figure | None:
     tables = stats.tables.get("entropy")
     if not tables:
         return None
@@ -68,7 +67,7 @@ def entropy_estimates(stats: StatsFile, folder: Path) -> Optional[Figure]:
                  "ground truth (black); symmetric-log axis.")
 
 
-def entropy_by_step(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def entropy_by_step(stats: StatsFile, folder: Path) -> Figure | None:
     """Per start: each sampler's estimate at every step of a continued trajectory (top) and how far its
     particles moved in that step (bottom, log scale)."""
     tables = stats.tables.get("entropy_steps")
@@ -110,7 +109,7 @@ def entropy_by_step(stats: StatsFile, folder: Path) -> Optional[Figure]:
                  "particles have stopped moving is no longer tracking their distribution.")
 
 
-def svgd_estimators(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def svgd_estimators(stats: StatsFile, folder: Path) -> Figure | None:
     tables = stats.tables.get("entropy")
     svgd = [c for c, info in stats.conditions.items() if info.algorithm == "svgd_sampler"]
     if not tables or not svgd:

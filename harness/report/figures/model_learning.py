@@ -4,7 +4,7 @@ on training runs' snapshots, their data runs, and the model-based actor-critic's
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 # .common first: it selects the Agg backend before pyplot is imported.
 from .common import (Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save, _steps_axis,
@@ -53,7 +53,7 @@ def _width_lines(ax: plt.Axes, stats: StatsFile, scalar: str, colors: dict[str, 
     _width_axis(ax)
 
 
-def value_aware_error_by_width(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def value_aware_error_by_width(stats: StatsFile, folder: Path) -> Figure | None:
     scalars = stats.scalars
     names = ["value_aware_error_realizable", "value_aware_error_unrealizable"]
     if not all(n in scalars for n in names):
@@ -78,7 +78,7 @@ def value_aware_error_by_width(stats: StatsFile, folder: Path) -> Optional[Figur
                  "except by chance.")
 
 
-def nll_gap_by_width(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def nll_gap_by_width(stats: StatsFile, folder: Path) -> Figure | None:
     scalars = stats.scalars
     if not all(n in scalars for n in ("nll_realizable", "nll_unrealizable")):
         return None
@@ -104,7 +104,7 @@ def nll_gap_by_width(stats: StatsFile, folder: Path) -> Optional[Figure]:
                  "dynamics' NLL.")
 
 
-def predicted_std_by_width(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def predicted_std_by_width(stats: StatsFile, folder: Path) -> Figure | None:
     scalars = stats.scalars
     names = ["mean_std_realizable", "mean_std_unrealizable"]
     if not all(n in scalars for n in names):
@@ -128,7 +128,7 @@ def predicted_std_by_width(stats: StatsFile, folder: Path) -> Optional[Figure]:
                  "c sum w^2 sigma^2 / K for a locally linear value function.")
 
 
-def paired_differences_by_width(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def paired_differences_by_width(stats: StatsFile, folder: Path) -> Figure | None:
     """Each arm's paired per-seed log ratio to MLE in test value-aware error, per width and realizability: what
     the verdict rules read."""
     family = stats.paired.get("paired_log_ratio", {})
@@ -161,7 +161,7 @@ def paired_differences_by_width(stats: StatsFile, folder: Path) -> Optional[Figu
 
 
 def _per_step_table(stats: StatsFile, folder: Path, table: str, panels: tuple[tuple[str, str, str], ...],
-                    name: str, caption: str) -> Optional[Figure]:
+                    name: str, caption: str) -> Figure | None:
     """A per-run table keyed by env step, pooled over seeds: one row of panels per value column (its label and
     y scale), one column per task, a line with its CI band per condition."""
     tables = stats.tables.get(table)
@@ -197,7 +197,7 @@ def _per_step_table(stats: StatsFile, folder: Path, table: str, panels: tuple[tu
     return _save(fig, folder, name, caption)
 
 
-def snapshot_fits(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def snapshot_fits(stats: StatsFile, folder: Path) -> Figure | None:
     return _per_step_table(
         stats, folder, "snapshot_fit",
         (("value_aware_error", "test value-aware error", "log"), ("nll", "test NLL (nats, symmetric log)", "symlog"),
@@ -209,7 +209,7 @@ def snapshot_fits(stats: StatsFile, folder: Path) -> Optional[Figure]:
     )
 
 
-def data_run_curves(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def data_run_curves(stats: StatsFile, folder: Path) -> Figure | None:
     data = stats.data_condition
     if data is None:
         return None
@@ -230,7 +230,7 @@ def data_run_curves(stats: StatsFile, folder: Path) -> Optional[Figure]:
 # -- Model-based actor-critic -------------------------------------------------------------------------------
 
 
-def model_diagnostics(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def model_diagnostics(stats: StatsFile, folder: Path) -> Figure | None:
     """The VAML report's Fig. 3 (model panels): held-out value-aware error and NLL at each refit, per condition."""
     return _per_step_table(
         stats, folder, "model_fits",

@@ -4,7 +4,6 @@ performance profiles, multi-goal trajectories and shares, and the latent-space-p
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 # .common first: it selects the Agg backend before pyplot is imported.
 from .common import (Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save, _score_axis,
@@ -17,7 +16,7 @@ from harness.stats_file import DataCondition, StatsFile
 
 
 def _return_curves(stats: StatsFile, folder: Path, name: str, caption: str,
-                   pretraining: Optional[DataCondition] = None) -> Figure:
+                   pretraining: DataCondition | None = None) -> Figure:
     """Evaluation return per task and condition; with `pretraining` (the data condition's curves) drawn first
     and every arm that builds on it shifted to start where it ended (an unaided arm starts at 0)."""
     tasks, conditions = stats.tasks, list(stats.conditions)
@@ -49,7 +48,7 @@ def learning_curves(stats: StatsFile, folder: Path) -> Figure:
                           f"{_ci_percent(stats)}% stratified bootstrap CIs.")
 
 
-def sample_efficiency(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def sample_efficiency(stats: StatsFile, folder: Path) -> Figure | None:
     curves = stats.sample_efficiency
     if not curves or len(stats.tasks) < 2:
         return None
@@ -91,7 +90,7 @@ def interval_estimates(stats: StatsFile, folder: Path) -> Figure:
                  "stratified bootstrap CI (bar).")
 
 
-def probability_of_improvement(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def probability_of_improvement(stats: StatsFile, folder: Path) -> Figure | None:
     comparisons = stats.comparisons
     if not comparisons:
         return None
@@ -137,7 +136,7 @@ def performance_profile(stats: StatsFile, folder: Path) -> Figure:
 # -- Multi-goal ------------------------------------------------------------------------------------------
 
 
-def goal_trajectories(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def goal_trajectories(stats: StatsFile, folder: Path) -> Figure | None:
     tables = stats.tables.get("trajectories")
     if not tables:
         return None
@@ -169,7 +168,7 @@ def goal_trajectories(stats: StatsFile, folder: Path) -> Optional[Figure]:
                  "landscape (contours: squared distance to the nearest goal; red: goals).")
 
 
-def goal_shares(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def goal_shares(stats: StatsFile, folder: Path) -> Figure | None:
     tables = stats.tables.get("goal_hits")
     if not tables:
         return None
@@ -199,7 +198,7 @@ def goal_shares(stats: StatsFile, folder: Path) -> Optional[Figure]:
 # -- Latent space policies ----------------------------------------------------------------------------------
 
 
-def pretrained_then_arms(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def pretrained_then_arms(stats: StatsFile, folder: Path) -> Figure | None:
     """The LSP report's Fig. 8: the pretraining run, then each arm's curve from where the pretraining ended."""
     data = stats.data_condition
     if data is None or stats.curves is None:
@@ -215,7 +214,7 @@ HEADING_MODE_TITLES = {"resampled": "h redrawn every step", "fixed": "h fixed pe
                        "deterministic": "evaluation action"}
 
 
-def heading_polar(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def heading_polar(stats: StatsFile, folder: Path) -> Figure | None:
     """Where the rollouts go: one polar panel per (training seed, sampling mode), a dot per rollout at its
     heading and distance (the LSP report's Fig. 4 as numbers)."""
     tables = stats.tables.get("headings")

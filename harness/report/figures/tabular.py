@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 # .common first: it selects the Agg backend before pyplot is imported.
 from .common import Figure, _cell_int, _cell_interval, _ci_percent, _save
@@ -27,7 +26,7 @@ _TABULAR_LINES = (
 _TABULAR_YLIM = (-0.05, 1.05)
 
 
-def tabular_bounds(stats: StatsFile, folder: Path) -> Optional[Figure]:
+def tabular_bounds(stats: StatsFile, folder: Path) -> Figure | None:
     """Success probability vs D per task, with Lemma 1's bound as stated and corrected; bounds leaving [0, 1] are
     clipped to the axis and marked there (the stated one alternates sign with D where p(s) > 1)."""
     tables = stats.tables.get("tabular_bounds")
