@@ -29,7 +29,7 @@ from harness.stats import (
 )
 from harness.stats_file import (
     BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, ErrorRate, PerformanceProfile, Power,
-    ProfileCurve, Projection, Rules, StatsFile, TableRow, TrainingDiagnostics, Verdict, Welch, STATS_SCHEMA_VERSION,
+    ProfileCurve, Rules, StatsFile, TableRow, TrainingDiagnostics, Verdict, Welch, STATS_SCHEMA_VERSION,
     write_stats,
 )
 from harness.rank_interval import design_shortfall, probability_of_improvement_interval, smallest_exact_p
@@ -435,7 +435,7 @@ def _power_analysis(claim: Claim, conditions: list[str], scores: dict[str, np.nd
                     statistics: dict[str, float]) -> Power:
     """Seeds the observed effect and spread would need, for each interval bound the rules test."""
     seeds = min(scores[c].shape[0] for c in conditions)
-    projections = [Projection.model_validate(p.as_dict()) for rule in ("supported_if", "contradicted_if")
+    projections = [p for rule in ("supported_if", "contradicted_if")
                    for p in project_rule(rule, getattr(claim.verdict, rule), statistics, seeds)]
     welch = None
     compare = claim.verdict.compare

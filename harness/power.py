@@ -10,9 +10,10 @@ Two answers, both assuming the observed effect is the true one:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
+from pydantic import ConfigDict
+from pydantic.dataclasses import dataclass
 from scipy import stats as scipy_stats
 
 from harness.verdict import COMPARATORS, interval_thresholds, parse_rule
@@ -48,18 +49,16 @@ def welch_seeds_needed(x: np.ndarray, y: np.ndarray, power: float = 0.8, alpha: 
     return n
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=ConfigDict(extra="forbid"))
 class Projection:
+    """Seeds at which one bound a rule tests would meet its threshold (stats.json's power.projections)."""
+
     rule: str
     statistic: str
     comparator: str
     threshold: float
     seeds_needed: int | None
     reason: str
-
-    def as_dict(self) -> dict[str, object]:
-        return {"rule": self.rule, "statistic": self.statistic, "comparator": self.comparator,
-                "threshold": self.threshold, "seeds_needed": self.seeds_needed, "reason": self.reason}
 
 
 def seeds_for_bound(point: float, bound: float, seeds: int, comparator: str, threshold: float) -> tuple[int | None, str]:

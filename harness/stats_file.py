@@ -14,6 +14,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 
 from harness.claims.schema import Amendment
 from harness.results import RunOutputError, dumps_json, write_text_atomic
+from harness.power import Projection
 from harness.stats import Interval
 from harness.verdict import VerdictOutcome
 
@@ -85,17 +86,6 @@ class ErrorRate(_Strict):
     rate: float | None
     """The rule's false-verdict rate at its least favourable truth; None where it cannot be bounded."""
     simulations: int
-
-
-class Projection(_Strict):
-    """harness.power.Projection as written."""
-
-    rule: str
-    statistic: str
-    comparator: str
-    threshold: float
-    seeds_needed: int | None
-    reason: str
 
 
 class Welch(_Strict):
