@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 import matplotlib
+import matplotlib.text
 import matplotlib.ticker
 
 matplotlib.use("Agg")
@@ -22,6 +23,13 @@ INDEX_FILE = "index.json"
 # Fixed metadata keeps a figure's bytes a function of its data (no software version, no date).
 _METADATA = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None}}
 plt.rcParams["svg.hashsalt"] = "claims-harness"  # SVG element ids are otherwise random
+plt.rcParams["font.size"] = 8.0  # ticks, labels and legends; titles 9.6
+
+# The PDF shows every figure at its own size (style.css: image-resolution), so once a figure fits A4's text block
+# (21 cm less two 1.3 cm margins) its fonts print at their sizes: one that is larger is scaled down to fit first.
+PRINT_WIDTH_IN, PRINT_HEIGHT_IN = 7.0, 9.0  # 17.8 cm: room for the figure margin beside it
+MIN_FONT_PT = 7.0
+DPI = 120
 
 
 @dataclass(frozen=True)
@@ -41,9 +49,26 @@ def _label(stats: StatsFile, condition: str) -> str:
     return stats.conditions[condition].label
 
 
+def fit_to_print(fig: plt.Figure) -> None:
+    """Scale the figure into the PDF's text block and raise any text below MIN_FONT_PT to it."""
+    width, height = fig.get_size_inches()
+    scale = min(1.0, PRINT_WIDTH_IN / width, PRINT_HEIGHT_IN / height)
+    fig.set_size_inches(width * scale, height * scale)
+    fig.canvas.draw()  # makes the tick labels, whose sizes are then known
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            labels = axis.get_ticklabels(which="both")
+            if labels and min(label.get_fontsize() for label in labels) < MIN_FONT_PT:
+                axis.set_tick_params(which="both", labelsize=MIN_FONT_PT)  # ticks made later too
+    for text in fig.findobj(matplotlib.text.Text):
+        if text.get_fontsize() < MIN_FONT_PT:
+            text.set_fontsize(MIN_FONT_PT)
+
+
 def _save(fig: plt.Figure, folder: Path, name: str, caption: str) -> Figure:
+    fit_to_print(fig)
     for extension in ("png", "svg"):
-        fig.savefig(folder / f"{name}.{extension}", dpi=120, metadata=_METADATA[extension])
+        fig.savefig(folder / f"{name}.{extension}", dpi=DPI, metadata=_METADATA[extension])
     plt.close(fig)
     return Figure(name, caption)
 

@@ -133,12 +133,13 @@ def svgd_estimators(stats: StatsFile, folder: Path) -> Figure | None:
         assert settings is not None  # conditions[0] exists (just above): the loop set it
         ax.set_xticks(np.arange(len(settings)))
         ax.set_xticklabels(settings, rotation=20, ha="right", fontsize=7)
-        ax.set_title(f"{study} ({_label(stats, condition)})", fontsize=9)
+        ax.set_title(study, fontsize=8)
         ax.set_yscale("symlog", linthresh=10)
         ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("entropy (nats)")
     axes[0][0].legend(loc="best", fontsize=7)
+    fig.suptitle(_label(stats, condition), fontsize=9)
     return _save(fig, folder, "svgd_estimators",
                  "SVGD's four estimates on the same trajectories: the authors' closed form (j != i over m - 1), the "
                  "mean-field form, the finite-particle Jacobian trace, and the exact per-particle log-determinant.")

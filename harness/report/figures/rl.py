@@ -162,7 +162,7 @@ def goal_trajectories(stats: StatsFile, folder: Path) -> Figure | None:
             ax.set_xlim(-BOUND, BOUND)
             ax.set_ylim(-BOUND, BOUND)
             ax.set_aspect("equal")
-            ax.set_title(f"{_label(stats, c)} — {task}", fontsize=8)
+            ax.set_title(f"{_label(stats, c)}\n{task}", fontsize=8)
     return _save(fig, folder, "goal_trajectories",
                  "Rollouts of the stochastic policy (seed 0, the first 30 analysis episodes) over the cost "
                  "landscape (contours: squared distance to the nearest goal; red: goals).")
@@ -228,26 +228,27 @@ def heading_polar(stats: StatsFile, folder: Path) -> Figure | None:
     rows = tables[task][condition]
     seeds = sorted({_cell_int(r, "seed") for r in rows})
     modes = [m for m in HEADING_MODE_TITLES if any(r["mode"] == m for r in rows)]
-    fig, axes = plt.subplots(len(modes), len(seeds), figsize=(2.3 * len(seeds), 2.5 * len(modes)),
-                             subplot_kw={"projection": "polar"}, squeeze=False, layout="constrained")
-    for i, mode in enumerate(modes):
-        for j, seed in enumerate(seeds):
-            ax = axes[i][j]
+    fig = plt.figure(figsize=(1.44 * len(seeds), 1.9 * len(modes)), layout="constrained")
+    # A row per sampling mode, titled once, instead of the mode repeated over every narrow panel.
+    for i, (mode, row_figure) in enumerate(zip(modes, np.atleast_1d(fig.subfigures(len(modes), 1)))):
+        row_figure.suptitle(HEADING_MODE_TITLES[mode], fontsize=8, fontweight="bold")
+        axes = np.atleast_1d(row_figure.subplots(1, len(seeds), subplot_kw={"projection": "polar"}))
+        for j, (ax, seed) in enumerate(zip(axes, seeds)):
             points = [r for r in rows if r["mode"] == mode and _cell_int(r, "seed") == seed]
             dx, dy = np.array([p["dx"] for p in points]), np.array([p["dy"] for p in points])
             heading, distance = np.arctan2(dy, dx), np.hypot(dx, dy)
-            ax.scatter(heading, distance, s=8, color="#1f77b4", alpha=0.7)
+            ax.scatter(heading, distance, s=5, color="#1f77b4", alpha=0.7)
             ax.set_yticklabels([])
-            ax.tick_params(labelsize=6)
+            ax.set_xticklabels([])  # angles run counter-clockwise from +x (the caption says so)
             moved = distance >= MIN_DISTANCE
             r = mean_resultant_length(heading[moved])
             reach = float(distance.max()) if len(distance) else 0.0
-            ax.set_title(f"seed {seed}: {HEADING_MODE_TITLES[mode]}\nR-bar {r:.2f}, {moved.mean():.0%} moved, "
-                         f"rim {reach:.1f} m", fontsize=7)
+            seed_line = f"seed {seed}\n" if i == 0 else ""
+            ax.set_title(f"{seed_line}R-bar {r:.2f}, {moved.mean():.0%} moved\nrim {reach:.1f} m", fontsize=7)
     r_bar = stats.scalars.get("mean_resultant_length_fixed", {}).get(condition, {}).get(task)
     note = f" Mean R-bar (h fixed) over seeds: {r_bar.point:.2f}." if r_bar else ""
     return _save(fig, folder, "heading_polar",
                  "Headings of final - initial torso position, one dot per rollout (radius: distance travelled, the "
-                 "rim the farthest), per training seed (columns) and latent sampling mode (rows); R-bar over the "
-                 "rollouts that moved 1 m."
+                 "rim the farthest; angles counter-clockwise from +x), per training seed (columns) and latent "
+                 "sampling mode (rows); R-bar over the rollouts that moved 1 m."
                  f"{note}")
