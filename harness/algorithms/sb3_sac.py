@@ -110,7 +110,9 @@ def train(ctx: RunContext, hp: SB3SACHyperparameters) -> SB3Policy:
 
 def _sb3_diagnostics(model: SAC, step: int, updates_before: list[int]) -> tuple[object, ...]:
     """SB3 logs, per `train` call, its losses' and temperature's means over that call's gradient steps; these
-    are the last call's, not means since the previous evaluation. It logs neither entropy nor Q."""
+    are the last call's, not means since the previous evaluation. It logs neither entropy nor Q. The keys are
+    SAC.train's (stable_baselines3/sac/sac.py, lines 301-303 in SB3 2.9.2: train/ent_coef, train/actor_loss,
+    train/critic_loss)."""
     logged = model.logger.name_to_value
     updates = int(model._n_updates) - updates_before[0]
     updates_before[0] = int(model._n_updates)
