@@ -213,6 +213,23 @@ def _bench(results: Path) -> dict | None:
     return bench
 
 
+# WeasyPrint names each embedded image by a hash of its URL: a fixed base keeps the PDF's bytes free of the
+# folder it was rendered in (a fresh clone renders the committed PDF byte for byte).
+_PDF_BASE_URL = "file:///report/"
+
+
+def _write_pdf(html: str, folder: Path, pdf: Path) -> None:
+    from weasyprint import HTML, URLFetcher
+
+    class FromFolder(URLFetcher):  # the fixed base's files are the report folder's
+        def fetch(self, url: str, headers: Any = None) -> Any:
+            if url.startswith(_PDF_BASE_URL):
+                url = (folder / url[len(_PDF_BASE_URL):]).as_uri()
+            return super().fetch(url, headers)
+
+    HTML(string=html, base_url=_PDF_BASE_URL, url_fetcher=FromFolder()).write_pdf(pdf)
+
+
 def render_report(claims: list[Claim], budget: str, results: Path | str, output: Path | str) -> tuple[Path, Path]:
     """Write index.html, report.pdf and figures/ under `output`; the two documents appear atomically."""
     results, output = Path(results), Path(output)
@@ -229,9 +246,7 @@ def render_report(claims: list[Claim], budget: str, results: Path | str, output:
     with tempfile.TemporaryDirectory(dir=output) as tmp:
         tmp_html, tmp_pdf = Path(tmp) / HTML_FILE, Path(tmp) / PDF_FILE
         tmp_html.write_text(html, encoding="utf-8")
-        from weasyprint import HTML
-
-        HTML(string=html, base_url=str(output)).write_pdf(tmp_pdf)
+        _write_pdf(html, output, tmp_pdf)
         os.replace(tmp_html, html_path)
         os.replace(tmp_pdf, pdf_path)
     log.info("report: %s and %s (%d claims, budget %s)", html_path, pdf_path, len(claims), budget)
