@@ -36,14 +36,15 @@ def test_s2ac_learns_to_reach_a_multigoal_goal(tmp_path) -> None:
     # Why passing is not luck: the goals are 5 away and must be reached within 0.5 in 30 steps of at most
     # unit length; a uniform-random policy gets there in 14% of episodes (the companion test below), and
     # 18 or more of 20 episodes at that rate has probability below 1e-13: it needs a learned policy.
-    # The networks are smaller than the authors' (64 units) to keep the test under three minutes; the claim
-    # s2ac-multigoal runs the authors' sizes.
+    # The networks are smaller than the authors' (64 units) to keep the test near four minutes; the claim
+    # s2ac-multigoal runs the authors' sizes. 8k steps: at 5k, seeds 0 and 1 reached a goal in only 60% and 65%
+    # of the episodes on this project's current machine (the policy still improving); at 8k both reach 100%.
     from harness.algorithms.s2ac import train
     from harness.hyperparameters import S2ACHyperparameters
 
     configure_torch(1)
     seed_everything(0)
-    ctx = make_context(tmp_path, 5000, task="MultiGoal-v0", eval_every=1000, eval_episodes=5)
+    ctx = make_context(tmp_path, 8000, task="MultiGoal-v0", eval_every=1000, eval_episodes=5)
     hp = S2ACHyperparameters(start_steps=500, update_after=500, svgd_steps=3, critic_hidden_sizes=(64, 64),
                              q0_hidden_sizes=(64, 64, 64))
     agent = train(ctx, hp)
