@@ -58,10 +58,10 @@ def fit_to_print(fig: plt.Figure) -> None:
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
             labels = axis.get_ticklabels(which="both")
-            if labels and min(label.get_fontsize() for label in labels) < MIN_FONT_PT:
+            if labels and min(float(label.get_fontsize()) for label in labels) < MIN_FONT_PT:
                 axis.set_tick_params(which="both", labelsize=MIN_FONT_PT)  # ticks made later too
     for text in fig.findobj(matplotlib.text.Text):
-        if text.get_fontsize() < MIN_FONT_PT:
+        if float(text.get_fontsize()) < MIN_FONT_PT:  # points, once drawn
             text.set_fontsize(MIN_FONT_PT)
 
 

@@ -230,9 +230,11 @@ def heading_polar(stats: StatsFile, folder: Path) -> Figure | None:
     modes = [m for m in HEADING_MODE_TITLES if any(r["mode"] == m for r in rows)]
     fig = plt.figure(figsize=(1.44 * len(seeds), 1.9 * len(modes)), layout="constrained")
     # A row per sampling mode, titled once, instead of the mode repeated over every narrow panel.
-    for i, (mode, row_figure) in enumerate(zip(modes, np.atleast_1d(fig.subfigures(len(modes), 1)))):
+    row_figures = fig.subfigures(len(modes), 1, squeeze=False)
+    assert isinstance(row_figures, np.ndarray)  # squeeze=False: always the grid
+    for i, (mode, row_figure) in enumerate(zip(modes, row_figures[:, 0])):
         row_figure.suptitle(HEADING_MODE_TITLES[mode], fontsize=8, fontweight="bold")
-        axes = np.atleast_1d(row_figure.subplots(1, len(seeds), subplot_kw={"projection": "polar"}))
+        axes = row_figure.subplots(1, len(seeds), subplot_kw={"projection": "polar"}, squeeze=False)[0]
         for j, (ax, seed) in enumerate(zip(axes, seeds)):
             points = [r for r in rows if r["mode"] == mode and _cell_int(r, "seed") == seed]
             dx, dy = np.array([p["dx"] for p in points]), np.array([p["dy"] for p in points])
