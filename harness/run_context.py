@@ -77,6 +77,10 @@ class RunSettings:
     discard_stale_outputs: bool = False
     """Whether a fresh start empties the folder first (the runner's own work folder only)."""
 
+    def make_env(self) -> Any:
+        """The run's env as its task registers it, before any wrapper the run's context adds."""
+        return make_env(self.task, dict(self.env_kwargs))
+
 
 class StudyContext:
     """What any run gets from the runner: its seed and task, a folder for its tables, progress logging, and the
@@ -128,7 +132,7 @@ class RunContext(StudyContext):
 
     # -- environments -------------------------------------------------------------------------------------
     def make_env(self):
-        env = make_env(self.task, dict(self.settings.env_kwargs))
+        env = self.settings.make_env()
         return env if self.wrap_env is None else self.wrap_env(env)
 
     @property
@@ -158,8 +162,8 @@ class RunContext(StudyContext):
     def final_return_of(self, act: ActFunction, label: str) -> float:
         """Mean return of `eval_episodes` episodes with `act` on the evaluation env, re-seeded from (seed, label):
         an evaluation of the final policy in another mode, kept off the learning curve."""
-        returns, _ = run_episodes(self._evaluation_env(), act,
-                                  (derive_seed(self.seed, label, episode) for episode in range(self.settings.eval_episodes)))
+        episodes = range(self.settings.eval_episodes)
+        returns, _ = run_episodes(self._evaluation_env(), act, (derive_seed(self.seed, label, e) for e in episodes))
         return float(np.mean(returns))
 
     def _evaluation_env(self):

@@ -9,6 +9,7 @@ from torch import nn
 
 from harness.algorithms.layers import ACTIVATIONS
 
+
 class EnsembleQ(nn.Module):
     """`n_members` independent MLPs Q(s, a) evaluated in one batched matmul per layer (baddbmm).
 

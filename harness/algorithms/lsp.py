@@ -30,7 +30,6 @@ from harness.hyperparameters import LSPHyperparameters, StackedLSPHyperparameter
 from harness.results import RunRecord
 from harness.run_context import FINAL_STATE_FILE, RunContext, RunSettings
 from harness.seeding import derive_seed
-from harness.tasks import make_env
 
 
 class LatentSpaceActor(PolicyNetwork):
@@ -115,7 +114,7 @@ class Pretrained:
 
     def frozen_actor(self, settings: RunSettings) -> LatentSpaceActor:
         """The pretrained policy network for this run's env (a CPU module without gradients)."""
-        env = make_env(settings.task, dict(settings.env_kwargs))  # the env's own spaces, which it acts in
+        env = settings.make_env()  # the env's own spaces, which the pretrained policy acts in
         obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
         env.close()
         actor = LatentSpaceActor(obs_dim, act_dim, self.hp)
@@ -163,8 +162,8 @@ def train(ctx: RunContext, hp: LSPHyperparameters) -> LSPAgent:
             _check_same_architecture(hp, pretrained.hp)
             initial_state = pretrained.state
         else:
-            behaviour = Behaviour(_stochastic_policy(pretrained.frozen_actor(ctx.settings)), hp.behaviour_probability,
-                                  hp.behaviour_steps)
+            policy = _stochastic_policy(pretrained.frozen_actor(ctx.settings))
+            behaviour = Behaviour(policy, hp.behaviour_probability, hp.behaviour_steps)
     agent = train_off_policy(ctx, hp, lambda obs_dim, act_dim: LSPAgent(obs_dim, act_dim, hp, ctx.device), "lsp",
                              initial_state=initial_state, behaviour=behaviour)
     _report_stochastic_return(ctx, agent)

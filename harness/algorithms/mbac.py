@@ -205,7 +205,9 @@ class MBACAgent(SACAgent):
 def train(ctx: RunContext, hp: MBACHyperparameters) -> MBACAgent:
     known = known_reward(ctx.task)
     agent = train_off_policy(
-        ctx, hp, lambda obs_dim, act_dim: MBACAgent(obs_dim, act_dim, hp, ctx.device, known, ctx.settings.total_steps, ctx.seed),
+        ctx, hp,
+        lambda obs_dim, act_dim: MBACAgent(obs_dim, act_dim, hp, ctx.device, known, ctx.settings.total_steps,
+                                           ctx.seed),
         "mbac", on_step=lambda agent, step, buffer: agent.on_step(step, buffer),
     )
     ctx.write_table(MODEL_FITS_TABLE.name, MODEL_FITS_COLUMNS, agent.model_fits)
