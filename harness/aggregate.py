@@ -29,7 +29,7 @@ from harness.stats import (
 )
 from harness.stats_file import (
     BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, ErrorRate, PerformanceProfile, Power,
-    ProfileCurve, Rules, StatsFile, TableRow, TrainingDiagnostics, Verdict, Welch, STATS_SCHEMA_VERSION,
+    ProfileCurve, Rules, StatsFile, TableRow, TrainingDiagnostics, Welch, STATS_SCHEMA_VERSION,
     write_stats,
 )
 from harness.rank_interval import design_shortfall, probability_of_improvement_interval, smallest_exact_p
@@ -251,9 +251,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         comparisons=comparisons,
         primary_comparison=(compare.x, compare.y) if compare and (compare.x, compare.y) in pairs else None,
         statistics=dict(sorted(statistics.items())),
-        verdict=Verdict(outcome=verdict.outcome, text=verdict.text, supported_rule_held=verdict.supported_rule_held,
-                        contradicted_rule_held=verdict.contradicted_rule_held, rules_outcome=verdict.rules_outcome,
-                        failed_controls=list(verdict.failed_controls)),
+        verdict=verdict,
         controls=[Control.model_validate(dict(c.as_dict(), rationale=rationales[c.name])) for c in controls],
         amendments=list(claim.amendments),
         paired=paired,

@@ -174,9 +174,14 @@ def _read_model(path: Path, model: type[BaseModel]) -> Any:
     try:
         return model.model_validate(data)
     except ValidationError as error:
-        first = error.errors()[0]
-        field = ".".join(str(p) for p in first["loc"])
-        raise RunOutputError(f"{path}: {field}: {first['msg']}") from None
+        raise RunOutputError(f"{path}: {first_problem(error)}") from None
+
+
+def first_problem(error: ValidationError) -> str:
+    """pydantic's first error in a file the harness wrote, as one line: `field.path: message`."""
+    first = error.errors()[0]
+    field = ".".join(str(p) for p in first["loc"])
+    return f"{field}: {' '.join(first['msg'].split())}"
 
 
 def read_summary(path: Path) -> Summary:

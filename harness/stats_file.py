@@ -13,10 +13,10 @@ from typing import Any, Union
 from pydantic import BaseModel, ConfigDict, ValidationError
 
 from harness.claims.schema import Amendment
-from harness.results import RunOutputError, dumps_json, write_text_atomic
+from harness.results import RunOutputError, dumps_json, first_problem, write_text_atomic
 from harness.power import Projection
 from harness.stats import Interval
-from harness.verdict import VerdictOutcome
+from harness.verdict import Verdict
 
 STATS_SCHEMA_VERSION = 2
 """1: the untyped dict, with `training_diagnostics` and `verdict_confidence` sometimes absent."""
@@ -52,17 +52,6 @@ class Comparison(_Strict):
     y: str
     probability_of_improvement: Interval
     iqm_difference: Interval
-
-
-class Verdict(_Strict):
-    """harness.verdict.Verdict as written."""
-
-    outcome: VerdictOutcome
-    text: str
-    supported_rule_held: bool
-    contradicted_rule_held: bool
-    rules_outcome: VerdictOutcome
-    failed_controls: list[str]
 
 
 class Control(_Strict):
@@ -243,6 +232,4 @@ def read_stats(path: Path) -> StatsFile:
     try:
         return StatsFile.model_validate(data)
     except ValidationError as error:
-        first = error.errors()[0]
-        field = ".".join(str(p) for p in first["loc"])
-        raise StatsFileError(f"{path}: {field}: {' '.join(first['msg'].split())}") from None
+        raise StatsFileError(f"{path}: {first_problem(error)}") from None

@@ -21,6 +21,9 @@ import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable, Iterable, Literal, Mapping, Protocol, Union, get_args, overload
 
+from pydantic import ConfigDict
+from pydantic.dataclasses import dataclass as pydantic_dataclass
+
 if TYPE_CHECKING:  # annotations only: rules are judged without numpy
     import numpy as np
 
@@ -315,8 +318,10 @@ def evaluate_controls(controls: Mapping[str, tuple[str, str]], statistics: Mappi
     return results
 
 
-@dataclass(frozen=True)
+@pydantic_dataclass(frozen=True, config=ConfigDict(extra="forbid"))
 class Verdict:
+    """The verdict and what decided it (stats.json's `verdict`)."""
+
     outcome: VerdictOutcome
     text: str
     supported_rule_held: bool
@@ -324,16 +329,6 @@ class Verdict:
     rules_outcome: VerdictOutcome
     """What the controls and rules say (differs from `outcome` only at the smoke budget)."""
     failed_controls: tuple[str, ...] = ()
-
-    def as_dict(self) -> dict[str, object]:
-        return {
-            "outcome": self.outcome,
-            "text": self.text,
-            "supported_rule_held": self.supported_rule_held,
-            "contradicted_rule_held": self.contradicted_rule_held,
-            "rules_outcome": self.rules_outcome,
-            "failed_controls": list(self.failed_controls),
-        }
 
 
 def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, float], budget: str,
