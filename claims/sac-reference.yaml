@@ -18,6 +18,11 @@ paper_result:
     Hopper-v2 ≈ 3370 at 1M steps (read off their Fig. 1); InvertedPendulum is solved (1000) by both libraries
     in their public benchmarks.
   seeds: null
+  values:
+    - {task: Hopper-v5, value: 3370, steps: 1000000,
+       where: "Haarnoja et al. 2018b, Fig. 1: SAC on Hopper-v2 at 1M steps (read off the plot)"}
+    - {task: InvertedPendulum-v5, value: 1000,
+       where: "the task's maximum return, which both libraries' public SAC benchmarks reach"}
 experiment:
   kind: rl
   tasks: [InvertedPendulum-v5, Hopper-v5]

@@ -17,6 +17,13 @@ paper_result:
     with lower value-aware error (≈0.4 vs 2-5) and worse NLL; Pusher-v2 at 60k steps, MLE ≈ -110, reg-VAML
     ≈ -210 (values read off the plots).
   seeds: 4
+  values:
+    - {task: InvertedPendulum-v5, value: 1000, steps: 30000,
+       where: "Fig. 3, InvertedPendulum-v2: both arms reach it by 30k steps (read off the plot)"}
+    - {task: Pusher-v5, condition: mle, value: -110, steps: 60000,
+       where: "Fig. 3, Pusher-v2: the MLE arm at 60k steps (read off the plot)"}
+    - {task: Pusher-v5, condition: reg-vaml, value: -210, steps: 60000,
+       where: "Fig. 3, Pusher-v2: the reg-VAML arm at 60k steps (read off the plot)"}
 experiment:
   kind: rl
   tasks: [InvertedPendulum-v5, Pusher-v5]

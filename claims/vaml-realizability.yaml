@@ -22,6 +22,13 @@ paper_result:
     from the report's Fig. 1 data; the other cells were not available as numbers). The authors' logged error is
     their halved loss, c = 1/2 (see deviations).
   seeds: 5
+  values:
+    - {task: vaml-artificial-h1024, condition: vaml, value: 0.042,
+       where: "Fig. 1 data, unrealizable, h = 1024 (the authors' halved error, c = 1/2)"}
+    - {task: vaml-artificial-h1024, condition: mle, value: 0.044,
+       where: "Fig. 1 data, unrealizable, h = 1024 (the authors' halved error, c = 1/2)"}
+    - {task: vaml-artificial-h1024, condition: reg-vaml, value: 0.080,
+       where: "Fig. 1 data, unrealizable, h = 1024 (the authors' halved error, c = 1/2)"}
 experiment:
   kind: model_learning
   tasks: [vaml-artificial-h32, vaml-artificial-h64, vaml-artificial-h128, vaml-artificial-h256,

@@ -254,6 +254,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         verdict=verdict,
         controls=[Control.model_validate(dict(c.as_dict(), rationale=rationales[c.name])) for c in controls],
         amendments=list(claim.amendments),
+        paper_values=list(claim.paper_result.values),
         paired=paired,
         rules=Rules(**rules),
         error_rates={name: ErrorRate.model_validate(e) for name, e in error_rates.items()},

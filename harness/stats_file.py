@@ -12,14 +12,15 @@ from typing import Any, Union
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from harness.claims.schema import Amendment
+from harness.claims.schema import Amendment, PaperValue
 from harness.results import RunOutputError, dumps_json, first_problem, write_text_atomic
 from harness.power import Projection
 from harness.stats import Interval
 from harness.verdict import Verdict
 
-STATS_SCHEMA_VERSION = 2
-"""1: the untyped dict, with `training_diagnostics` and `verdict_confidence` sometimes absent."""
+STATS_SCHEMA_VERSION = 3
+"""1: the untyped dict, with `training_diagnostics` and `verdict_confidence` sometimes absent; 2: no
+`paper_values`."""
 
 
 class StatsFileError(RunOutputError):
@@ -185,6 +186,8 @@ class StatsFile(_Strict):
     verdict: Verdict
     controls: list[Control]
     amendments: list[Amendment]
+    paper_values: list[PaperValue]
+    """The source's numbers (claim file `paper_result.values`), for the figures' reference marks."""
     paired: dict[str, dict[str, dict[str, dict[str, Interval]]]]
     """family -> scalar -> "x.y" -> task slug -> the mean per-seed difference (paired t)."""
     rules: Rules

@@ -4,7 +4,7 @@ Per claim: the verdict and its controls as last aggregated, runs and env steps d
 the runs took, and what is missing or out of date. "Out of date" is decided by content, never by file times (a
 fresh clone gives every file the same time): a run whose configuration hash differs from what the claim now asks,
 a stats.json of another schema version, whose scores are not the done runs' metric values, or whose rules and
-amendments are not the claim's. No torch.
+amendments (or the source's numbers it draws) are not the claim's. No torch.
 """
 
 from __future__ import annotations
@@ -76,6 +76,8 @@ def _aggregate_state(claim: Claim, stats: StatsFile | None, done: dict[RunSpec, 
         return "out of date: the claim's rules changed"
     if len(stats.amendments) != len(claim.amendments):
         return "out of date: the claim's amendments changed"
+    if stats.paper_values != claim.paper_result.values:
+        return "out of date: the claim's paper values changed"
     for condition, by_task in stats.scores.items():
         for task, values in by_task.items():
             runs = sorted((s for s in specs if s.condition == condition and s.task == task), key=lambda s: s.seed)

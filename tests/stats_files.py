@@ -21,7 +21,7 @@ def minimal_stats(**fields: Any) -> StatsFile:
         "verdict": {"outcome": "inconclusive", "text": "neither pre-registered rule held",
                     "supported_rule_held": False, "contradicted_rule_held": False, "rules_outcome": "inconclusive",
                     "failed_controls": []},
-        "controls": [], "amendments": [], "paired": {},
+        "controls": [], "amendments": [], "paper_values": [], "paired": {},
         "rules": {"supported_if": "x.ci_low > 0", "contradicted_if": "x.ci_high < 0"},
         "error_rates": {}, "power": None, "budget_fraction": {"steps": {}, "seeds": 0.5, "tasks": 1.0},
         "scalars": {}, "tables": {}, "curves": None, "data_condition": None, "sample_efficiency": None,

@@ -6,17 +6,20 @@ import json
 import os
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import pytest
 from pypdf import PdfReader
 
 from harness.aggregate import aggregate_claim
 from harness.error_rates import ERROR_RATE_CHECK
 from harness.claims import load_claim
+from harness.report.figures.common import PAPER_CAPTION, paper_lines
 from harness.report.render import render_report
 from harness.results import CHECKSUM_FILE, RunOutputError, write_checksums
 from harness.runner import RunError, _finished_data_run
 from harness.runspec import config_hash, expand_runs, resolved_config, run_dir
 from tests.conftest import write_claim
+from harness.stats_file import read_stats
 from harness.synthetic import write_synthetic_runs as fake_runs
 
 
@@ -184,6 +187,29 @@ def test_report_has_a_row_per_claim_and_every_section_in_the_pdf(tmp_path: Path,
     for claim_id in ("tiny", "second"):
         assert f"Claim <b>{claim_id}</b> & co" in text
     assert "smoke budget" in text
+
+
+def test_the_papers_numbers_are_drawn_where_the_claim_gives_them(tmp_path: Path, claim_data: dict) -> None:
+    claim_data["paper_result"]["values"] = [
+        {"task": "InvertedPendulum-v5", "value": 1000.0, "steps": 30000, "where": "Fig. 3"},
+        {"task": "InvertedPendulum-v5", "condition": "sb3", "value": 640.0, "where": "Table 1"}]
+    claim = load_claim(write_claim(tmp_path / "claims", claim_data))
+    fake_runs(claim, "reduced", tmp_path / "results", lambda c, s: 100.0 * (s + 1))
+    stats = read_stats(aggregate_claim(claim, "reduced", tmp_path / "results"))
+    assert stats.paper_values == claim.paper_result.values
+    figures = json.loads((tmp_path / "results/reduced/claims/tiny/figures/index.json").read_text())
+    caption = next(f["caption"] for f in figures if f["name"] == "learning_curves")
+    assert caption.endswith(PAPER_CAPTION)
+
+    fig, ax = plt.subplots()
+    colors = {"sac": "red", "sb3": "blue"}
+    assert paper_lines(ax, stats, "InvertedPendulum-v5", colors)
+    assert [(line.get_ydata()[0], line.get_linestyle(), line.get_color()) for line in ax.lines] == [
+        (1000.0, "--", "#555555"), (640.0, "--", "blue")]
+    assert [t.get_text() for t in ax.texts] == ["paper: 1000 at 30k steps",
+                                                f"paper ({claim.label('sb3')}): 640"]
+    assert not paper_lines(ax, stats, "Hopper-v5", colors)
+    plt.close(fig)
 
 
 def test_an_inconclusive_verdict_says_how_many_seeds_to_run(claim4, tmp_path: Path) -> None:

@@ -108,6 +108,15 @@ def _mutations():
         ("path traversal id", set_path(["id"], "../escape"), "id: must match [a-z0-9][a-z0-9._-]*"),
         ("eval after the end", set_path(["budgets", "smoke", "eval_every"], 10_000),
          "budgets.smoke.eval_every: is larger than the steps"),
+        ("paper value of a task not claimed", set_path(["paper_result", "values"], [
+            {"task": "Hopper-v5", "value": 3370.0, "where": "Fig. 1"}]),
+         "paper_result.values[0].task: 'Hopper-v5' is not one of experiment.tasks"),
+        ("paper value of an unknown condition", set_path(["paper_result", "values"], [
+            {"task": "InvertedPendulum-v5", "condition": "td3", "value": 1000.0, "where": "Fig. 1"}]),
+         "paper_result.values[0].condition: 'td3' is not one of experiment.conditions"),
+        ("paper value without its source", set_path(["paper_result", "values"], [
+            {"task": "InvertedPendulum-v5", "value": 1000.0}]),
+         "paper_result.values[0].where: required field missing"),
         ("analysis reads a replay the algorithm does not keep", set_path(["experiment", "tasks"], ["MultiGoal-v0"]),
          "experiment.conditions.sb3.algorithm: 'sb3_sac' keeps no replay buffer, which MultiGoal-v0's analysis "
          "goal_coverage reads"),

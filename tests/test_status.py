@@ -53,6 +53,11 @@ def test_status_follows_runs_and_aggregate(tmp_path: Path, claim_data: dict) -> 
     assert broken.missing[0].endswith(": missing") and "unreadable: " in broken.missing[1]
     assert broken.aggregate.startswith("out of date: ")
 
+    # The paper's numbers the figures draw are the aggregate's too: new ones make it out of date.
+    claim_data["paper_result"]["values"] = [{"task": "InvertedPendulum-v5", "value": 1000.0, "where": "Fig. 1"}]
+    with_values = claim_status(load_claim(write_claim(folder, claim_data)), "reduced", results)
+    assert with_values.aggregate == "out of date: the claim's paper values changed"
+
     # A changed hyperparameter makes every run out of date; a changed rule makes the aggregate so.
     claim_data["experiment"]["conditions"]["sac"]["hyperparameters"]["gamma"] = 0.98
     claim_data["verdict"]["supported_if"] = "probability_of_improvement.ci_low > 0.35"

@@ -4,7 +4,7 @@
 
 from harness.claims.schema import (
     BUDGET_NAMES, SCHEMA_VERSION, Amendment, Budget, Budgets, Claim, Compare, Condition, Control, Experiment, Metric,
-    Normalization, PaperResult, PathName, Source, StrictModel, VerdictRules,
+    Normalization, PaperResult, PaperValue, PathName, Source, StrictModel, VerdictRules,
 )
 from harness.claims.consistency import MAX_NOMINAL_RATE, reads_data_run, rule_vocabulary
 from harness.claims.errors import ClaimError
@@ -13,7 +13,7 @@ from harness.claims.yaml_loader import MAX_FLOW_DEPTH, parse_yaml
 
 __all__ = [
     "BUDGET_NAMES", "SCHEMA_VERSION", "Amendment", "Budget", "Budgets", "Claim", "Compare", "Condition", "Control",
-    "Experiment", "Metric", "Normalization", "PaperResult", "PathName", "Source", "StrictModel", "VerdictRules",
+    "Experiment", "Metric", "Normalization", "PaperResult", "PaperValue", "PathName", "Source", "StrictModel", "VerdictRules",
     "MAX_NOMINAL_RATE", "reads_data_run", "rule_vocabulary",
     "MAX_CLAIM_BYTES", "MAX_FLOW_DEPTH", "ClaimError", "claim_paths", "load_claim", "load_claims", "parse_yaml",
     "validate_claim_data",

@@ -31,6 +31,7 @@ def check_consistency(claim: Claim) -> None:
         _check_budget(claim, budget_name)
     _check_data_condition(claim)
     _check_verdict(claim)
+    _check_paper_values(claim)
 
 
 def _check_tasks(claim: Claim) -> None:
@@ -235,6 +236,17 @@ def _check_pair(field: str, pair: Compare, conditions: list[str]) -> None:
             raise FieldError(f"{field}.{side}", f"{getattr(pair, side)!r} is not a condition")
     if pair.x == pair.y:
         raise FieldError(field, "x and y must differ")
+
+
+def _check_paper_values(claim: Claim) -> None:
+    for i, value in enumerate(claim.paper_result.values):
+        field = f"paper_result.values[{i}]"
+        if value.task not in claim.experiment.tasks:
+            raise FieldError(f"{field}.task", f"{value.task!r} is not one of experiment.tasks")
+        if value.condition is not None and value.condition not in claim.experiment.conditions:
+            raise FieldError(f"{field}.condition", f"{value.condition!r} is not one of experiment.conditions")
+        if value.steps is not None and not claim.experiment_kind.trains_agents:
+            raise FieldError(f"{field}.steps", f"a {claim.experiment.kind} claim has no training steps")
 
 
 def _check_verdict(claim: Claim) -> None:

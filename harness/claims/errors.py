@@ -12,7 +12,7 @@ from pydantic_core import ErrorDetails
 from harness.algorithms import ALGORITHMS
 from harness.claims.schema import (
     _CONDITION_MODELS, Amendment, Budget, Budgets, Claim, Compare, Control, Experiment, Metric, Normalization,
-    PaperResult, Source, VerdictRules,
+    PaperResult, PaperValue, Source, VerdictRules,
 )
 from harness.validation import FieldError
 
@@ -58,8 +58,8 @@ def _known_keys() -> set[str]:
     models += [a.hyperparameters for a in ALGORITHMS.values()]
     for model in models:
         keys |= set(model.model_fields)
-    for model in (Source, PaperResult, Experiment, Normalization, Metric, Budget, Budgets, Compare, VerdictRules,
-                  Control, Amendment):
+    for model in (Source, PaperResult, PaperValue, Experiment, Normalization, Metric, Budget, Budgets, Compare,
+                  VerdictRules, Control, Amendment):
         keys |= set(model.model_fields)
     return keys
 

@@ -34,9 +34,22 @@ class Source(StrictModel):
     statement: str = Field(min_length=1, description="The claim in the source's own words (or a faithful summary).")
 
 
+class PaperValue(StrictModel):
+    """One number the source reports for the claim's metric, drawn as a reference line or mark in its figures."""
+
+    task: str = Field(description="The claim's task it corresponds to (one of experiment.tasks).")
+    condition: str | None = Field(None, description="The condition it is of; null: every condition (e.g. the "
+                                  "task's maximum, which the source says all arms reach).")
+    value: float = Field(description="In the metric's raw units (evaluation return, error), never normalized.")
+    steps: int | None = Field(None, ge=1, description="The environment steps it was read at, for training curves.")
+    where: str = Field(min_length=1, description="The figure, table or section it is read from, and how.")
+
+
 class PaperResult(StrictModel):
     summary: str = Field(min_length=1, description="What the source reports, for the side-by-side table.")
     seeds: int | None = Field(None, ge=1, description="Seeds the source used, if stated.")
+    values: list[PaperValue] = Field(default_factory=list, description="Its numbers, where the source gives them "
+                                     "(read off a plot counts, and says so in `where`).")
 
 
 def _condition_model(name: str, hyperparameters: type[Hyperparameters]) -> type[BaseModel]:

@@ -75,13 +75,31 @@ def _save(fig: plt.Figure, folder: Path, name: str, caption: str) -> Figure:
 
 def _steps_axis(ax: plt.Axes) -> None:
     """Environment steps as 20k, 1.5M: full numbers collide on narrow panels."""
-    def label(value: float, _position: int) -> str:
-        if abs(value) >= 1e6:
-            return f"{value / 1e6:g}M"
-        return f"{value / 1e3:g}k" if abs(value) >= 1e3 else f"{value:g}"
-
-    ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(label))
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda value, _position: _steps_text(value)))
     ax.set_xlabel("environment steps")
+
+
+def _steps_text(steps: float) -> str:
+    return f"{steps / 1e6:g}M" if abs(steps) >= 1e6 else f"{steps / 1e3:g}k" if abs(steps) >= 1e3 else f"{steps:g}"
+
+
+PAPER_CAPTION = ("Dashed lines: the paper's numbers (claim file `paper_result.values`), labelled with the steps "
+                 "they were read at, which may lie beyond this budget's.")
+
+
+def paper_lines(ax: plt.Axes, stats: StatsFile, task: str, colors: dict[str, Any]) -> bool:
+    """The source's numbers for `task` as dashed horizontal lines, a condition's in its colour (grey: every
+    condition's), each labelled under it at the left edge; True where any was drawn."""
+    values = [v for v in stats.paper_values if v.task == task]
+    for v in values:
+        color = colors.get(v.condition, "#555555") if v.condition is not None else "#555555"
+        ax.axhline(v.value, color=color, ls="--", lw=1.0)
+        who = f" ({_label(stats, v.condition)})" if v.condition in stats.conditions else ""
+        at = f" at {_steps_text(v.steps)} steps" if v.steps is not None else ""
+        # Below the line: above it, a value at the top of the axis (a task's maximum) would run into the frame.
+        ax.annotate(f"paper{who}: {v.value:g}{at}", (0.02, v.value), xycoords=("axes fraction", "data"),
+                    xytext=(0, -2), textcoords="offset points", va="top", fontsize=MIN_FONT_PT, color=color)
+    return bool(values)
 
 
 def _cell_interval(row: TableRow, column: str) -> Interval:

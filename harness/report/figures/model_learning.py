@@ -14,6 +14,7 @@ import numpy as np
 
 from harness.stats import Interval
 from harness.stats_file import StatsFile
+from harness.tasks import task_slug
 
 
 # -- model learning (VAML) --------------------------------------------------------------------------------
@@ -53,6 +54,17 @@ def _width_lines(ax: plt.Axes, stats: StatsFile, scalar: str, colors: dict[str, 
     _width_axis(ax)
 
 
+def _paper_marks(ax: plt.Axes, stats: StatsFile, colors: dict[str, Any]) -> bool:
+    """The source's values of the claim's metric as stars at their widths, in their conditions' colours."""
+    for v in stats.paper_values:
+        color = colors.get(v.condition, "#555555") if v.condition is not None else "#555555"
+        ax.plot([_width_of_slug(task_slug(v.task))], [v.value], marker="*", ms=9, ls="none", color=color,
+                markeredgecolor="black", markeredgewidth=0.5)
+    if stats.paper_values:
+        ax.plot([], [], marker="*", ms=9, ls="none", color="white", markeredgecolor="black", label="paper's value")
+    return bool(stats.paper_values)
+
+
 def value_aware_error_by_width(stats: StatsFile, folder: Path) -> Figure | None:
     scalars = stats.scalars
     names = ["value_aware_error_realizable", "value_aware_error_unrealizable"]
@@ -60,8 +72,11 @@ def value_aware_error_by_width(stats: StatsFile, folder: Path) -> Figure | None:
         return None
     colors = _palette(list(stats.conditions))
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.6), sharey=True, squeeze=False, layout="constrained")
+    drew_paper = False
     for ax, name, title in zip(axes[0], names, ("realizable", "unrealizable")):
         _width_lines(ax, stats, name, colors)
+        if name == stats.metric:  # the paper's values are of the claim's metric
+            drew_paper = _paper_marks(ax, stats, colors)
         if "value_aware_error_true" in scalars:
             first = next(iter(stats.conditions))
             widths, point, _, _ = _by_width(scalars["value_aware_error_true"][first])
@@ -75,7 +90,8 @@ def value_aware_error_by_width(stats: StatsFile, folder: Path) -> Figure | None:
                  f"report's Fig. 1): mean over seeds with {_ci_percent(stats)}% bootstrap CIs (bars), log axis. "
                  "Look for a VAML line below MLE's with bands apart at every width (a clear, consistent advantage) "
                  "versus overlapping bands; the dotted line is the true model's error, the floor no model can beat "
-                 "except by chance.")
+                 "except by chance." + (" Stars: the paper's values (claim file `paper_result.values`), in their "
+                                        "conditions' colours." if drew_paper else ""))
 
 
 def nll_gap_by_width(stats: StatsFile, folder: Path) -> Figure | None:

@@ -6,8 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 # .common first: it selects the Agg backend before pyplot is imported.
-from .common import (Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save, _score_axis,
-                     _steps_axis, _verdict_ci_percent)
+from .common import (PAPER_CAPTION, Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save,
+                     _score_axis, _steps_axis, _verdict_ci_percent, paper_lines)
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -23,6 +23,7 @@ def _return_curves(stats: StatsFile, folder: Path, name: str, caption: str,
     assert stats.curves is not None  # the callers draw only claims whose agents train
     colors = _palette(conditions)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.4 * len(tasks), 3.4), squeeze=False, layout="constrained")
+    drew_paper = False
     for ax, task in zip(axes[0], tasks):
         offset = 0
         if pretraining is not None:
@@ -35,12 +36,13 @@ def _return_curves(stats: StatsFile, folder: Path, name: str, caption: str,
             shift = offset if pretraining is None or c in pretraining.readers else 0
             _band(ax, [shift + s for s in curve.steps], curve.iqm, curve.ci_low, curve.ci_high,
                   colors[c], _label(stats, c))
+        drew_paper |= paper_lines(ax, stats, task, colors)
         ax.set_title(task)
         _steps_axis(ax)
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("evaluation return")
     axes[0][-1].legend(loc="best", fontsize=8)
-    return _save(fig, folder, name, caption)
+    return _save(fig, folder, name, f"{caption} {PAPER_CAPTION}" if drew_paper else caption)
 
 
 def learning_curves(stats: StatsFile, folder: Path) -> Figure:
