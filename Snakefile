@@ -10,7 +10,7 @@
 #
 # The logic lives in harness/workflow.py (unit-tested); this file only names rules, files and resources.
 
-from harness.workflow import NAME_PATTERN, Pipeline
+from harness.workflow import NAME_PATTERN, Pipeline, logged
 
 pipeline = Pipeline(config)
 SOFTWARE = "profiles/conda/environment.yaml"
@@ -25,6 +25,11 @@ wildcard_constraints:
     condition=NAME_PATTERN,
     task=NAME_PATTERN,
     seed=r"\d+",
+
+
+onstart:
+    # One overall progress line (with an ETA) after each finished run; the profile keeps Snakemake's own quiet.
+    print(pipeline.write_progress_plan(), flush=True)
 
 
 localrules:
@@ -65,9 +70,11 @@ rule run:
         runtime=pipeline.runtime,
         gpu=pipeline.gpu,
     shell:
-        "python -m harness run --claim {wildcards.claim} --condition {wildcards.condition} --task {wildcards.task}"
-        " --seed {wildcards.seed} --budget {wildcards.budget} --threads {threads} --device {params.device}"
-        " --matmul-precision {params.matmul_precision} > {log} 2>&1"
+        logged(
+            "python -m harness run --claim {wildcards.claim} --condition {wildcards.condition} --task {wildcards.task}"
+            " --seed {wildcards.seed} --budget {wildcards.budget} --threads {threads} --device {params.device}"
+            " --matmul-precision {params.matmul_precision}"
+        ) + f"; python -m harness.pipeline_progress {pipeline.progress_plan}"
 
 
 rule aggregate:
@@ -91,7 +98,7 @@ rule aggregate:
     conda:
         SOFTWARE
     shell:
-        "python -m harness aggregate --claim {wildcards.claim} --budget {wildcards.budget} > {log} 2>&1"
+        logged("python -m harness aggregate --claim {wildcards.claim} --budget {wildcards.budget}")
 
 
 rule report:
@@ -112,4 +119,4 @@ rule report:
         claims=pipeline.claim_arguments,
         output=pipeline.report_dir,
     shell:
-        "python -m harness report --budget {params.budget} --output {params.output} {params.claims} > {log} 2>&1"
+        logged("python -m harness report --budget {params.budget} --output {params.output} {params.claims}")

@@ -14,6 +14,7 @@ from harness.claims import BUDGET_NAMES, Claim, ClaimError, claim_paths, load_cl
 from harness.runspec import (
     RunSpec, claim_dir, config_hash, data_run, expand_runs, resolved_config, run_dir, run_steps,
 )
+from harness.pipeline_progress import write_plan
 from harness.seeding import MATMUL_PRECISIONS
 from harness.tasks import PATH_COMPONENT, StudyInfo, task_info
 
@@ -21,6 +22,16 @@ DEFAULT_BUDGET = "reduced"
 NAME_PATTERN = PATH_COMPONENT.pattern.strip("^$")
 EVAL_SECONDS_PER_STEP = 3e-4  # a policy forward pass + one MuJoCo step, generously
 MODEL_FIT_MINUTES = 240  # every snapshot of a paper-budget run fit to convergence, VAML's value passes included
+
+
+FAILED_LOG_LINES = 20
+
+
+def logged(command: str) -> str:
+    """A rule's shell command with its output in the rule's log. The profile keeps Snakemake quiet about rules,
+    which hides its error block (the one that names the log), so a failed command shows the log's end itself."""
+    return (f"{command} > {{log}} 2>&1 || {{{{ code=$?; echo \"failed with exit code $code; the last lines of "
+            f"{{log}}:\" >&2; tail -n {FAILED_LOG_LINES} {{log}} >&2; exit $code; }}}}")
 
 
 class WorkflowError(Exception):
@@ -109,6 +120,16 @@ class Pipeline:
     def claim_arguments(self, wildcards: Any = None) -> str:
         return " ".join(f"--claim {claim_id}" for claim_id in self.report_claims)
 
+    @property
+    def progress_plan(self) -> Path:
+        return self.results / self.budget / "logs" / "progress.json"
+
+    def write_progress_plan(self) -> str:
+        """Start the invocation's progress line (harness/pipeline_progress.py); the plan's summary, to print."""
+        runs = [(str(run_dir(self.results, spec)), float(self._runtime(spec)))
+                for claim_id in self.claims for spec in self.runs(claim_id)]
+        return write_plan(self.progress_plan, runs)
+
     # -- one run ------------------------------------------------------------------------------------------
     def spec(self, wildcards: Any) -> RunSpec:
         claim = self.claims[wildcards.claim]
@@ -159,7 +180,9 @@ class Pipeline:
 
     def runtime(self, wildcards: Any) -> int:
         """Minutes, from the algorithm's cautious one-core throughput plus evaluation, with a 1.5x margin."""
-        spec = self.spec(wildcards)
+        return self._runtime(self.spec(wildcards))
+
+    def _runtime(self, spec: RunSpec) -> int:
         claim = self.claims[spec.claim]
         info = task_info(spec.task)
         if isinstance(info, StudyInfo):

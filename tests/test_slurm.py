@@ -71,5 +71,5 @@ def test_smoke_pipeline_through_slurm_matches_a_local_run(tmp_path: Path, slurm_
     submitted = done.stdout.count("has been submitted with SLURM jobid")
     runs = sum(len(expand_runs(load_claim(path), "smoke")) for path in claim_files)
     assert submitted == runs == 4, done.stdout[-4000:]  # every run was a SLURM job; aggregate/report ran locally
-    assert "rule aggregate" in done.stdout and (on_slurm / "report" / "smoke" / "index.html").exists()
+    assert (on_slurm / "report" / "smoke" / "index.html").exists()
     assert _stats(on_slurm) == _stats(local)

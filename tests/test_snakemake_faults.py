@@ -55,6 +55,8 @@ def test_a_run_that_always_fails_is_retried_then_fails_with_its_log_shown(claims
     failed = run_snakemake(project, "--cores", "1", TARGET)
     assert failed.returncode != 0
     assert failed.stdout.count("Trying to restart job") == 2, failed.stdout[-4000:]  # the rule's retries: 2
-    assert "Logfile results/reduced/logs/tiny/sac/invertedpendulum-v5/seed0.log" in failed.stdout
-    assert str(blocker.name) in failed.stdout.split("Logfile", 1)[1]  # the run's own error, shown
+    # The quiet profile hides Snakemake's error block; the rule's command shows the end of the log itself.
+    shown = "\nfailed with exit code 1; the last lines of results/reduced/logs/tiny/sac/invertedpendulum-v5/seed0.log:"
+    assert failed.stdout.count(shown) == 3, failed.stdout[-4000:]  # each attempt
+    assert str(blocker.name) in failed.stdout.split(shown, 1)[1]  # the run's own error, shown
     assert not (project / TARGET).exists()

@@ -126,7 +126,8 @@ def test_one_claim_selected_reads_the_others_stats_as_they_stand(tmp_path: Path)
     # and reads every other claim's stats.json without planning anything for it.
     # --forceall: everything that has a rule is planned whatever the file times, so only the other claims having
     # no rule (their stats.json are plain inputs) keeps them out.
-    done = _snakemake("-n", "--forceall", "--config", "claims=lsp-tabular-lemma", "budget=reduced")
+    # --quiet host: the profile's quiet rules would hide the planned jobs' wildcards read here.
+    done = _snakemake("-n", "--forceall", "--quiet", "host", "--config", "claims=lsp-tabular-lemma", "budget=reduced")
     assert done.returncode == 0, done.stdout + done.stderr
     planned = re.findall(r"^rule (\w+):\n(?:.*\n)*?    wildcards: (.*)$", done.stdout, flags=re.M)
     assert {rule for rule, _ in planned} == {"run", "aggregate"}, done.stdout
