@@ -170,7 +170,8 @@ def test_runs_from_another_configuration_are_refused(tmp_path: Path, claim_data:
     assert "seed0" in str(caught.value) and "seed1" in str(caught.value)
 
 
-def test_report_has_a_row_per_claim_and_every_section_in_the_pdf(tmp_path: Path, claim_data: dict) -> None:
+def test_report_has_a_row_per_claim_and_every_section_in_the_pdf(tmp_path: Path, claim_data: dict,
+                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
     folder = tmp_path / "claims"
     claims = []
     for claim_id in ("tiny", "second"):
@@ -178,7 +179,11 @@ def test_report_has_a_row_per_claim_and_every_section_in_the_pdf(tmp_path: Path,
                                                       "title": f"Claim <b>{claim_id}</b> & co"})))
         fake_runs(claims[-1], "smoke", tmp_path / "results", lambda c, s: 10.0 * (s + 1))
         aggregate_claim(claims[-1], "smoke", tmp_path / "results")
-    html_path, pdf_path = render_report(claims, "smoke", tmp_path / "results", tmp_path / "report")
+    monkeypatch.chdir(tmp_path)  # relative folders, as the Snakefile passes them
+    html_path, pdf_path = render_report(claims, "smoke", Path("results"), Path("report"))
+    figures = sorted((tmp_path / "report" / "figures").rglob("*.png"))
+    embedded = {image.name for page in PdfReader(pdf_path).pages for image in page.images}
+    assert len(figures) >= 8 and len(embedded) == len(figures)  # every figure is in the PDF, none dropped
     html = html_path.read_text()
     assert html.count('<tr class="claim-row">') == 2
     assert "Claim &lt;b&gt;tiny&lt;/b&gt; &amp; co" in html  # claim text is escaped, never markup

@@ -221,10 +221,12 @@ _PDF_BASE_URL = "file:///report/"
 def _write_pdf(html: str, folder: Path, pdf: Path) -> None:
     from weasyprint import HTML, URLFetcher
 
+    root = folder.resolve()  # as_uri needs an absolute path (and WeasyPrint drops an image it cannot fetch)
+
     class FromFolder(URLFetcher):  # the fixed base's files are the report folder's
         def fetch(self, url: str, headers: Any = None) -> Any:
             if url.startswith(_PDF_BASE_URL):
-                url = (folder / url[len(_PDF_BASE_URL):]).as_uri()
+                url = (root / url[len(_PDF_BASE_URL):]).as_uri()
             return super().fetch(url, headers)
 
     HTML(string=html, base_url=_PDF_BASE_URL, url_fetcher=FromFolder()).write_pdf(pdf)
