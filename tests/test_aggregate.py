@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -184,6 +185,11 @@ def test_report_has_a_row_per_claim_and_every_section_in_the_pdf(tmp_path: Path,
     figures = sorted((tmp_path / "report" / "figures").rglob("*.png"))
     embedded = {image.name for page in PdfReader(pdf_path).pages for image in page.images}
     assert len(figures) >= 8 and len(embedded) == len(figures)  # every figure is in the PDF, none dropped
+    # The HTML shows a claim's headline figures first and folds the rest with the detailed tables.
+    section = html_path.read_text().split('<section class="claim" id="tiny">')[1].split("</section>")[0]
+    shown, folded = section.split('<details class="evidence">')
+    assert re.findall(r"figures/tiny/(\w+)\.png", shown) == ["learning_curves", "probability_of_improvement"]
+    assert "figures/tiny/interval_estimates.png" in folded and "<h3>Controls" in folded
     html = html_path.read_text()
     assert html.count('<tr class="claim-row">') == 2
     assert "Claim &lt;b&gt;tiny&lt;/b&gt; &amp; co" in html  # claim text is escaped, never markup

@@ -15,7 +15,7 @@ from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescap
 
 from harness.aggregate import FIGURES_DIR, PROVENANCE_FILE, STATS_FILE
 from harness.claims import Claim
-from harness.report.figures import read_figure_index
+from harness.report.figures import headline_figures, read_figure_index
 from harness.report.numbers import interval, number
 from harness.results import RunOutputError
 from harness.runspec import claim_dir
@@ -138,6 +138,7 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
             shutil.copyfile(source_figures / f"{figure.name}.{extension}", target / f"{figure.name}.{extension}")
         figures.append({"png": f"figures/{claim.id}/{figure.name}.png", "svg": f"figures/{claim.id}/{figure.name}.svg",
                         "caption": figure.caption, "name": figure.name})
+    headline = headline_figures([f["name"] for f in figures])
     used = claim.budget(budget)
     deviations = list(claim.deviations) + [f"{t}: {task_info(t).version_notes} (paper: {task_info(t).paper_versions})"
                                            for t in claim.tasks_for(budget)]
@@ -146,7 +147,9 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
     }
     hyperparameters = {c: _hyperparameter_rows(claim, c, budget) for c in stats.conditions}
     return {
-        "claim": claim, "stats": stats, "provenance": provenance, "figures": figures, "measured": _measured(stats),
+        "claim": claim, "stats": stats, "provenance": provenance, "measured": _measured(stats),
+        "headline_figures": [f for f in figures if f["name"] in headline],
+        "more_figures": [f for f in figures if f["name"] not in headline],
         "paper_headline": _first_sentence(claim.paper_result.summary), "found": _found(stats),
         "budget_summary": _budget_summary(stats, used.seeds, claim.budgets.paper.seeds),
         "controls_passed": sum(1 for k in stats.controls if k.passed), "settled_by": _settled_by(stats),
