@@ -15,6 +15,7 @@ from harness.runspec import (
     RunSpec, claim_dir, config_hash, data_run, expand_runs, resolved_config, run_dir, run_steps,
 )
 from harness.pipeline_progress import write_plan
+from harness.results import MANIFEST_FILE
 from harness.seeding import MATMUL_PRECISIONS
 from harness.tasks import PATH_COMPONENT, StudyInfo, task_info
 
@@ -128,7 +129,7 @@ class Pipeline:
         """Start the invocation's progress line (harness/pipeline_progress.py); the plan's summary, to print."""
         runs = [(str(run_dir(self.results, spec)), float(self._runtime(spec)))
                 for claim_id in self.claims for spec in self.runs(claim_id)]
-        return write_plan(self.progress_plan, runs)
+        return write_plan(self.progress_plan, runs, MANIFEST_FILE)
 
     # -- one run ------------------------------------------------------------------------------------------
     def spec(self, wildcards: Any) -> RunSpec:

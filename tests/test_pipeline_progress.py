@@ -7,26 +7,37 @@ import subprocess
 from pathlib import Path
 
 from harness.pipeline_progress import main, progress_line, write_plan
+from harness.results import MANIFEST_FILE
 from harness.workflow import FAILED_LOG_LINES, Pipeline, logged
 
 
-def test_the_eta_scales_the_estimates_by_the_pace_measured(tmp_path: Path) -> None:
-    folders = [tmp_path / name for name in ("done-before", "a", "b", "c")]
-    folders[0].mkdir()
-    summary = write_plan(tmp_path / "plan.json", [(str(f), m) for f, m in zip(folders, (50.0, 10.0, 30.0, 60.0))],
-                         now=1000.0)
+def _finish(folder: Path, wall_seconds: float) -> None:
+    folder.mkdir(parents=True)
+    (folder / "manifest.json").write_text(json.dumps({"wall_time_s": wall_seconds}))
+
+
+def test_the_eta_predicts_each_run_from_its_finished_siblings_else_from_the_scaled_estimates(tmp_path: Path) -> None:
+    a, b = tmp_path / "runs" / "claim" / "a" / "task", tmp_path / "runs" / "claim" / "b" / "task"
+    _finish(a / "seed0", 1.0)  # done before: not planned
+    runs = [(str(a / "seed0"), 50.0), (str(a / "seed1"), 10.0), (str(a / "seed2"), 10.0), (str(b / "seed0"), 30.0)]
+    summary = write_plan(tmp_path / "plan.json", runs, "manifest.json", now=1000.0)
     assert summary.startswith("plan: 3 runs to do, 1 already done;")
     assert progress_line(tmp_path / "plan.json", now=1100.0) == (
-        "progress: 0 of 3 runs, 0% of the estimated work, 0:01:40 elapsed, ETA unknown")
-    folders[1].mkdir()
-    folders[2].mkdir()  # 40 of 100 estimated minutes in 600 s: the other 60 take 900 s more
+        "progress: 0 of 3 runs done, 0:01:40 elapsed, ETA unknown")
+    # a/seed1 took 120 s against its 10-minute estimate: a/seed2 should take 120 s too (its sibling's time) and
+    # b/seed0 30 minutes x 120/600 = 360 s; 480 s of work left after 120 s done in 200 s: 800 s more.
+    _finish(a / "seed1", 120.0)
+    assert progress_line(tmp_path / "plan.json", now=1200.0) == (
+        "progress: 1 of 3 runs done, 0:03:20 elapsed, ETA 0:13:20")
+    _finish(a / "seed2", 130.0)
+    _finish(b / "seed0", 300.0)
     assert progress_line(tmp_path / "plan.json", now=1600.0) == (
-        "progress: 2 of 3 runs, 40% of the estimated work, 0:10:00 elapsed, ETA 0:15:00")
+        "progress: 3 of 3 runs done, 0:10:00 elapsed, ETA 0:00:00")
 
 
 def test_no_plan_or_a_broken_one_prints_nothing_and_never_fails(tmp_path: Path, capsys) -> None:
     assert progress_line(tmp_path / "absent.json") is None
-    (tmp_path / "broken.json").write_text('{"started": 1, "runs": [{"folder": 3}]}')
+    (tmp_path / "broken.json").write_text('{"started": 1, "manifest": "m.json", "runs": [{"folder": 3}]}')
     assert main([str(tmp_path / "broken.json")]) == 0 and main([]) == 0
     assert capsys.readouterr().out == ""
 
@@ -36,6 +47,7 @@ def test_the_pipeline_plans_every_run_of_its_claims(claims_dir: Path, tmp_path: 
     pipeline.write_progress_plan()
     plan = json.loads(pipeline.progress_plan.read_text())
     assert [run["folder"] for run in plan["runs"]] == pipeline.run_dirs_of_claim(type("W", (), {"claim": "tiny"}))
+    assert plan["manifest"] == MANIFEST_FILE
     assert all(run["minutes"] >= 5 for run in plan["runs"])  # the scheduler's runtime request, in minutes
 
 
