@@ -24,7 +24,7 @@ from typing import Sequence
 
 def write_plan(path: Path, runs: Sequence[tuple[str, float]], manifest: str, now: float | None = None) -> str:
     """Record (run folder, runtime in minutes) of each run not yet done, the name of a run's manifest (which holds
-    its `wall_time_s`) and the start time; return a one-line summary of the plan."""
+    its `wall_time_s` and `startup_seconds`) and the start time; return a one-line summary of the plan."""
     todo = [(folder, minutes) for folder, minutes in runs if not Path(folder).is_dir()]
     plan = {"started": time.time() if now is None else now, "manifest": manifest,
             "runs": [{"folder": folder, "minutes": minutes} for folder, minutes in todo]}
@@ -39,9 +39,12 @@ def _duration(seconds: float) -> str:
 
 
 def _wall_seconds(folder: str, manifest: str) -> float | None:
+    """The run's wall time with its start-up (interpreter, imports, env: seconds per run, which a short run's
+    own timing leaves out), as its manifest recorded them."""
     try:
-        return float(json.loads((Path(folder) / manifest).read_text(encoding="utf-8"))["wall_time_s"])
-    except (OSError, ValueError, KeyError, TypeError):
+        recorded = json.loads((Path(folder) / manifest).read_text(encoding="utf-8"))
+        return float(recorded["wall_time_s"]) + float(recorded.get("startup_seconds") or 0.0)
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
         return None
 
 

@@ -11,9 +11,9 @@ from harness.results import MANIFEST_FILE
 from harness.workflow import FAILED_LOG_LINES, Pipeline, logged
 
 
-def _finish(folder: Path, wall_seconds: float) -> None:
+def _finish(folder: Path, wall_seconds: float, startup: float | None = None) -> None:
     folder.mkdir(parents=True)
-    (folder / "manifest.json").write_text(json.dumps({"wall_time_s": wall_seconds}))
+    (folder / "manifest.json").write_text(json.dumps({"wall_time_s": wall_seconds, "startup_seconds": startup}))
 
 
 def test_the_eta_predicts_each_run_from_its_finished_siblings_else_from_the_scaled_estimates(tmp_path: Path) -> None:
@@ -24,9 +24,9 @@ def test_the_eta_predicts_each_run_from_its_finished_siblings_else_from_the_scal
     assert summary.startswith("plan: 3 runs to do, 1 already done;")
     assert progress_line(tmp_path / "plan.json", now=1100.0) == (
         "progress: 0 of 3 runs done, 0:01:40 elapsed, ETA unknown")
-    # a/seed1 took 120 s against its 10-minute estimate: a/seed2 should take 120 s too (its sibling's time) and
+    # a/seed1 took 120 s (3 of them starting up) against its 10-minute estimate: a/seed2 should take 120 s too (its sibling's time) and
     # b/seed0 30 minutes x 120/600 = 360 s; 480 s of work left after 120 s done in 200 s: 800 s more.
-    _finish(a / "seed1", 120.0)
+    _finish(a / "seed1", 117.0, startup=3.0)
     assert progress_line(tmp_path / "plan.json", now=1200.0) == (
         "progress: 1 of 3 runs done, 0:03:20 elapsed, ETA 0:13:20")
     _finish(a / "seed2", 130.0)
