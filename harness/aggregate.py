@@ -16,7 +16,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from harness.aggregate_inputs import aggregation_digest
+from harness.aggregate_inputs import aggregation_digest, analysis_versions
 from harness.claims import Claim, reads_data_run
 from harness.diagnostics import pooled_diagnostics
 from harness.error_rates import ERROR_RATE_RATIONALE, Source, error_rate_check, verdict_error_rates
@@ -505,6 +505,7 @@ def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool
     draw_claim_figures(stats, figures)
     write_stats(out / STATS_FILE, stats)
     provenance["inputs_digest"] = digest
+    provenance["analysis_versions"] = analysis_versions()
     write_text_atomic(out / PROVENANCE_FILE, dumps_json(provenance))  # last: it marks a finished aggregation
     log.info("claim %s (%s): %s", claim.id, budget, stats.verdict.text)
     return out / STATS_FILE

@@ -40,6 +40,11 @@ def _version(package: str) -> str:
         return "not installed"
 
 
+def analysis_versions() -> dict[str, str]:
+    """The analysis libraries' versions, as the digest covers them (provenance.json records them beside it)."""
+    return {package: _version(package) for package in ANALYSIS_PACKAGES}
+
+
 def aggregation_digest(claim: Claim, budget: str, runs: dict[tuple[str, str], list[RunRecord]]) -> str:
     """sha256 over the aggregation's inputs; equal digests mean the aggregation would write the same stats.json."""
     h = hashlib.sha256()
@@ -55,6 +60,6 @@ def aggregation_digest(claim: Claim, budget: str, runs: dict[tuple[str, str], li
             part(f"run {key[0]}/{key[1]}/seed{record.summary.seed}", (record.path / CHECKSUM_FILE).read_bytes())
     for path in _loaded_harness_sources():
         part(f"source {path.relative_to(_PACKAGE_ROOT).as_posix()}", path.read_bytes())
-    for package in ANALYSIS_PACKAGES:
-        part(f"package {package}", _version(package).encode())
+    for package, version in analysis_versions().items():
+        part(f"package {package}", version.encode())
     return h.hexdigest()

@@ -3,6 +3,7 @@ reduced-budget run folders are complete, and so only re-aggregates and renders t
 
 from __future__ import annotations
 
+import json
 import shutil
 import subprocess
 import sys
@@ -10,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from harness.aggregate_inputs import analysis_versions
 from tests.conftest import REPO
 
 
@@ -42,3 +44,24 @@ def test_the_job_table_reader_reads_snakemakes_table() -> None:
     table = "Building DAG of jobs...\nJob stats:\njob          count\n---------  -------\naggregate       10\n" \
             "run              3\nall              1\ntotal           14\n\nReasons:\n"
     assert _job_counts(table) == {"aggregate": 10, "run": 3, "all": 1}
+
+
+def test_every_committed_aggregate_is_current_with_the_code(tmp_path: Path) -> None:
+    """Each committed claim's recorded inputs digest is what its aggregation computes now, so a fresh clone keeps
+    every aggregate rather than redoing it and rewriting its provenance.json: after a change to aggregation or
+    figure code, `harness aggregate --force` every claim and commit the results."""
+    results = tmp_path / "results"
+    shutil.copytree(REPO / "results" / "reduced", results / "reduced", ignore=shutil.ignore_patterns("*.pt"))
+    claims = sorted(p.stem for p in (REPO / "claims").glob("*.yaml")
+                    if (results / "reduced" / "claims" / p.stem / "provenance.json").exists())
+    recorded = json.loads((results / "reduced" / "claims" / claims[0] / "provenance.json").read_text())
+    if recorded.get("analysis_versions") not in (None, analysis_versions()):
+        pytest.skip(f"the results were aggregated with other analysis libraries: {recorded['analysis_versions']}")
+    redone = []
+    for claim in claims:
+        done = subprocess.run([sys.executable, "-m", "harness", "aggregate", "--claim", claim, "--budget", "reduced",
+                               "--claims", str(REPO / "claims"), "--results", str(results)],
+                              capture_output=True, text=True, cwd=tmp_path, check=True)
+        if "outputs kept" not in done.stderr:
+            redone.append(claim)
+    assert redone == [], f"stale committed aggregates: {redone}"

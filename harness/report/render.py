@@ -15,7 +15,7 @@ from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescap
 
 from harness.aggregate import FIGURES_DIR, PROVENANCE_FILE, STATS_FILE
 from harness.claims import Claim
-from harness.report.figures import headline_figures, read_figure_index
+from harness.report.figures import read_figure_index
 from harness.report.numbers import interval, number
 from harness.results import RunOutputError
 from harness.runspec import claim_dir
@@ -121,6 +121,21 @@ def _settled_by(stats: StatsFile) -> str | None:
         return None
     return (f"about {min(needed)} seeds per condition and task (now {stats.power.seeds_now}), if the "
             "observed effect and spread held")
+
+
+# The figures a claim section shows first (a report choice, kept out of the figures package, whose code is
+# an input of every aggregation), at most HEADLINE_COUNT of them, in this order of preference: a kind's
+# own analysis before the generic curves. The HTML report folds the others with the detailed tables.
+HEADLINE_FIGURES = ("goal_trajectories", "heading_polar", "learning_curves", "entropy_estimates", "entropy_by_step",
+                    "value_aware_error_by_width", "paired_differences_by_width", "snapshot_fits", "data_run_curves",
+                    "tabular_bounds", "probability_of_improvement")
+HEADLINE_COUNT = 2
+
+
+def headline_figures(names: list[str]) -> set[str]:
+    """Which of a claim's figures (by name) its section shows before the details."""
+    preferred = sorted((n for n in names if n in HEADLINE_FIGURES), key=HEADLINE_FIGURES.index)
+    return set(preferred[:HEADLINE_COUNT])
 
 
 def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> dict[str, Any]:

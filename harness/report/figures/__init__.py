@@ -30,20 +30,6 @@ FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
 }
 
 
-# The figures a claim section shows first, at most HEADLINE_COUNT of them, in this order of preference: a kind's
-# own analysis before the generic curves. The HTML report folds the others with the detailed tables.
-HEADLINE_FIGURES = ("goal_trajectories", "heading_polar", "learning_curves", "entropy_estimates", "entropy_by_step",
-                    "value_aware_error_by_width", "paired_differences_by_width", "snapshot_fits", "data_run_curves",
-                    "tabular_bounds", "probability_of_improvement")
-HEADLINE_COUNT = 2
-
-
-def headline_figures(names: list[str]) -> set[str]:
-    """Which of a claim's figures (by name) its section shows before the details."""
-    preferred = sorted((n for n in names if n in HEADLINE_FIGURES), key=HEADLINE_FIGURES.index)
-    return set(preferred[:HEADLINE_COUNT])
-
-
 def draw_claim_figures(stats: StatsFile, folder: Path) -> list[Figure]:
     """Draw every figure the claim's kind has and write `index.json` (names and captions, in order)."""
     folder.mkdir(parents=True, exist_ok=True)
