@@ -84,10 +84,13 @@ rule aggregate:
         runs=pipeline.run_dirs_of_claim,
         claim="claims/{claim}.yaml",
     output:
-        stats="results/{budget}/claims/{claim}/stats.json",
-        provenance="results/{budget}/claims/{claim}/provenance.json",
+        # update: Snakemake keeps (and backs up) these before the job instead of deleting them, so that
+        # `harness aggregate` can find its last inputs digest in provenance.json and keep outputs whose inputs
+        # did not change (a fresh clone's file times plan every aggregate; each then takes seconds, not minutes).
+        stats=update("results/{budget}/claims/{claim}/stats.json"),
+        provenance=update("results/{budget}/claims/{claim}/provenance.json"),
         figures=report(
-            directory("results/{budget}/claims/{claim}/figures"),
+            update(directory("results/{budget}/claims/{claim}/figures")),
             patterns=["{name}.png"],
             caption="harness/report/captions/figure.rst",
             category="Figures",

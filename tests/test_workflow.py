@@ -15,9 +15,11 @@ from types import SimpleNamespace
 import pytest
 import yaml
 
+from harness.claims import load_claim
+from harness.synthetic import write_synthetic_runs
 from harness.workflow import Pipeline, WorkflowError
 from tests.conftest import REPO, write_claim
-from tests.projects import make_project, run_snakemake
+from tests.projects import make_project, project_env, run_snakemake
 
 
 def _wildcards(**values) -> SimpleNamespace:
@@ -167,3 +169,26 @@ def test_the_dag_and_the_report_never_import_torch() -> None:
             "print('torch' in sys.modules)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "False"
+
+
+def test_an_aggregate_snakemake_reruns_keeps_its_outputs_when_no_input_changed(tmp_path: Path,
+                                                                              claims_dir: Path) -> None:
+    # As in a fresh clone: the claim file looks newer than its stats.json, so Snakemake plans the aggregate; the
+    # outputs are flagged update, so they survive to the job, which finds its inputs digest unchanged.
+    project = make_project(tmp_path / "project", [claims_dir / "tiny.yaml"])
+    claim = load_claim(project / "claims" / "tiny.yaml")
+    write_synthetic_runs(claim, "reduced", project / "results", lambda c, s: 100.0 * (s + 1))
+    # The command, not aggregate_claim: the digest covers the harness modules imported, which a test process has
+    # more of than the command that Snakemake runs.
+    subprocess.run([sys.executable, "-m", "harness", "aggregate", "--claim", "tiny", "--budget", "reduced"],
+                   cwd=project, env=project_env(), check=True, capture_output=True)
+    stats = project / "results" / "reduced" / "claims" / "tiny" / "stats.json"
+    before = stats.read_bytes()
+    earlier = time.time() - 60
+    for output in stats.parent.rglob("*"):
+        os.utime(output, (earlier, earlier))
+    done = run_snakemake(project, "--cores", "1", str(stats.relative_to(project)))
+    assert done.returncode == 0, done.stdout[-4000:]
+    log = (project / "results" / "reduced" / "logs" / "tiny" / "aggregate.log").read_text()
+    assert "outputs kept" in log, log[-2000:]
+    assert stats.read_bytes() == before
