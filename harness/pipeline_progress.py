@@ -74,10 +74,12 @@ def progress_line(path: Path, now: float | None = None) -> str | None:
         return None
     if not runs:
         return None
-    finished = [(folder, minutes) for folder, minutes in runs if Path(folder).is_dir()]
+    finished: list[tuple[str, float]] = []
+    todo: list[tuple[str, float]] = []
+    for run in runs:
+        (finished if Path(run[0]).is_dir() else todo).append(run)
     done = {folder: (wall, minutes) for folder, minutes in finished
             if (wall := _wall_seconds(folder, manifest)) is not None}
-    todo = [(folder, minutes) for folder, minutes in runs if not Path(folder).is_dir()]
     elapsed = (time.time() if now is None else now) - started
     left = _seconds_left(done, todo)
     worked = sum(wall for wall, _ in done.values())

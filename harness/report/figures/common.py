@@ -87,12 +87,17 @@ PAPER_CAPTION = ("Dashed lines: the paper's numbers (claim file `paper_result.va
                  "they were read at, which may lie beyond this budget's.")
 
 
+def paper_color(colors: dict[str, Any], condition: str | None) -> Any:
+    """A paper value's colour: its condition's, grey for a value of every condition (or of none compared here)."""
+    return colors.get(condition, "#555555") if condition is not None else "#555555"
+
+
 def paper_lines(ax: plt.Axes, stats: StatsFile, task: str, colors: dict[str, Any]) -> bool:
     """The source's numbers for `task` as dashed horizontal lines, a condition's in its colour (grey: every
     condition's), each labelled under it at the left edge; True where any was drawn."""
     values = [v for v in stats.paper_values if v.task == task]
     for v in values:
-        color = colors.get(v.condition, "#555555") if v.condition is not None else "#555555"
+        color = paper_color(colors, v.condition)
         ax.axhline(v.value, color=color, ls="--", lw=1.0)
         who = f" ({_label(stats, v.condition)})" if v.condition in stats.conditions else ""
         at = f" at {_steps_text(v.steps)} steps" if v.steps is not None else ""

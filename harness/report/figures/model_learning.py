@@ -8,7 +8,7 @@ from typing import Any
 
 # .common first: it selects the Agg backend before pyplot is imported.
 from .common import (Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save, _steps_axis,
-                     _verdict_ci_percent)
+                     _verdict_ci_percent, paper_color)
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -57,8 +57,8 @@ def _width_lines(ax: plt.Axes, stats: StatsFile, scalar: str, colors: dict[str, 
 def _paper_marks(ax: plt.Axes, stats: StatsFile, colors: dict[str, Any]) -> bool:
     """The source's values of the claim's metric as stars at their widths, in their conditions' colours."""
     for v in stats.paper_values:
-        color = colors.get(v.condition, "#555555") if v.condition is not None else "#555555"
-        ax.plot([_width_of_slug(task_slug(v.task))], [v.value], marker="*", ms=9, ls="none", color=color,
+        ax.plot([_width_of_slug(task_slug(v.task))], [v.value], marker="*", ms=9, ls="none",
+                color=paper_color(colors, v.condition),
                 markeredgecolor="black", markeredgewidth=0.5)
     if stats.paper_values:
         ax.plot([], [], marker="*", ms=9, ls="none", color="white", markeredgecolor="black", label="paper's value")
