@@ -41,6 +41,7 @@ budgets:
       lsp: {start_steps: 200, update_after: 200}
     notes: "Plumbing only: 600 steps, 2 rollouts per sampling mode."
   reduced:
+    descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
     seeds: 5
     steps: 100000
     eval_every: 10000
@@ -51,6 +52,7 @@ budgets:
       about 12 min per run on one core. A policy that has not learned to move makes the verdict inconclusive
       (the rules require most rollouts to travel 1 m).
   paper:
+    descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
     seeds: 5
     steps: 1000000
     eval_every: 10000
@@ -103,6 +105,16 @@ amendments:
       contradicted_if gained `concentrated_fixed.lsp.antanydirection-v5.point < 0.8 and` in front.
     why: >-
       Written out so that `harness validate` can see the rules exclude each other: at least 4 of 5 seeds with R-bar >= 0.9 already rules out a mean R-bar <= 0.3, but the validator reasons about the statistics' order constraints only, not about how one statistic bounds another. No verdict can change.
+  - date: "2026-12-13"
+    what: >-
+      Both rules gained `mean_distance_fixed.lsp.antanydirection-v5.point >= 10` (a learned skill: at least 10 m
+      of net displacement per 1000-step rollout); recorded here on 2026-12-18, when the harness began to flag a
+      rule changed without an amendment entry.
+    why: >-
+      In the first reduced run the ant travelled 2 m on average after 100k steps and the headings of its
+      jiggling were spread (R-bar 0.23), which the rules without the requirement called "diverse skills"; with
+      it that run is inconclusive. The change was disclosed in the rationale but not entered here. That first
+      reduced result had been seen.
 deviations:
   - "Gymnasium Ant-v5 with the authors' multi-direction reward (speed in any direction, survive 0.05, control 0.005, contact 5e-4) and the torso's x, y observed, not rllab's multi-direction ant (harness/envs/ant_directions.py)."
   - "The LSP is trained with the harness's SAC (twin clipped critics, learned temperature); the code used SAC v1 with reward scale 10 (a temperature of 0.1)."

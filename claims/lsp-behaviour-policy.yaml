@@ -84,6 +84,7 @@ budgets:
       stacked: {update_after: 200}
     notes: "Plumbing only: 600 pretraining and 600 arm steps on Ant."
   reduced:
+    descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
     tasks: [Ant-v5]
     seeds: 3
     data_steps: 50000

@@ -40,6 +40,7 @@ budgets:
       mc-q-learning: {mdps: 3, trials: 50}
     notes: "Plumbing only (3 MDPs, 50 trials per MDP): about a second per run."
   reduced:
+    descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
     seeds: 3
     overrides:
       mc-q-learning: {trials: 1000}
@@ -48,6 +49,7 @@ budgets:
       empirical success rate <= 0.016; the exact probabilities and bounds are not sampled). About 30 s per run on
       one core.
   paper:
+    descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
     seeds: 5
     notes: >-
       The report has no experiment; this is the harness's full setting (50 MDPs, 2,000 trials per MDP, 5 seeds,
@@ -56,24 +58,30 @@ verdict:
   supported_if: >-
     stated_bound_violation_rate.mc-q-learning.tabular-random-mdp.point <= 0
     and stated_bound_violation_rate.mc-q-learning.tabular-time-indexed.point <= 0
-    and empirical_mismatch_rate.mc-q-learning.tabular-random-mdp.point <= 0.01
-    and empirical_mismatch_rate.mc-q-learning.tabular-time-indexed.point <= 0.01
   contradicted_if: >-
-    (stated_bound_violation_rate.mc-q-learning.tabular-random-mdp.point > 0
-     or stated_bound_violation_rate.mc-q-learning.tabular-time-indexed.point > 0)
-    and empirical_mismatch_rate.mc-q-learning.tabular-random-mdp.point <= 0.01
-    and empirical_mismatch_rate.mc-q-learning.tabular-time-indexed.point <= 0.01
+    stated_bound_violation_rate.mc-q-learning.tabular-random-mdp.point > 0
+    or stated_bound_violation_rate.mc-q-learning.tabular-time-indexed.point > 0
   rationale: >-
     Written before any run of this claim. A lemma is a universal statement: one MDP and one D where the exact
     probability that the derived policy equals pi* is below the stated bound is a counterexample, so the claim is
     contradicted if the violation rate is above 0 on either task (its mean over seeds is > 0 iff some seed found a
     violation) and supported only if no seed finds one on either task (a mean of 0; the rates are never negative). The exact
-    probability is computed, not sampled; the guard on the empirical check (at most 1% of cells where the
+    probability is computed, not sampled; the control on the empirical check (at most 1% of cells where the
     implemented algorithm's success rate is more than 4 standard errors from the exact value, about 0.01% by chance)
     makes sure that the exact formula describes the algorithm as implemented, else nothing is decided. The two
     rules cannot both hold. The bound with Eq. 13's p over reachable states only, the corrected bound (visit
     probabilities over reachable states; it must never be violated, and is tested to be), how far the stated bound
     exceeds the exact probability and how often it leaves [0, 1] are reported, not judged.
+controls:
+  exact-formula-describes-the-algorithm:
+    kind: positive
+    rule: >-
+      empirical_mismatch_rate.mc-q-learning.tabular-random-mdp.point <= 0.01
+      and empirical_mismatch_rate.mc-q-learning.tabular-time-indexed.point <= 0.01
+    rationale: >-
+      The exact success probability is what the lemma is checked against, so it must be the implemented
+      algorithm's: at most 1% of (MDP, D) cells may have an empirical success rate (from the learning trials) more
+      than 4 standard errors from the exact value (about 0.01% by chance).
 amendments:
   - date: "2026-12-16"
     what: >-
@@ -83,6 +91,17 @@ amendments:
     why: >-
       Percentile-bootstrap bounds may no longer decide a verdict (they cover ~77% at 3 seeds; harness validate
       refuses them). Nothing is judged differently. The first reduced result had been seen.
+  - date: "2026-12-18"
+    what: >-
+      The empirical check (empirical_mismatch_rate <= 0.01 on both tasks) moved from both rules into the control
+      exact-formula-describes-the-algorithm; the violation parts of the rules are unchanged.
+    why: >-
+      The verdict gate now uses each rule's false-verdict rate at its design (harness/design_rates.py). A
+      violation rate's point above 0 is exact (a rate is never negative, so a truth of 0 shows no violation in
+      any data), but the empirical check inside the rule was a sampled point on its boundary, a coin flip, which
+      made the whole rule's rate about 64%. It never said anything about the lemma, only about the
+      implementation, which is what a control is for. The reduced result (contradicted, mismatch rate 0) had
+      been seen; no verdict can change while the control passes.
 deviations:
   - >-
     The report leaves N, M, rho0, T, gamma and R free and gives no instances: the MDPs are random (N = 8 states or

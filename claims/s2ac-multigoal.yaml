@@ -54,6 +54,7 @@ budgets:
       sac-fixed: {start_steps: 100, update_after: 100, gradient_steps: 2}
     notes: Plumbing only.
   reduced:
+    descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
     seeds: 3
     steps: 5000
     eval_every: 500
@@ -67,6 +68,7 @@ budgets:
       5k steps (1% of the README's 500k) with a 1k-step random start for every condition alike, and S2AC with
       L = 5 (the code's default) instead of the README's 10: one S2AC update costs about 0.2 s here.
   paper:
+    descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
     seeds: 5
     steps: 500000
     eval_every: 5000

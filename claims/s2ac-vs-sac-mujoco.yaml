@@ -73,6 +73,7 @@ budgets:
       sac-fixed: {start_steps: 100, update_after: 100, gradient_steps: 2}
     notes: Plumbing only; a handful of updates per run.
   reduced:
+    descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
     tasks: [Hopper-v5]
     conditions: [s2ac, sac, sac-fixed]
     seeds: 3

@@ -68,6 +68,7 @@ budgets:
       reg-vaml: {max_epochs: 3, eval_samples: 10}
     notes: Plumbing only; two snapshots of 300 and 600 steps.
   reduced:
+    descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
     conditions: [sac, mle, vaml]
     seeds: 3
     steps: 30000
@@ -90,6 +91,7 @@ budgets:
       transitions costs about 5 s on an idle core (10 model samples x 128 rows through the policy and both
       critics), an MLE epoch under 1 s.
   paper:
+    descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
     seeds: 5
     steps: 200000
     eval_every: 5000

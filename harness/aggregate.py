@@ -19,23 +19,26 @@ import numpy as np
 from harness.aggregate_inputs import aggregation_digest, analysis_versions
 from harness.claims import Claim, reads_data_run
 from harness.diagnostics import pooled_diagnostics
-from harness.error_rates import ERROR_RATE_RATIONALE, Source, error_rate_check, verdict_error_rates
+from harness.distribution_free import median_interval, signed_rank_interval
+from harness.design_rates import DESIGN_RATE_RATIONALE, claim_design, claim_design_rates, design_rate_check
+from harness.error_rates import Source, verdict_error_rates
 from harness.results import RunOutputError, RunRecord, dumps_json, read_run, read_table, write_text_atomic
 from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config, run_dir
+from harness.preregistration import pre_registration
 from harness.power import project_rule, welch_seeds_needed
 from harness.stats import (
     CONFIDENCE, DEFAULT_BOOTSTRAP_REPS, Interval, aggregate_intervals, group_mean_intervals, iqm_curve,
     iqm_difference, normalize, performance_profile, t_interval,
 )
 from harness.stats_file import (
-    BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, ErrorRate, PerformanceProfile, Power,
+    BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, DesignRateEntry, ErrorRate, PerformanceProfile, Power,
     ProfileCurve, Rules, StatsFile, TableRow, TrainingDiagnostics, Welch, STATS_SCHEMA_VERSION,
     write_stats,
 )
 from harness.rank_interval import design_shortfall, probability_of_improvement_interval, smallest_exact_p
 from harness.tasks import TableSpec, task_slug
 from harness.verdict import (
-    NOT_JUDGED, PAIRED_BY_SEED, T_MEAN, ControlResult, decide, evaluate_controls, evaluate_rule, parse_rule,
+    MEDIAN_EXACT, NOT_JUDGED, PAIRED_BY_SEED, PAIRED_SIGNED_RANK, T_MEAN, ControlResult, decide, evaluate_controls, evaluate_rule, parse_rule,
 )
 
 log = logging.getLogger("harness.aggregate")
@@ -218,14 +221,14 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         controls.append(check)
         rationales[check.name] = RANK_DESIGN_RATIONALE
     rules = {"supported_if": claim.verdict.supported_if, "contradicted_if": claim.verdict.contradicted_if}
-    rates_seed = zlib.crc32(f"{label}/error_rates".encode())
-    error_rates = verdict_error_rates(rules, sources, seed=rates_seed)
+    # The resampled rates are a diagnostic of the runs' own spread; the design's rates gate (harness/design_rates.py).
+    error_rates = verdict_error_rates(rules, sources, seed=zlib.crc32(f"{label}/error_rates".encode()))
     held = {name: text for name, text in rules.items() if evaluate_rule(parse_rule(text), statistics)}
-    # At the smoke budget no verdict is evidence, so the search for seeds that would settle it is skipped.
-    rate_check = error_rate_check(held, error_rates, sources, rates_seed, search=budget != "smoke")
+    design_rates = claim_design_rates(claim, budget) if budget != "smoke" else {}
+    rate_check = design_rate_check(held, design_rates, claim_design(claim, budget)) if budget != "smoke" else None
     if rate_check is not None:
         controls.append(rate_check)
-        rationales[rate_check.name] = ERROR_RATE_RATIONALE
+        rationales[rate_check.name] = DESIGN_RATE_RATIONALE
     verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if, statistics, budget,
                      budget_note(claim, budget), controls)
     power = None
@@ -258,6 +261,8 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         paired=paired,
         rules=Rules(**rules),
         error_rates={name: ErrorRate.model_validate(e) for name, e in error_rates.items()},
+        design_rates={name: DesignRateEntry.from_rate(r) for name, r in design_rates.items()},
+        pre_registration=pre_registration(claim, budget),
         power=power,
         budget_fraction=budget_fraction(claim, budget),
         scalars=scalars,
@@ -344,9 +349,10 @@ def _by_seed(records: list[RunRecord], name: str) -> dict[int, float]:
 
 def _t_means(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditions: list[str], tasks: list[str],
              statistics: dict[str, float], sources: dict[str, Source], confidence: float) -> None:
-    """`mean_t.<scalar>.<c>.<task>`: every scalar's mean over seeds with a Student-t interval; nothing for
-    fewer than two seeds (no interval exists), nor for a scalar some run lacks (a data run made before its
-    algorithm reported it: a rule reading it then sees it missing)."""
+    """`mean_t.<scalar>.<c>.<task>`: every scalar's mean over seeds with a Student-t interval, and
+    `median_exact.…` its median with the exact order-statistic interval; nothing where no interval exists (fewer
+    than two seeds for the mean; too few to reach the confidence for the median), nor for a scalar some run lacks
+    (a data run made before its algorithm reported it: a rule reading it then sees it missing)."""
     for t in tasks:
         for c in conditions:
             for name in claim.scalars_of(c, t):
@@ -358,6 +364,9 @@ def _t_means(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], conditi
                     _add(statistics, f"{T_MEAN}.{name}.{c}.{task_slug(t)}", interval)
                     sources[f"{T_MEAN}.{name}.{c}.{task_slug(t)}"] = Source("t", np.array(values),
                                                                              confidence=confidence)
+                median = median_interval(values, confidence)
+                if median is not None:
+                    _add(statistics, f"{MEDIAN_EXACT}.{name}.{c}.{task_slug(t)}", median)
 
 
 def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], pairs: list[tuple[str, str]],
@@ -383,6 +392,9 @@ def _paired_intervals(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]]
                     families.append((log_ratio, [float(np.log(xs[k] / ys[k])) for k in seeds]))
                 if all(ys[k] != 0 for k in seeds):
                     families.append((relative, [(xs[k] - ys[k]) / abs(ys[k]) for k in seeds]))
+                centre = signed_rank_interval(families[0][1], confidence)
+                if centre is not None:  # the difference's centre with its exact interval (statistics only)
+                    _add(statistics, f"{PAIRED_SIGNED_RANK}.{name}.{x}.{y}.{slug}", centre)
                 for family, values in families:
                     interval = t_interval(values, confidence)
                     if interval is None:

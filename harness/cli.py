@@ -14,10 +14,8 @@ from pathlib import Path
 from typing import Sequence
 
 from harness.claims import BUDGET_NAMES, Claim, ClaimError, claim_paths, load_claim
-from harness.rule_logic import reads_points_only
 from harness.seeding import MATMUL_PRECISIONS
 from harness.tasks import PATH_COMPONENT
-from harness.verdict import parse_rule
 
 BAD_INPUT = 2
 
@@ -54,28 +52,28 @@ def cmd_validate(args: argparse.Namespace) -> int:
             print(error, file=sys.stderr)
             failed = True
         else:
+            problems = design_and_amendment_problems(claim, args.results)
+            for field, message in problems[0]:
+                print(f"{path}: {field}: {message}", file=sys.stderr)
+            if problems[0]:
+                failed = True
+                continue
             print(f"{path}: ok ({len(claim.experiment.conditions)} conditions, {len(claim.experiment.tasks)} tasks)")
-            for warning in design_warnings(claim):
-                print(f"{path}: warning: {warning}")
+            for note in problems[1]:
+                print(f"{path}: {note}")
     return BAD_INPUT if failed else 0
 
 
-def design_warnings(claim: Claim) -> list[str]:
-    """Budgets at which a rule reading P(improvement) can only give "not judged", and rules of point estimates
-    only (valid, but worth knowing before anything runs)."""
-    from harness.rank_interval import design_shortfall
+def design_and_amendment_problems(claim: Claim, results: str) -> tuple[list[tuple[str, str]], list[str]]:
+    """(errors, notes): designs that cannot decide at a budget not declared descriptive (harness/design_plan.py),
+    and rules, controls or designs changed since a committed aggregate without an amendment entry."""
+    from harness.design_plan import design_problems
+    from harness.preregistration import committed_changes
 
-    warnings = [f"verdict.{name}: reads point estimates only, so no interval guards it against seed noise (a "
-                "noisy point on its boundary is a coin flip): its verdict describes these runs"
-                for name in ("supported_if", "contradicted_if")
-                if reads_points_only(parse_rule(getattr(claim.verdict, name)))]
-    for budget in ("reduced", "paper"):
-        seeds, tasks = claim.budget(budget).seeds, len(claim.tasks_for(budget))
-        shortfall = design_shortfall([(seeds, seeds)] * tasks, claim.verdict.confidence)
-        if shortfall:
-            warnings += [f"budgets.{budget}: {x} vs {y}: {shortfall}, so its verdict will be not judged"
-                         for x, y in claim.pairs_read_by_rules()]
-    return warnings
+    errors, notes = design_problems(claim, results)
+    errors += [("amendments", f"{change}: add an entry saying what changed and what had been seen")
+               for change in committed_changes(claim, results)]
+    return errors, notes
 
 
 def cmd_schema(args: argparse.Namespace) -> int:
@@ -204,7 +202,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("validate", help="check claim files; report every bad one, exit 2 if any")
     p.add_argument("paths", nargs="*", help="claim files or folders of them (default: claims/*.yaml)")
-    common(p, results=False)
+    common(p)
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("schema", help="print the claim JSON Schema (or its Markdown field reference)")

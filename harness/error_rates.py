@@ -1,4 +1,9 @@
-"""How often each verdict rule would fire wrongly at this claim's design, by simulation from its own runs.
+"""A diagnostic: how often each verdict rule would fire wrongly, by resampling the claim's own runs.
+
+It gates nothing. The rate that decides whether a verdict may print belongs to the design and is computed before
+anything runs (harness/design_rates.py); resampling 3-10 observed values makes a rate whose own noise decides
+(at 3 seeds it can only be k/27, and mirroring the data can swap two rules' rates). It stays as a look at the
+runs' actual spread, labelled as such in the report.
 
 A rule such as `probability_of_improvement.ci_low > 0.3` rejects "P <= 0.3"; its false-verdict rate is how often
 it holds when the truth sits on that boundary, the least favourable case. Each comparison of a statistic with a
@@ -18,15 +23,13 @@ simulated at equal means. Comparisons that reject nothing (`ci_low <= 0.3` besid
 established") are left out: joined by `and` to a test they can only stop it firing (a rule with a branch of
 them alone has no rate, and validate refuses it). A statistic that is missing, or whose runs show no spread
 at all, may hold every time, true or false: where that alone makes the rule fire, its rate is unknown (None).
-Rates are estimated from the observed spread, so a design with 3 seeds resamples from 3 values: a rough guide,
-which the report says.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
-from typing import Any, Mapping
+from dataclasses import dataclass
+from typing import Mapping
 
 import numpy as np
 from scipy import stats as scipy_stats
@@ -34,9 +37,7 @@ from scipy import stats as scipy_stats
 from harness.rank_interval import probability_of_improvement_interval
 from harness.stats import CONFIDENCE
 from harness.rule_logic import evaluate, every_branch_tests, falsifying_truths, leaves, rejects_a_hypothesis
-from harness.verdict import (
-    COMPARATORS, FALSE_VERDICT_AIM, Comparison, ControlResult, Rule, oriented, parse_rule, rule_statistics,
-)
+from harness.verdict import COMPARATORS, Comparison, Rule, oriented, parse_rule
 
 SIMULATIONS = 1000
 BOOTSTRAP_INNER = 200  # per simulated data set, for the bootstrap-interval families (a cheaper percentile CI)
@@ -212,67 +213,3 @@ def verdict_error_rates(rules: Mapping[str, str], sources: Mapping[str, Source],
     """{rule name: {"rate": bound or None, "simulations": n}} for the claim's two rules."""
     return {name: {"rate": rule_rate(parse_rule(text), sources, seed), "simulations": SIMULATIONS}
             for name, text in rules.items()}
-
-
-MOST_SEEDS_SEARCHED = 40
-ERROR_RATE_CHECK = f"false-verdict-rate-within-{100 * FALSE_VERDICT_AIM:.0f}%"
-ERROR_RATE_RATIONALE = (
-    f"built in: a verdict is printed only where the rule that gave it fires wrongly at most "
-    f"{100 * FALSE_VERDICT_AIM:.0f}% of the time at this claim's design, simulated from its own runs at the rule's "
-    "least favourable truth (the false-verdict rate above). The simulation resamples the observed spread, so where "
-    "per-seed values are skewed or tied it sees what a Student-t interval's nominal confidence hides. A rate that "
-    "cannot be estimated (no spread, as for exact computations) is shown as unknown and stops nothing.")
-
-
-def seeds_behind(rule: Rule, sources: Mapping[str, Source]) -> int | None:
-    """The fewest runs per condition behind any statistic the rule reads (None where it reads none we simulate)."""
-    sizes = []
-    for statistic in rule_statistics(rule):
-        source = sources.get(statistic.rpartition(".")[0])
-        if source is not None:
-            sizes.append(np.shape(source.values)[0] if source.other is None
-                         else min(np.shape(source.values)[0], np.shape(source.other)[0]))
-    return min(sizes) if sizes else None
-
-
-def seeds_within_aim(rule: Rule, sources: Mapping[str, Source], seed: int, seeds_now: int,
-                     most: int = MOST_SEEDS_SEARCHED) -> tuple[int, float] | None:
-    """(seeds, rate): the fewest seeds per condition above `seeds_now` at which the rule's simulated rate is under
-    the aim (by two standard errors of the simulation), the same runs resampled at that many seeds; None if none up
-    to `most`."""
-    for seeds in range(seeds_now + 1, most + 1):
-        rate = rule_rate(rule, {name: replace(s, seeds=seeds) for name, s in sources.items()}, seed)
-        # Under the aim by two Monte Carlo standard errors, so that one lucky batch of draws does not decide.
-        if rate is not None and rate + 2 * math.sqrt(rate * (1 - rate) / SIMULATIONS) <= FALSE_VERDICT_AIM:
-            return seeds, rate
-    return None
-
-
-def error_rate_check(held: Mapping[str, str], error_rates: Mapping[str, Mapping[str, Any]],
-                     sources: Mapping[str, Source], seed: int, search: bool = True) -> ControlResult | None:
-    """The built-in control on the verdict's own reliability: each rule that held (`held`: name -> text) must
-    have a simulated false-verdict rate at most the aim. None where no rule held (no verdict to guard). Where
-    one fails, the reason says how many seeds would bring it under the aim (`search`: look for that number)."""
-    if not held:
-        return None
-    measured, failures = {}, []
-    for name, text in held.items():
-        rate: float | None = error_rates[name]["rate"]
-        if rate is None:
-            continue
-        measured[f"{name}.false_verdict_rate"] = rate
-        if rate <= FALSE_VERDICT_AIM:
-            continue
-        rule = parse_rule(text)
-        seeds_now = seeds_behind(rule, sources)
-        found = seeds_within_aim(rule, sources, seed, seeds_now) if search and seeds_now else None
-        settle = (f"{found[0]} would bring it to {100 * found[1]:.1f}%" if found else
-                  f"no number of seeds up to {MOST_SEEDS_SEARCHED} would" if search and seeds_now else
-                  "more seeds would lower it")
-        failures.append(f"{name} held, but fires wrongly {100 * rate:.1f}% of the time at "
-                        f"{seeds_now} seeds per condition (simulated from the runs; aim "
-                        f"{100 * FALSE_VERDICT_AIM:.0f}%): {settle}")
-    reason = f"{ERROR_RATE_CHECK} failed: " + "; ".join(failures) if failures else ""
-    return ControlResult(ERROR_RATE_CHECK, "adequacy",
-                         f"false-verdict rate of the rule that held <= {FALSE_VERDICT_AIM:g}", not failures,
-                         measured, reason)

@@ -7,17 +7,21 @@ verdict would be ambiguous)?
 
 Every atom is an order constraint between two terms (statistics or constants), so a conjunction of atoms is
 satisfiable over the reals exactly when the graph of its constraints, with the constants chained in their own
-order and the interval orderings added, has no cycle through a strict edge. A rule is put in disjunctive normal
-form and each conjunction tested that way; no grid, no sampling.
+order and the interval orderings added, has no cycle through a strict edge. Each statistic also lies in its declared range
+(P(improvement) in [0, 1], a count at least 0: harness/statistic_ranges.py), added as constraints on it, so a
+comparison true or false for every value of its range is seen too. A rule is put in disjunctive normal form and
+each conjunction tested that way; no grid, no sampling.
 """
 
 from __future__ import annotations
 
+import math
 import operator
 from dataclasses import dataclass
 from itertools import product
 from typing import Any, Callable, Iterator, Sequence, Union
 
+from harness.statistic_ranges import statistic_range
 from harness.verdict import INTERVAL_FIELDS, BoolOp, Comparison, Rule, RuleError
 
 Term = Union[str, float]
@@ -78,10 +82,26 @@ def _interval_atoms(terms: set[Term]) -> list[Atom]:
     return atoms
 
 
+def _range_atoms(terms: set[Term]) -> list[Atom]:
+    """low <= s <= high for every statistic of `terms` whose declared range has finite ends."""
+    atoms = []
+    for term in terms:
+        if isinstance(term, str):
+            value_range = statistic_range(term)
+            if math.isfinite(value_range.low):
+                atoms.append(Atom(value_range.low, term, False))
+            if math.isfinite(value_range.high):
+                atoms.append(Atom(term, value_range.high, False))
+    return atoms
+
+
 def satisfiable(atoms: tuple[Atom, ...]) -> bool:
-    """Whether real values exist for the statistics that make every atom (and every interval ordering) true."""
+    """Whether values exist for the statistics, each within its declared range (harness/statistic_ranges.py),
+    that make every atom (and every interval ordering) true."""
     terms = {t for a in atoms for t in (a.left, a.right)}
     edges = list(atoms) + _interval_atoms(terms)
+    terms |= {t for a in edges for t in (a.left, a.right)}
+    edges += _range_atoms(terms)
     terms |= {t for a in edges for t in (a.left, a.right)}
     constants = sorted({t for t in terms if isinstance(t, float)})
     edges += [Atom(a, b, True) for a, b in zip(constants, constants[1:])]

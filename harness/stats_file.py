@@ -18,7 +18,7 @@ from harness.power import Projection
 from harness.stats import Interval
 from harness.verdict import Verdict
 
-STATS_SCHEMA_VERSION = 3
+STATS_SCHEMA_VERSION = 4
 """1: the untyped dict, with `training_diagnostics` and `verdict_confidence` sometimes absent; 2: no
 `paper_values`."""
 
@@ -76,6 +76,39 @@ class ErrorRate(_Strict):
     rate: float | None
     """The rule's false-verdict rate at its least favourable truth; None where it cannot be bounded."""
     simulations: int
+
+
+class DesignRateEntry(_Strict):
+    """A rule's false-verdict rate at the claim's design (harness/design_rates.py): what gates its verdict."""
+
+    rate: float
+    """The worst shape's rate at the rule's least favourable truth."""
+    mc_error: float
+    """Its Monte Carlo standard error."""
+    worst_shape: str
+    shapes: int
+    simulations: int
+    can_fire: bool
+    """False where no data set at this design makes the rule hold (the budget cannot decide by it)."""
+    decides: bool
+    """can_fire and rate + 2 mc_error <= 5%."""
+    text: str
+    """As the report prints it, e.g. '3.1% ± 0.2 (design, worst of 5 shapes: lognormal)'."""
+
+    @classmethod
+    def from_rate(cls, rate: Any) -> "DesignRateEntry":
+        return cls(rate=rate.rate, mc_error=rate.mc_error, worst_shape=rate.worst_shape, shapes=rate.shapes,
+                   simulations=rate.simulations, can_fire=rate.can_fire, decides=rate.decides, text=rate.text())
+
+
+class PreRegistration(_Strict):
+    """Digests of what the claim fixed before its runs, as aggregated (harness/preregistration.py): a later change
+    to any of them without a new amendment entry is flagged by `harness status` and `harness validate`."""
+
+    digests: dict[str, str]
+    """`verdict.supported_if`, `verdict.contradicted_if`, `controls.<name>` and `design` -> a digest of its text."""
+    amendments: int
+    """How many amendment entries the claim had."""
 
 
 class Welch(_Strict):
@@ -192,7 +225,10 @@ class StatsFile(_Strict):
     """family -> scalar -> "x.y" -> task slug -> the mean per-seed difference (paired t)."""
     rules: Rules
     error_rates: dict[str, ErrorRate]
-    """Per rule name."""
+    """Per rule name: resampled from the runs' own values (a diagnostic; it gates nothing)."""
+    design_rates: dict[str, DesignRateEntry]
+    """Per rule name: the rate at the claim's design, which gates the verdict; empty at the smoke budget."""
+    pre_registration: PreRegistration
     power: Power | None
     budget_fraction: BudgetFraction
     scalars: dict[str, dict[str, dict[str, Interval]]]

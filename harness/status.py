@@ -16,6 +16,7 @@ from typing import Any, Iterable
 from harness.aggregate import STATS_FILE
 from harness.claims import Claim
 from harness.diagnostics import diverged, run_diagnostics
+from harness.preregistration import unamended_changes
 from harness.results import RunOutputError, RunRecord, read_run
 from harness.runspec import RunSpec, claim_dir, config_hash, expand_runs, resolved_config, run_dir, run_steps
 from harness.stats_file import STATS_SCHEMA_VERSION, StaleStatsFile, StatsFile, read_stats
@@ -71,6 +72,9 @@ def _aggregate_state(claim: Claim, stats: StatsFile | None, done: dict[RunSpec, 
                      specs: list[RunSpec]) -> str:
     if stats is None:
         return "missing"
+    unamended = unamended_changes(claim, stats.budget, stats.pre_registration)
+    if unamended:
+        return f"changed without an amendment: {unamended[0].split(' changed')[0]}"
     if (stats.rules.supported_if, stats.rules.contradicted_if) != (claim.verdict.supported_if,
                                                                    claim.verdict.contradicted_if):
         return "out of date: the claim's rules changed"

@@ -42,14 +42,20 @@ PAIRED_BY_SEED = ("paired_difference", "paired_log_ratio", "paired_relative_diff
 and data."""
 T_MEAN = "mean_t"
 """A per-run scalar's mean over seeds with a Student-t interval (the plain `<scalar>.<c>.<task>` uses the bootstrap)."""
-CALIBRATED_FAMILIES = ("probability_of_improvement", T_MEAN, "paired_difference", "paired_log_ratio")
+MEDIAN_EXACT = "median_exact"
+"""A per-run scalar's median over seeds with the exact order-statistic interval (harness/distribution_free.py):
+calibrated whatever the shape of the per-seed values; absent where the seeds cannot reach the confidence."""
+PAIRED_SIGNED_RANK = "paired_signed_rank"
+"""The Hodges-Lehmann centre of the per-seed differences x - y with the exact Wilcoxon signed-rank interval."""
+CALIBRATED_FAMILIES = ("probability_of_improvement", T_MEAN, MEDIAN_EXACT, "paired_difference", "paired_log_ratio",
+                       PAIRED_SIGNED_RANK)
 """The families whose CI bounds a rule may read: their coverage at 3-10 seeds is simulated in the suite
-(tests/test_rank_interval.py, tests/test_t_intervals.py): 93% or more on normal, skewed and tied scores, except
-the one-sample `mean_t` on skewed values (~83%; exact on normal ones), which no finite distribution-free
-interval for a mean does better; a verdict it gives is printed only where the false-verdict rate simulated from
-the claim's runs is within FALSE_VERDICT_AIM (harness/error_rates.py). The rest are percentile-bootstrap CIs (rliable's), which cover ~77% at n = 3
-even on normal scores, or the mean relative difference, whose t interval covers ~72% on skewed scores:
-descriptive only."""
+(tests/test_rank_interval.py, tests/test_t_intervals.py, tests/test_distribution_free.py): 93% or more on normal,
+skewed and tied scores, except the one-sample `mean_t` on skewed values (~83%; exact on normal ones), where
+`median_exact` is exact whatever the shape. Whether a rule reading them may print a verdict is decided by its
+false-verdict rate at the claim's design over a family of score shapes (harness/design_rates.py), computed before
+anything runs. The rest are percentile-bootstrap CIs (rliable's), which cover ~77% at n = 3 even on normal scores,
+or the mean relative difference, whose t interval covers ~72% on skewed scores: descriptive only."""
 
 _TOKEN = re.compile(
     r"\s*(?:(?P<number>-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
@@ -200,9 +206,11 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
     Every pair, primary included: `probability_of_improvement.<x>.<y>.<field>`, `iqm_difference.<x>.<y>.<field>`.
     Per condition and task, the mean over seeds of every per-run scalar the task or the algorithm reports:
     `<scalar>.<c>.<task slug>.<field>`, the same with a Student-t
-    interval `mean_t.<scalar>.<c>.<task slug>.<field>` (`scalars` maps task slug -> condition -> the scalars its
+    interval `mean_t.<scalar>.<c>.<task slug>.<field>`, the median with its exact interval
+    `median_exact.<scalar>.<c>.<task slug>.<field>` (`scalars` maps task slug -> condition -> the scalars its
     runs report), and for every pair and scalar both its arms report the paired per-seed difference
-    `paired_difference.<scalar>.<x>.<y>.<task slug>.<field>` (and `paired_log_ratio.…`, `paired_relative_difference.…`).
+    `paired_difference.<scalar>.<x>.<y>.<task slug>.<field>` (and `paired_log_ratio.…`, `paired_relative_difference.…`,
+    `paired_signed_rank.…`).
     The data condition (not compared) gets only `mean_t.<scalar>.<data condition>.<task slug>.<field>` for each of
     `data_scalars`.
     """
@@ -212,9 +220,9 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
     all_pairs = list(pairs) + ([primary] if primary else [])
     for task, by_condition in (scalars or {}).items():
         reported = {c: set(by_condition.get(c, ())) for c in conditions}
-        names |= {f"{prefix}{s}.{c}.{task}.{f}" for prefix in ("", f"{T_MEAN}.") for c in conditions
-                  for s in reported[c] for f in INTERVAL_FIELDS}
-        names |= {f"{p}.{s}.{x}.{y}.{task}.{f}" for p in PAIRED_BY_SEED for x, y in all_pairs
+        names |= {f"{prefix}{s}.{c}.{task}.{f}" for prefix in ("", f"{T_MEAN}.", f"{MEDIAN_EXACT}.")
+                  for c in conditions for s in reported[c] for f in INTERVAL_FIELDS}
+        names |= {f"{p}.{s}.{x}.{y}.{task}.{f}" for p in PAIRED_BY_SEED + (PAIRED_SIGNED_RANK,) for x, y in all_pairs
                   for s in reported[x] & reported[y] for f in INTERVAL_FIELDS}
     if data_condition is not None:
         names |= {f"{T_MEAN}.{s}.{data_condition}.{task}.{f}" for task, task_scalars in (data_scalars or {}).items()

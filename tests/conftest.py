@@ -31,9 +31,11 @@ TINY_CLAIM: dict[str, Any] = {
     "budgets": {
         "smoke": {"seeds": 2, "steps": 600, "eval_every": 300, "eval_episodes": 2},
         # 300 bootstrap replications, not the reduced default 2,000: aggregation tests then take seconds, not tens.
+        # descriptive: 2 seeds per arm cannot decide P(improvement), nor can 5 exclude 0.3 from above; validate
+        # would otherwise refuse the design (tests/test_design_rates.py checks that it does).
         "reduced": {"seeds": 2, "steps": 3000, "eval_every": 500, "eval_episodes": 2, "checkpoint_every": 400,
-                    "bootstrap_reps": 300},
-        "paper": {"seeds": 5, "steps": 100000, "eval_every": 5000, "eval_episodes": 10},
+                    "bootstrap_reps": 300, "descriptive": True},
+        "paper": {"seeds": 5, "steps": 100000, "eval_every": 5000, "eval_episodes": 10, "descriptive": True},
     },
     "verdict": {
         "compare": {"x": "sac", "y": "sb3"},

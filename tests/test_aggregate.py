@@ -12,7 +12,7 @@ import pytest
 from pypdf import PdfReader
 
 from harness.aggregate import aggregate_claim
-from harness.error_rates import ERROR_RATE_CHECK
+from harness.design_rates import DESIGN_RATE_CHECK
 from harness.claims import load_claim
 from harness.report.figures.common import PAPER_CAPTION, paper_lines
 from harness.report.render import render_report
@@ -30,10 +30,11 @@ def claim(claims_dir: Path):
 
 
 @pytest.fixture
-def claim4(tmp_path: Path, claim_data: dict):
-    """The tiny claim with 4 reduced seeds: the fewest at which P(improvement) on one task can reach 95%."""
-    claim_data["budgets"]["reduced"]["seeds"] = 4
-    return load_claim(write_claim(tmp_path / "claims4", claim_data))
+def claim5(tmp_path: Path, claim_data: dict):
+    """The tiny claim with 5 reduced seeds: the fewest at which supported_if (P(improvement) on one task, ci_low >
+    0.3) decides, its design false-verdict rate within 5% (at 4, where the interval can first reach 95%, it is 5.3%)."""
+    claim_data["budgets"]["reduced"]["seeds"] = 5
+    return load_claim(write_claim(tmp_path / "claims5", claim_data))
 
 
 def test_aggregation_computes_known_numbers_and_is_byte_identical(claim, tmp_path: Path) -> None:
@@ -50,10 +51,11 @@ def test_aggregation_computes_known_numbers_and_is_byte_identical(claim, tmp_pat
     assert stats["verdict"]["outcome"] == "not judged"
     assert ("2 seeds per condition on 1 task(s) cannot reach 95% on probability_of_improvement (the exact test's "
             "smallest p is 0.167 > 0.025); 4 would") in stats["verdict"]["text"]
-    # supported_if (ci_low > 0.3) held, and at 2 seeds it would fire wrongly far above 5%: that check fails too.
+    # supported_if (ci_low > 0.3) held, but at 2 seeds its design rate is above 5%: that check fails too.
     assert [(c["name"], c["passed"]) for c in stats["controls"]] == [
-        ("design-can-reach-95%-sac-vs-sb3", False), (ERROR_RATE_CHECK, False)]
-    assert stats["controls"][1]["measured"]["supported_if.false_verdict_rate"] > 0.05
+        ("design-can-reach-95%-sac-vs-sb3", False), (DESIGN_RATE_CHECK, False)]
+    assert stats["controls"][1]["measured"]["supported_if.design_false_verdict_rate"] > 0.05
+    assert stats["design_rates"]["supported_if"]["decides"] is False
     assert stats["bootstrap_reps"] == 300  # the budget's override (the smoke test below checks a default)
     assert stats["budget_fraction"]["seeds"] == pytest.approx(2 / 5)
     assert (path.parent / "figures" / "learning_curves.png").stat().st_size > 1000
@@ -61,16 +63,16 @@ def test_aggregation_computes_known_numbers_and_is_byte_identical(claim, tmp_pat
     assert path.read_bytes() == first
 
 
-def test_a_claim_can_come_out_supported_and_contradicted(claim4, tmp_path: Path, claim_data: dict) -> None:
-    fake_runs(claim4, "reduced", tmp_path / "a", lambda c, s: (900 if c == "sac" else 100) + 100 * s)
-    stats = json.loads(aggregate_claim(claim4, "reduced", tmp_path / "a").read_text())
+def test_a_claim_can_come_out_supported_and_contradicted(claim5, tmp_path: Path, claim_data: dict) -> None:
+    fake_runs(claim5, "reduced", tmp_path / "a", lambda c, s: (900 if c == "sac" else 100) + 100 * s)
+    stats = json.loads(aggregate_claim(claim5, "reduced", tmp_path / "a").read_text())
     assert stats["verdict"]["outcome"] == "supported" and stats["controls"][0]["passed"]
     assert stats["statistics"]["probability_of_improvement.ci_low"] > 0.5  # a score interval, never [1, 1]
     assert stats["statistics"]["probability_of_improvement.ci_high"] == 1.0
     assert stats["power"] is None  # a decided verdict needs no power analysis
-    fake_runs(claim4, "reduced", tmp_path / "b", lambda c, s: (100 if c == "sac" else 900) + 100 * s)
-    stats = json.loads(aggregate_claim(claim4, "reduced", tmp_path / "b").read_text())
-    # P = 0, yet 4 vs 4 cannot show P < 0.3 at 95% (the interval reaches 0.42): honest, so inconclusive.
+    fake_runs(claim5, "reduced", tmp_path / "b", lambda c, s: (100 if c == "sac" else 900) + 100 * s)
+    stats = json.loads(aggregate_claim(claim5, "reduced", tmp_path / "b").read_text())
+    # P = 0, yet 5 vs 5 cannot show P < 0.3 at 95% (the interval reaches 0.42): honest, so inconclusive.
     assert stats["verdict"]["outcome"] == "inconclusive"
     assert 0.3 < stats["statistics"]["probability_of_improvement.ci_high"] < 0.5
     claim_data["budgets"]["reduced"]["seeds"] = 10
@@ -223,19 +225,19 @@ def test_the_papers_numbers_are_drawn_where_the_claim_gives_them(tmp_path: Path,
     plt.close(fig)
 
 
-def test_an_inconclusive_verdict_says_how_many_seeds_to_run(claim4, tmp_path: Path) -> None:
-    # Overlapping scores: sac {900, ..., 1200} vs sb3 {950, ..., 1250}: P = 6/16, neither rule holds at 4 seeds.
-    fake_runs(claim4, "reduced", tmp_path, lambda c, s: (900 if c == "sac" else 950) + 100 * s)
-    stats = json.loads(aggregate_claim(claim4, "reduced", tmp_path).read_text())
+def test_an_inconclusive_verdict_says_how_many_seeds_to_run(claim5, tmp_path: Path) -> None:
+    # Overlapping scores: sac {900, ..., 1300} vs sb3 {950, ..., 1350}: P = 10/25, neither rule holds at 5 seeds.
+    fake_runs(claim5, "reduced", tmp_path, lambda c, s: (900 if c == "sac" else 950) + 100 * s)
+    stats = json.loads(aggregate_claim(claim5, "reduced", tmp_path).read_text())
     assert stats["verdict"]["outcome"] == "inconclusive"
-    assert "reduced budget: InvertedPendulum-v5 3% of the paper's env steps; 4 of its 5 seeds" in stats["verdict"]["text"]
-    assert stats["statistics"]["probability_of_improvement.point"] == pytest.approx(6 / 16)
+    assert "reduced budget: InvertedPendulum-v5 3% of the paper's env steps; 5 of its 5 seeds" in stats["verdict"]["text"]
+    assert stats["statistics"]["probability_of_improvement.point"] == pytest.approx(10 / 25)
     power = stats["power"]
-    assert power["seeds_now"] == 4
+    assert power["seeds_now"] == 5
     assert [p["statistic"] for p in power["projections"]] == ["probability_of_improvement.ci_low",
                                                               "probability_of_improvement.ci_high"]
     assert power["welch"]["effect"] == pytest.approx(-50.0)  # raw scores: the tiny claim is not normalized
-    assert power["welch"]["seeds_needed"] > 4
+    assert power["welch"]["seeds_needed"] > 5
 
 
 def test_every_declared_pair_gets_a_probability_of_improvement(tmp_path: Path, claim_data: dict) -> None:
@@ -358,7 +360,7 @@ def test_a_claim_without_algorithm_tables_gets_no_model_figure(claim, tmp_path: 
 
 
 def test_on_an_error_metric_improving_means_scoring_lower(tmp_path: Path, claim_data: dict) -> None:
-    claim_data["budgets"]["reduced"]["seeds"] = 4
+    claim_data["budgets"]["reduced"]["seeds"] = 5
     claim_data["metric"]["higher_is_better"] = False
     error_claim = load_claim(write_claim(tmp_path / "claims", claim_data))
     plain = load_claim(write_claim(tmp_path / "plain", {**claim_data, "metric": {"name": "final_return"}}))

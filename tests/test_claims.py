@@ -166,16 +166,28 @@ def test_validate_is_a_real_exit_code_and_runs_nothing(tmp_path: Path, claim_dat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["claims"]  # nothing written
 
 
-def test_validate_warns_before_any_run_when_a_budget_can_only_give_not_judged(tmp_path: Path, claim_data: dict,
-                                                                             capsys) -> None:
-    # The tiny claim's rules read P(improvement); 2 reduced seeds on one task cannot reach 95%, its 5 paper seeds can.
+def test_validate_refuses_a_design_that_cannot_decide_unless_it_is_declared_descriptive(
+        tmp_path: Path, claim_data: dict, capsys) -> None:
+    # The tiny claim's rules read P(improvement): 2 reduced seeds on one task cannot fire at 95%, and at the
+    # paper's 5 no ranking excludes 0.3 from above.
+    for budget in ("reduced", "paper"):
+        del claim_data["budgets"][budget]["descriptive"]
     path = write_claim(tmp_path / "claims", claim_data)
-    assert main(["validate", str(path)]) == 0  # valid: only warned
-    warnings = [line for line in capsys.readouterr().out.splitlines() if "warning" in line]
-    assert warnings == [f"{path}: warning: budgets.reduced: sac vs sb3: 2 seeds per condition on 1 task(s) cannot "
-                        "reach 95% on probability_of_improvement (the exact test's smallest p is 0.167 > 0.025); "
-                        "4 would, so its verdict will be not judged"]
-
+    assert main(["validate", str(path)]) == 2
+    errors = capsys.readouterr().err.splitlines()
+    assert errors[0].startswith(f"{path}: budgets.reduced: supported_if fires wrongly ")
+    assert errors[1].startswith(f"{path}: budgets.reduced: contradicted_if cannot fire at 2 seeds per arm")
+    assert "7 seeds per arm would" in errors[1] and "(no committed run to measure their cost)" in errors[1]
+    assert errors[2].startswith(f"{path}: budgets.paper: contradicted_if cannot fire at 5 seeds per arm")
+    assert all(line.endswith(("descriptive: true",)) for line in errors) and len(errors) == 3
+    # Declared descriptive, the same design is valid, and each rule that cannot decide is named at plan time.
+    for budget in ("reduced", "paper"):
+        claim_data["budgets"][budget]["descriptive"] = True
+    write_claim(tmp_path / "claims", claim_data)
+    assert main(["validate", str(path)]) == 0
+    notes = capsys.readouterr().out.splitlines()
+    assert notes[1].startswith(f"{path}: budgets.reduced (descriptive): supported_if fires wrongly")
+    assert len(notes) == 4
 
 def test_run_refuses_a_bad_claim_before_training(tmp_path: Path, claim_data: dict, capsys) -> None:
     claim_data["experiment"]["conditions"]["sac"]["algorithm"] = "ppo"

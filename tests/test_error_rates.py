@@ -1,15 +1,12 @@
-"""False-verdict rates by simulation: each family at its boundary, and how a rule's parts combine."""
+"""The resampled false-verdict rates (a diagnostic): each family at its boundary, and how a rule's parts combine."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from harness.error_rates import (
-    ERROR_RATE_CHECK, REJECTS_NOTHING, Source, combined_rate, comparison_fires, comparison_rate, error_rate_check,
-    rule_rate, seeds_within_aim, verdict_error_rates,
-)
-from harness.verdict import FALSE_VERDICT_AIM, NOT_JUDGED, decide, parse_rule
+from harness.error_rates import REJECTS_NOTHING, Source, combined_rate, comparison_fires, comparison_rate, rule_rate
+from harness.verdict import parse_rule
 
 
 @pytest.fixture
@@ -89,45 +86,3 @@ def test_runs_without_spread_give_no_rate_and_non_strict_bounds_are_judged_stric
     values = np.random.default_rng(2).normal(0.0, 1.0, 8)
     strict = comparison_rate(Source("t", values), "ci_high", "<", 0.0, seed=3)
     assert comparison_rate(Source("t", values), "ci_high", "<=", 0.0, seed=3) == strict
-
-
-def _skewed_values() -> np.ndarray:
-    """Five per-seed values, one far from the rest: the resampling world's t statistic has heavy tails."""
-    return np.array([0.1, 0.12, 0.15, 0.2, 2.5])
-
-
-def test_a_verdict_whose_rule_fires_wrongly_too_often_is_not_printed() -> None:
-    rule = "m.x.t.ci_high < 1"
-    sources = {"m.x.t": Source("t", _skewed_values())}
-    rate = rule_rate(parse_rule(rule), sources, seed=11)
-    assert rate > FALSE_VERDICT_AIM  # a 95% t bound on 5 right-skewed seeds: the mean is usually low and the interval short
-    check = error_rate_check({"contradicted_if": rule}, {"contradicted_if": {"rate": rate}}, sources, seed=11)
-    assert not check.passed and check.measured == {"contradicted_if.false_verdict_rate": rate}
-    # The reason names the seeds that would settle it, and at that number the simulated rate is under the aim.
-    seeds, settled = seeds_within_aim(parse_rule(rule), sources, seed=11, seeds_now=5)
-    assert seeds > 5 and f"{seeds} would bring it to {100 * settled:.1f}%" in check.reason
-    resized = {"m.x.t": Source("t", _skewed_values(), seeds=seeds)}
-    assert rule_rate(parse_rule(rule), resized, seed=11) == settled <= FALSE_VERDICT_AIM
-    # The rate of the rule that did not hold is not the verdict's: only held rules are checked.
-    assert error_rate_check({}, {"contradicted_if": {"rate": rate}}, sources, seed=11) is None
-
-
-def test_a_verdict_within_the_aim_or_with_an_unknown_rate_is_printed(normal_values: np.ndarray) -> None:
-    sources = {"m.x.t": Source("t", normal_values), "flat.x.t": Source("t", np.ones(5))}
-    rate = rule_rate(parse_rule("m.x.t.ci_low > 1"), sources, seed=3)
-    assert rate <= FALSE_VERDICT_AIM
-    passed = error_rate_check({"supported_if": "m.x.t.ci_low > 1"}, {"supported_if": {"rate": rate}}, sources, 3)
-    assert passed.passed and passed.reason == ""
-    unknown = error_rate_check({"supported_if": "flat.x.t.ci_low > 0"}, {"supported_if": {"rate": None}}, sources, 3)
-    assert unknown.passed and unknown.measured == {}
-
-
-def test_the_rate_check_turns_a_held_rule_into_not_judged() -> None:
-    rule = "m.x.t.ci_high < 1"
-    sources = {"m.x.t": Source("t", _skewed_values())}
-    statistics = {"m.x.t.ci_low": 0.1, "m.x.t.point": 0.5, "m.x.t.ci_high": 0.9}
-    check = error_rate_check({"contradicted_if": rule}, verdict_error_rates({"contradicted_if": rule}, sources, 5),
-                             sources, seed=5)
-    verdict = decide("m.x.t.ci_low > 5", rule, statistics, "reduced", controls=[check])
-    assert verdict.outcome == NOT_JUDGED and verdict.contradicted_rule_held
-    assert verdict.failed_controls == (ERROR_RATE_CHECK,) and "fires wrongly" in verdict.text

@@ -64,6 +64,11 @@ def test_status_follows_runs_and_aggregate(tmp_path: Path, claim_data: dict) -> 
     changed = load_claim(write_claim(folder, claim_data))
     stale = claim_status(changed, "reduced", results)
     assert sum("out of date (config changed)" in m for m in stale.missing) == claim.budget("reduced").seeds - 2
+    # Changed after the aggregate with no amendment entry: flagged as such (harness/preregistration.py)...
+    assert stale.aggregate == "changed without an amendment: verdict.supported_if"
+    # ...and with one, merely out of date.
+    claim_data["amendments"] = [{"date": "2026-12-18", "what": "supported_if at 0.35", "why": "a test"}]
+    stale = claim_status(load_claim(write_claim(folder, claim_data)), "reduced", results)
     assert stale.aggregate == "out of date: the claim's rules changed"
     table = status_table([stale])
     assert table.splitlines()[1].split()[:2] == ["tiny", "reduced"] and "runs not done" in table

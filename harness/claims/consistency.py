@@ -18,8 +18,9 @@ from harness.rule_logic import (
     can_fail, can_hold, can_hold_together, every_branch_tests, leaves, nominal_false_verdict_rate, reads_points_only,
     rejects_a_hypothesis,
 )
+from harness.statistic_ranges import statistic_range
 from harness.verdict import (
-    CALIBRATED_FAMILIES, FALSE_VERDICT_AIM, Rule, RuleError, check_rule, rule_statistics, statistic_vocabulary, uncalibrated_bounds,
+    CALIBRATED_FAMILIES, FALSE_VERDICT_AIM, Comparison, Rule, RuleError, check_rule, rule_statistics, statistic_vocabulary, uncalibrated_bounds,
 )
 
 
@@ -320,10 +321,23 @@ def _check_calibrated(rule: Rule) -> None:
 
 
 def _check_can_hold_and_fail(rule: Rule) -> None:
+    for leaf in leaves(rule):  # each comparison on its own, within its statistics' ranges
+        shown = f"`{leaf.left} {leaf.comparator} {leaf.right}`"
+        if not can_hold(leaf):
+            raise RuleError(f"{shown} can never hold: it is false for every value in the statistic's range "
+                            f"({_range_text(leaf)})")
+        if not can_fail(leaf):
+            raise RuleError(f"{shown} can never fail: it is true for every value in the statistic's range "
+                            f"({_range_text(leaf)})")
     if not can_hold(rule):
         raise RuleError("can never hold (no statistics with ci_low <= point <= ci_high satisfy it)")
     if not can_fail(rule):
         raise RuleError("can never fail (it holds for every value of its statistics)")
+
+
+def _range_text(leaf: Comparison) -> str:
+    names = [side for side in (leaf.left, leaf.right) if isinstance(side, str)]
+    return "; ".join(f"{name} in [{statistic_range(name).low:g}, {statistic_range(name).high:g}]" for name in names)
 
 
 def rule_vocabulary(claim: Claim, budget: str | None = None) -> set[str]:

@@ -165,6 +165,11 @@ class Budget(StrictModel):
     bootstrap_reps: int | None = Field(
         None, ge=10, le=1_000_000, description="Bootstrap replications (default: smoke 200, reduced 2000, paper 50000)."
     )
+    descriptive: bool = Field(
+        False, description="True: this budget is run to describe, not to decide; `harness validate` then accepts "
+        "rules that cannot fire, or fire wrongly above 5%, at its design (each is named at plan time and its "
+        "verdict is not printed). False (the default): such a design is refused, with what would decide."
+    )
     notes: str | None = Field(None, description="Why this budget is what it is.")
 
     def steps_for(self, task: str) -> int:

@@ -1,0 +1,88 @@
+"""Before anything runs: can each verdict rule decide at each budget's design, and what deciding would cost.
+
+A rule decides at a design where it can fire and its design false-verdict rate is within the aim
+(harness/design_rates.py). Where it cannot, the plan says so ("descriptive: cannot decide") and names the fewest
+seeds per arm that would, with their compute: the per-run CPU time measured in the claim's committed manifests
+(scaled by env steps where the budgets differ in steps), never a guessed constant. No torch.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+from harness.claims import Claim
+from harness.design_rates import RULE_NAMES, DesignRate, claim_design, claim_design_rates, seeds_to_decide, shortfall
+from harness.runspec import expand_runs, run_dir, run_steps
+
+MEASURED_FROM = "reduced"
+"""The budget whose committed runs' manifests give the measured cost per run."""
+
+
+@dataclass(frozen=True)
+class RulePlan:
+    rule: str
+    rate: DesignRate
+    line: str
+    """'' where the rule decides; else why not and what would (seeds, CPU-hours)."""
+
+
+def measured_cpu_seconds(claim: Claim, budget: str, results: Path | str) -> float | None:
+    """The mean CPU seconds of one run of the claim at `budget`, from the manifests of its committed
+    `MEASURED_FROM` runs (wall time with start-up, times threads), scaled per run by the env steps the budgets
+    give its task; None where no committed run has a manifest."""
+    seconds, measured_steps, planned_steps = [], [], []
+    for spec in expand_runs(claim, MEASURED_FROM):
+        try:
+            manifest = json.loads((run_dir(results, spec) / "manifest.json").read_text(encoding="utf-8"))
+            seconds.append((float(manifest["wall_time_s"]) + float(manifest.get("startup_seconds") or 0.0))
+                           * int(manifest.get("threads") or 1))
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+        measured_steps.append(run_steps(claim, spec))
+        target = next((s for s in expand_runs(claim, budget) if (s.condition, s.task) == (spec.condition, spec.task)),
+                      None)
+        planned_steps.append(run_steps(claim, target) if target is not None else run_steps(claim, spec))
+    if not seconds:
+        return None
+    scaled = [s * (p / m if m else 1.0) for s, m, p in zip(seconds, measured_steps, planned_steps)]
+    return sum(scaled) / len(scaled)
+
+
+def plan_rules(claim: Claim, budget: str, results: Path | str = "results") -> list[RulePlan]:
+    """Each verdict rule at `budget`: its design rate and, where it cannot decide, one line on what would."""
+    design = claim_design(claim, budget)
+    rates = claim_design_rates(claim, budget)
+    arms = len(claim.compared_conditions(budget)) * len(claim.tasks_for(budget))
+    plans = []
+    for name in RULE_NAMES:
+        rate, text = rates[name], getattr(claim.verdict, name)
+        if rate.decides:
+            plans.append(RulePlan(name, rate, ""))
+            continue
+        line = shortfall(name, text, rate, design)
+        found = seeds_to_decide(text, design)
+        per_run = measured_cpu_seconds(claim, budget, results)
+        if found is not None:
+            line += (f"; {found[0] * arms} runs, {found[0] * arms * per_run / 3600:.1f} CPU-hours at the measured "
+                     f"{per_run / 60:.1f} min per run" if per_run is not None else
+                     f"; {found[0] * arms} runs (no committed run to measure their cost)")
+        plans.append(RulePlan(name, rate, line))
+    return plans
+
+
+def design_problems(claim: Claim, results: Path | str = "results") -> tuple[list[tuple[str, str]], list[str]]:
+    """(errors as (field, message), notes) for `harness validate`: a rule that cannot decide at a budget not
+    declared descriptive is an error; at a descriptive budget it is a note."""
+    errors, notes = [], []
+    for budget in ("reduced", "paper"):
+        descriptive = claim.budget(budget).descriptive
+        for plan in plan_rules(claim, budget, results):
+            if not plan.line:
+                continue
+            if descriptive:
+                notes.append(f"budgets.{budget} (descriptive): {plan.line}")
+            else:
+                errors.append((f"budgets.{budget}", f"{plan.line}; or declare budgets.{budget}.descriptive: true"))
+    return errors, notes

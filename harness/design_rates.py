@@ -1,0 +1,450 @@
+"""How often a verdict rule fires wrongly at a claim's design, computed before anything runs.
+
+A rule such as `mean_t.x.c.t.ci_low > 0.3` rejects "the mean is at most 0.3"; its false-verdict rate is how often
+it holds when the truth sits on that boundary, the least favourable case. That rate belongs to the design (the
+seeds per arm, the tasks, the interval family and its confidence), not to the runs: here it is simulated from a
+declared family of score shapes, never from the claim's own 3-10 values, whose skew is itself chance.
+
+Every shape is simulated with the truth on each comparison's boundary, each way up (the shape and its mirror
+image, so that a data set and its mirror meet the same gate):
+
+- `normal`: N(0, 1);
+- `lognormal`: exp(N(0, 1)), sigma = 1 (skewness 6.2);
+- `ceiling-tied`: min(N(0, 1), 0.5), so about 31% of seeds tie at a ceiling;
+- `heavy-tailed`: Student t with 3 degrees of freedom;
+- `failing-seeds`: a mixture in which 20% of seeds fail (N(-6, 1)) and the rest succeed (N(0, 1)).
+
+How a shape becomes a family's per-seed values, with the truth on the boundary b:
+- one-sample families (`mean_t.…`, a run scalar's bootstrap mean `<scalar>.…`): the shape shifted to mean b;
+  `median_exact.…`: shifted to median b;
+- paired families (`paired_difference.…`, `paired_log_ratio.…`, `paired_signed_rank.…`): each arm's seed draws
+  its own noise from the shape and the per-seed difference is b + e_x - e_y (two arms of one design differ by a
+  shift; the difference is then symmetric, whatever the shape);
+- `probability_of_improvement`: per task, x from the shape and y from the shape shifted until
+  P(x > y) + P(x = y) / 2 = b (every task at the boundary), the arms' seeds independent.
+A point estimate of any other family is simulated as a one-sample mean. A comparison at the end of its
+statistic's declared range (`point > 0` for a rate that is never negative) holds of no data when the truth is
+there (a point mass), so it never fires wrongly: a violation found is a proof, and its rate is exact (0).
+
+A rule's rate under one shape is its worst case over the truths it rejects (harness/rule_logic.py's
+enumeration, as in harness/error_rates.py): each comparison true (then it may hold every time) or false on its
+boundary. Comparisons are simulated independently (exact where they read different runs). The design rate is
+the worst shape's, with its Monte Carlo standard error; it gates a verdict (within the aim by two standard
+errors) and is what the report prints. A rule that holds on no simulated data set at any shape with its
+comparisons true cannot fire at this design: the budget is descriptive.
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import TYPE_CHECKING, Callable, Iterable, Mapping
+
+import numpy as np
+from scipy import stats as scipy_stats
+from scipy.optimize import brentq
+
+from harness.distribution_free import order_statistic_ranks, signed_rank_ranks
+from harness.rank_interval import design_can_reach, score_interval
+from harness.rule_logic import evaluate, leaves, reads_points_only, rejects_a_hypothesis
+from harness.statistic_ranges import Range, statistic_range
+from harness.verdict import COMPARATORS, FALSE_VERDICT_AIM, Comparison, Rule, oriented, parse_rule
+
+if TYPE_CHECKING:
+    from harness.claims import Claim
+    from harness.verdict import ControlResult
+
+SIMULATIONS = 20_000
+"""Simulated data sets per comparison and shape: a rate near the 5% aim has a Monte Carlo s.e. of 0.15%."""
+FAILING_SHARE, FAILING_AT = 0.2, -6.0
+CEILING = 0.5
+
+
+def _failing(rng: np.random.Generator, size: tuple[int, ...]) -> np.ndarray:
+    fails = rng.random(size) < FAILING_SHARE
+    return rng.standard_normal(size) + np.where(fails, FAILING_AT, 0.0)
+
+
+SHAPE_DRAWS: dict[str, Callable[[np.random.Generator, tuple[int, ...]], np.ndarray]] = {
+    "normal": lambda rng, size: rng.standard_normal(size),
+    "lognormal": lambda rng, size: np.exp(rng.standard_normal(size)),
+    "ceiling-tied": lambda rng, size: rng.standard_normal(size),  # clipped after any shift (Shape.draw)
+    "heavy-tailed": lambda rng, size: rng.standard_t(3, size),
+    "failing-seeds": _failing,
+}
+
+
+def _failing_cdf(x: float) -> float:
+    return (1 - FAILING_SHARE) * scipy_stats.norm.cdf(x) + FAILING_SHARE * scipy_stats.norm.cdf(x - FAILING_AT)
+
+
+SHAPE_MEAN = {"normal": 0.0, "lognormal": math.exp(0.5), "heavy-tailed": 0.0,
+              "ceiling-tied": CEILING * scipy_stats.norm.sf(CEILING) - scipy_stats.norm.pdf(CEILING),
+              "failing-seeds": FAILING_SHARE * FAILING_AT}
+SHAPE_MEDIAN = {"normal": 0.0, "lognormal": 1.0, "heavy-tailed": 0.0, "ceiling-tied": 0.0,
+                "failing-seeds": brentq(lambda x: _failing_cdf(x) - 0.5, -10, 10)}
+
+
+@dataclass(frozen=True)
+class Shape:
+    name: str
+    mirrored: bool = False
+
+    @property
+    def label(self) -> str:
+        return f"{self.name} (mirrored)" if self.mirrored else self.name
+
+    def draw(self, rng: np.random.Generator, size: tuple[int, ...], shift: float = 0.0) -> np.ndarray:
+        """Draws moved by `shift`; a tied shape is clipped after the move, so that two arms still tie at the
+        ceiling (the floor, mirrored) however far apart they are."""
+        values = SHAPE_DRAWS[self.name](rng, size) + (-shift if self.mirrored else shift)
+        if self.name == "ceiling-tied":
+            values = np.minimum(values, CEILING)
+        return -values if self.mirrored else values
+
+    def centre(self, of: str) -> float:
+        value = (SHAPE_MEAN if of == "mean" else SHAPE_MEDIAN)[self.name]
+        return -value if self.mirrored else value
+
+
+SHAPES: tuple[Shape, ...] = tuple(Shape(name, mirrored) for name in SHAPE_DRAWS for mirrored in (False, True))
+"""Every shape as drawn and negated, the symmetric ones too: the negated draws are the same numbers, so a rule and
+its mirror image meet exactly the same data sets, and the gate cannot tell them apart."""
+
+
+@dataclass(frozen=True)
+class Design:
+    """What a rule's false-verdict rate depends on: seeds per arm, tasks pooled by P(improvement) and the
+    confidence of the intervals it reads (with the declared ranges of its statistics, harness/statistic_ranges.py)."""
+
+    seeds: int
+    tasks: int
+    confidence: float
+
+    def range_of(self, statistic: str) -> Range:
+        return statistic_range(statistic)
+
+
+@dataclass(frozen=True)
+class DesignRate:
+    """A rule's design false-verdict rate: the worst shape's, its Monte Carlo standard error, and whether the rule
+    can fire at all at this design (on data whose truth makes it true)."""
+
+    rate: float
+    mc_error: float
+    worst_shape: str
+    shapes: int
+    simulations: int
+    can_fire: bool
+
+    @property
+    def within_aim(self) -> bool:
+        """Within the 5% aim by two Monte Carlo standard errors, so that one lucky batch of draws never decides."""
+        return self.rate + 2 * self.mc_error <= FALSE_VERDICT_AIM
+
+    @property
+    def decides(self) -> bool:
+        return self.can_fire and self.within_aim
+
+    def text(self) -> str:
+        """'3.1% ± 0.2 (design, worst of 5 shapes: lognormal)' — as the report prints it."""
+        return (f"{100 * self.rate:.1f}% ± {100 * self.mc_error:.2g} (design, worst of {self.shapes} shapes: "
+                f"{self.worst_shape})")
+
+
+# -- one statistic's bounds on simulated data sets -----------------------------------------------------------
+
+def family_of(statistic: str) -> str:
+    """The simulation model of a statistic (`<family>.….<field>`): 'poi', 't', 'paired_t', 'median',
+    'signed_rank' or 'mean' (a point estimate of any other family)."""
+    head = statistic.split(".")[0]
+    return {"probability_of_improvement": "poi", "mean_t": "t", "paired_difference": "paired_t",
+            "paired_log_ratio": "paired_t", "median_exact": "median",
+            "paired_signed_rank": "signed_rank"}.get(head, "mean")
+
+
+def _t_bounds(values: np.ndarray, confidence: float) -> dict[str, np.ndarray]:
+    n = values.shape[1]
+    mean = values.mean(axis=1)
+    half = scipy_stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(axis=1, ddof=1) / math.sqrt(n)
+    return {"point": mean, "ci_low": mean - half, "ci_high": mean + half}
+
+
+def _median_bounds(values: np.ndarray, confidence: float) -> dict[str, np.ndarray]:
+    ordered = np.sort(values, axis=1)
+    n = values.shape[1]
+    ranks = order_statistic_ranks(n, confidence)
+    nan = np.full(values.shape[0], np.nan)  # no interval at this confidence: the bound is missing
+    low, high = (ordered[:, ranks[0]], ordered[:, ranks[1]]) if ranks else (nan, nan)
+    return {"point": np.median(values, axis=1), "ci_low": low, "ci_high": high}
+
+
+def _signed_rank_bounds(values: np.ndarray, confidence: float) -> dict[str, np.ndarray]:
+    n = values.shape[1]
+    i, j = np.triu_indices(n)
+    walsh = np.sort((values[:, i] + values[:, j]) / 2, axis=1)  # (draws, n (n + 1) / 2) Walsh averages
+    ranks = signed_rank_ranks(n, confidence)
+    nan = np.full(values.shape[0], np.nan)
+    low, high = (walsh[:, ranks[0]], walsh[:, ranks[1]]) if ranks else (nan, nan)
+    return {"point": np.median(walsh, axis=1), "ci_low": low, "ci_high": high}
+
+
+@lru_cache(maxsize=256)
+def _poi_shift(shape: Shape, boundary: float) -> float:
+    """The shift d of y (drawn at shift d) at which P(x > y) + P(x = y) / 2 = boundary (a large fixed sample)."""
+    rng = np.random.default_rng(zlib.crc32(f"poi-shift/{shape.label}".encode()))
+    x = shape.draw(rng, (200_000,))
+    state = rng.bit_generator.state
+
+    def theta(d: float) -> float:
+        rng.bit_generator.state = state  # the same y noise at every d: theta is then monotone in d
+        y = shape.draw(rng, (200_000,), d)
+        return float(np.mean(x > y) + 0.5 * np.mean(x == y)) - boundary
+
+    low, high = -50.0, 50.0
+    for _ in range(80):  # theta falls as d rises; ties make it a step function, so bisect rather than root-find
+        middle = (low + high) / 2
+        low, high = (middle, high) if theta(middle) > 0 else (low, middle)
+    return (low + high) / 2
+
+
+def _poi_bounds(shape: Shape, boundary: float, design: Design, rng: np.random.Generator,
+                simulations: int) -> dict[str, np.ndarray]:
+    n, tasks = design.seeds, design.tasks
+    d = _poi_shift(shape, boundary)
+    x = shape.draw(rng, (simulations, n, 1, tasks))
+    y = shape.draw(rng, (simulations, 1, n, tasks), d)
+    theta = ((x > y).mean(axis=(1, 2)) + 0.5 * (x == y).mean(axis=(1, 2))).mean(axis=1)  # (draws,)
+    sizes = tuple((n, n) for _ in range(tasks))
+    reachable = design_can_reach(sizes, design.confidence)
+    values, inverse = np.unique(np.round(theta, 12), return_inverse=True)
+    low, high = np.empty(values.size), np.empty(values.size)
+    for k, value in enumerate(values):
+        low[k], high[k] = score_interval(float(value), sizes, design.confidence)
+        if not reachable:  # as probability_of_improvement_interval widens it
+            low[k], high[k] = min(low[k], 0.5), max(high[k], 0.5)
+    return {"point": theta, "ci_low": low[inverse], "ci_high": high[inverse]}
+
+
+def statistic_bounds(statistic: str, shape: Shape, boundary: float, design: Design, rng: np.random.Generator,
+                     simulations: int = SIMULATIONS) -> dict[str, np.ndarray]:
+    """The statistic's point and bounds on `simulations` data sets drawn under `shape` with its truth (the
+    family's estimand) at `boundary`."""
+    family, n = family_of(statistic), design.seeds
+    if family == "poi":
+        return _poi_bounds(shape, boundary, design, rng, simulations)
+    if family in ("paired_t", "signed_rank"):
+        values = boundary + shape.draw(rng, (simulations, n)) - shape.draw(rng, (simulations, n))
+        return _t_bounds(values, design.confidence) if family == "paired_t" else _signed_rank_bounds(
+            values, design.confidence)
+    centre = shape.centre("median" if family == "median" else "mean")
+    values = shape.draw(rng, (simulations, n)) - centre + boundary
+    if family == "median":
+        return _median_bounds(values, design.confidence)
+    if n < 2:
+        return {"point": values[:, 0], "ci_low": np.full(simulations, np.nan),
+                "ci_high": np.full(simulations, np.nan)}
+    return _t_bounds(values, design.confidence)
+
+
+# -- one comparison, then the rule ---------------------------------------------------------------------------
+
+def _fires(bound: np.ndarray, comparator: str, boundary: float | np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore"):
+        return np.asarray(COMPARATORS[comparator](bound, boundary)) & ~np.isnan(bound)
+
+
+STRICT = {"<=": "<", ">=": ">", "<": "<", ">": ">"}
+
+
+def _at_range_edge(statistic: str, comparator: str, boundary: float, design: Design) -> bool:
+    """`point > low` (or `< high`) with the boundary at the end of the statistic's range: the truth there is a
+    point mass, so no data set shows the comparison."""
+    value_range = design.range_of(statistic)
+    return ((comparator in (">", ">=") and boundary <= value_range.low) or
+            (comparator in ("<", "<=") and boundary >= value_range.high))
+
+
+def comparison_fires(comparison: Comparison, shape: Shape, design: Design, seed: int,
+                     simulations: int = SIMULATIONS) -> np.ndarray:
+    """Whether the comparison holds on each simulated data set with its truth on the boundary (two statistics
+    compared: at equal truths, drawn independently). Evaluated strictly: `ci_high <= 0` rejects "above 0",
+    whose least favourable truths lie just above 0, where `<=` and `<` fire alike."""
+    rng = np.random.default_rng(seed)
+    found = oriented(comparison)
+    if found is None:
+        left, right = str(comparison.left), str(comparison.right)
+        sides = [statistic_bounds(side.rpartition(".")[0] + ".x", shape, 0.0, design, rng, simulations)
+                 [side.rpartition(".")[2]] for side in (left, right)]
+        return _fires(sides[0], STRICT[comparison.comparator], np.where(np.isnan(sides[1]), np.nan, sides[1])) \
+            & ~np.isnan(sides[1])
+    statistic, comparator, boundary = found
+    if _at_range_edge(statistic, comparator, boundary, design):
+        return np.zeros(simulations, dtype=bool)
+    base, _, field = statistic.rpartition(".")
+    bounds = statistic_bounds(statistic, shape, boundary, design, rng, simulations)
+    return _fires(bounds[field], STRICT[comparator], boundary)
+
+
+def _rate_under(rule: Rule, fires: list[np.ndarray | None]) -> float:
+    """The largest share of draws on which the rule holds over the truths it rejects (each comparison true, or
+    false on its boundary; comparisons that reject nothing held true)."""
+    from harness.rule_logic import falsifying_truths
+
+    count = len(fires)
+    free = [i for i, f in enumerate(fires) if f is not None]
+    always = np.ones(next((f.size for f in fires if f is not None), 1), dtype=bool)
+    worst = 0.0
+    for truth in falsifying_truths(rule, free):
+        outcomes = [fires[i] if fires[i] is not None and not truth[i] else always for i in range(count)]
+        worst = max(worst, float(evaluate(rule, outcomes, np.logical_and, np.logical_or).mean()))
+    return worst
+
+
+def _can_fire(rule: Rule, design: Design, seed: int) -> bool:
+    """Whether the rule can hold at this design when its comparisons are true by a wide margin: each bound's
+    truth moved far past its boundary (10 shape units) under the normal shape. A rule that never holds even then
+    (an order-statistic interval that needs more seeds, a rank interval that cannot exclude 0.5) cannot decide."""
+    outcomes = []
+    rng = np.random.default_rng(seed)
+    for leaf in leaves(rule):
+        found = oriented(leaf)
+        if found is None or not rejects_a_hypothesis(leaf):
+            outcomes.append(np.ones(1000, dtype=bool))
+            continue
+        statistic, comparator, boundary = found
+        family = family_of(statistic)
+        far = (0.999 if comparator in (">", ">=") else 0.001) if family == "poi" else \
+            boundary + (10.0 if comparator in (">", ">=") else -10.0)
+        bounds = statistic_bounds(statistic, Shape("normal"), far, design, rng, 1000)
+        outcomes.append(_fires(bounds[statistic.rpartition(".")[2]], STRICT[comparator], boundary))
+    return bool(evaluate(rule, outcomes, np.logical_and, np.logical_or).mean() > 0.5)
+
+
+REFINE = 10
+"""Where the first estimate lies within three standard errors of the aim, it is redone with this many times the
+draws, so that the gate rarely turns on Monte Carlo noise."""
+
+
+def design_rate(text: str, design: Design, simulations: int = SIMULATIONS,
+                shapes: Iterable[Shape] = SHAPES) -> DesignRate:
+    """The rule's design false-verdict rate (see the module docstring), seeded from the rule's text and the
+    design, so the same rule at the same design gives the same number everywhere."""
+    found = _design_rate(" ".join(text.split()), design, simulations, tuple(shapes))
+    if abs(found.rate - FALSE_VERDICT_AIM) < 3 * found.mc_error:
+        found = _design_rate(" ".join(text.split()), design, simulations * REFINE, tuple(shapes))
+    return found
+
+
+@lru_cache(maxsize=512)
+def _design_rate(text: str, design: Design, simulations: int, shapes: tuple[Shape, ...]) -> DesignRate:
+    rule = parse_rule(text)
+    parts = leaves(rule)
+    worst, worst_shape = -1.0, ""
+    for shape in shapes:
+        fires: list[np.ndarray | None] = []
+        for i, leaf in enumerate(parts):
+            if not rejects_a_hypothesis(leaf):
+                fires.append(None)
+                continue
+            # Seeded by the shape (not its orientation), the comparison's place and the design, never the rule's
+            # text: a rule and its mirror image (numbers negated, bounds and comparators swapped) then meet the
+            # same draws negated, so their rates are equal exactly.
+            seed = zlib.crc32(f"{shape.name}/{i}/{design.seeds}/{design.tasks}/{design.confidence!r}".encode())
+            fires.append(comparison_fires(leaf, shape, design, seed, simulations))
+        rate = _rate_under(rule, fires) if any(f is not None for f in fires) else 1.0
+        if rate > worst:
+            worst, worst_shape = rate, shape.label
+    mc_error = math.sqrt(max(worst * (1 - worst), 1 / simulations) / simulations)
+    return DesignRate(rate=worst, mc_error=mc_error, worst_shape=worst_shape, shapes=len({s.name for s in shapes}),
+                      simulations=simulations, can_fire=_can_fire(rule, design, zlib.crc32(repr(design).encode())))
+
+
+# -- a claim's rules at a budget, and the gate -----------------------------------------------------------------
+
+RULE_NAMES = ("supported_if", "contradicted_if")
+MOST_SEEDS_SEARCHED = 30
+
+
+def claim_design(claim: Claim, budget: str, seeds: int | None = None) -> Design:
+    """The design of the claim's rules at `budget` (`seeds`: another number of seeds per arm, for a search)."""
+    used = claim.budget(budget)
+    return Design(seeds=seeds or used.seeds, tasks=len(claim.tasks_for(budget)),
+                  confidence=claim.verdict.confidence)
+
+
+def claim_design_rates(claim: Claim, budget: str) -> dict[str, DesignRate]:
+    """{rule name: its design rate} for the claim's two verdict rules at `budget`."""
+    design = claim_design(claim, budget)
+    return {name: design_rate(getattr(claim.verdict, name), design) for name in RULE_NAMES}
+
+
+SEARCH_SIMULATIONS = 2_000
+"""Draws per comparison and shape while searching for a number of seeds; the one found is confirmed at the full
+count (a candidate the confirmation rejects is passed over)."""
+
+
+@lru_cache(maxsize=256)
+def seeds_to_decide(text: str, design: Design, most: int = MOST_SEEDS_SEARCHED) -> tuple[int, DesignRate] | None:
+    """The fewest seeds per arm above the design's at which the rule can fire and its design rate is within the
+    aim (with that rate); None if no number up to `most` does, or the rule reads only point estimates (a point on
+    its boundary fires wrongly about half the time at any number of seeds)."""
+    if reads_points_only(parse_rule(text)):
+        return None
+    for seeds in range(design.seeds + 1, most + 1):
+        candidate = Design(seeds, design.tasks, design.confidence)
+        rough = design_rate(text, candidate, SEARCH_SIMULATIONS)
+        if rough.can_fire and rough.rate <= FALSE_VERDICT_AIM + 2 * rough.mc_error:
+            found = design_rate(text, candidate)
+            if found.decides:
+                return seeds, found
+    return None
+
+
+def shortfall(name: str, text: str, rate: DesignRate, design: Design) -> str:
+    """Why the rule cannot decide at this design and what would, in one line."""
+    found = seeds_to_decide(text, design)
+    remedy = (f"{found[0]} seeds per arm would ({100 * found[1].rate:.1f}%)" if found else
+              "a point estimate on its boundary fires wrongly about half the time at any number of seeds: read "
+              "interval bounds" if reads_points_only(parse_rule(text)) else
+              f"no number of seeds up to {MOST_SEEDS_SEARCHED} would: read a distribution-free family "
+              "(median_exact, paired_signed_rank) or a higher verdict.confidence")
+    if not rate.can_fire:
+        return f"{name} cannot fire at {design.seeds} seeds per arm (no data set makes it hold): {remedy}"
+    return (f"{name} fires wrongly {rate.text()} at {design.seeds} seeds per arm, above the "
+            f"{100 * FALSE_VERDICT_AIM:.0f}% aim: {remedy}")
+
+
+DESIGN_RATE_CHECK = f"false-verdict-rate-within-{100 * FALSE_VERDICT_AIM:.0f}%"
+DESIGN_RATE_RATIONALE = (
+    f"built in: a verdict is printed only where the rule that gave it fires wrongly at most "
+    f"{100 * FALSE_VERDICT_AIM:.0f}% of the time (within two Monte Carlo standard errors) at this claim's design — its "
+    "seeds per arm, tasks, interval family and confidence — at the rule's least favourable truth, the worst of a "
+    "family of score shapes (normal, log-normal, ceiling-tied, heavy-tailed, some seeds failing; skewed ones in "
+    "both orientations), computed before anything ran (harness/design_rates.py). It never reads the runs, so a data "
+    "set and its mirror image meet the same gate.")
+
+
+def design_rate_check(held: Mapping[str, str], rates: Mapping[str, DesignRate | None], design: Design
+                      ) -> ControlResult | None:
+    """The built-in control on the verdict's own reliability: each rule that held (`held`: name -> text) must
+    decide at this design. None where no rule held (no verdict to guard). A rule whose rate is unknown fails it."""
+    from harness.verdict import ControlResult  # noqa: F811 (at run time; the annotation is TYPE_CHECKING's)
+
+    if not held:
+        return None
+    measured, failures = {}, []
+    for name, text in held.items():
+        rate = rates.get(name)
+        if rate is None:
+            failures.append(f"{name} held, but its false-verdict rate at this design is unknown")
+            continue
+        measured[f"{name}.design_false_verdict_rate"] = rate.rate
+        if not rate.decides:
+            failures.append(f"{name} held, but " + shortfall(name, text, rate, design).split(" ", 1)[1])
+    reason = f"{DESIGN_RATE_CHECK} failed: " + "; ".join(failures) if failures else ""
+    return ControlResult(DESIGN_RATE_CHECK, "adequacy",
+                         f"design false-verdict rate of the rule that held <= {FALSE_VERDICT_AIM:g}", not failures,
+                         measured, reason)

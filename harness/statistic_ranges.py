@@ -1,0 +1,71 @@
+"""The range of values every statistic a rule may read can take, so that a comparison true (or false) over the
+whole range is refused as a tautology, and a comparison at the range's end is known to be exact.
+
+A run scalar's range is declared here by its name; a family maps it on: the mean, median or bootstrap mean of a
+scalar keeps its range, a paired difference spans [low - high, high - low], a log ratio is unbounded, and a
+probability of improvement lies in [0, 1]. A scalar not named here is unbounded (no comparison on it is refused
+for its range, none is called exact).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Range:
+    low: float = -math.inf
+    high: float = math.inf
+
+
+UNBOUNDED = Range()
+UNIT = Range(0.0, 1.0)
+NON_NEGATIVE = Range(0.0, math.inf)
+
+SCALAR_RANGES: dict[str, Range] = {
+    # shares, fractions, probabilities and rates of cells, goals or episodes
+    **{name: UNIT for name in (
+        "reached_fraction", "left_share", "stated_bound_violation_rate", "stated_reachable_bound_violation_rate",
+        "corrected_bound_violation_rate", "stated_bound_above_one_rate", "visit_count_above_one_share",
+        "reachable_fraction", "all_states_reachable_share", "exact_success", "empirical_success",
+        "empirical_mismatch_rate", "fits_converged", "max_empirical_error")},
+    **{f"goal_share_{i}": UNIT for i in range(4)},
+    **{f"{name}_{mode}": UNIT for mode in ("resampled", "fixed", "deterministic")
+       for name in ("mean_resultant_length", "rayleigh_p", "weighted_resultant_length", "moved_fraction",
+                    "concentrated")},
+    # counts, distances, errors, spreads and entropies
+    **{name: NON_NEGATIVE for name in (
+        "goals_covered", "goals_explored", "goal_entropy", "abs_error", "abs_error_last", "mean_abs_error",
+        "max_visit_count", "value_aware_error_first", "value_aware_error_last", "value_aware_error_mean",
+        "value_aware_error_max", "mean_std_last", "value_aware_error_realizable", "value_aware_error_unrealizable",
+        "value_aware_error_true", "mean_std_realizable", "mean_std_unrealizable", "mean_std_true",
+        "epochs_realizable", "epochs_unrealizable")},
+    **{f"{name}_{mode}": NON_NEGATIVE for mode in ("resampled", "fixed", "deterministic")
+       for name in ("sector_entropy", "circular_std", "mean_distance")},
+}
+
+_KEEPS_RANGE = ("mean_t", "median_exact")
+_DIFFERENCES = ("paired_difference", "paired_signed_rank")
+_UNBOUNDED_FAMILIES = ("paired_log_ratio", "paired_relative_difference", "iqm", "mean", "median",
+                       "optimality_gap", "iqm_difference")
+
+
+def scalar_range(name: str) -> Range:
+    return SCALAR_RANGES.get(name, UNBOUNDED)
+
+
+def statistic_range(statistic: str) -> Range:
+    """The range of `<family>.….<field>` (any of point, ci_low, ci_high: the bounds lie in the range too)."""
+    parts = statistic.split(".")
+    head = parts[0]
+    if head == "probability_of_improvement":
+        return UNIT
+    if head in _UNBOUNDED_FAMILIES or len(parts) < 3:
+        return UNBOUNDED
+    if head in _KEEPS_RANGE:
+        return scalar_range(parts[1])
+    if head in _DIFFERENCES:
+        inner = scalar_range(parts[1])
+        return Range(inner.low - inner.high, inner.high - inner.low)
+    return scalar_range(head)  # `<scalar>.<condition>.<task>.<field>`: the bootstrap mean of a run scalar
