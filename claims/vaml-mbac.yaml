@@ -112,16 +112,27 @@ controls:
       claim, whose final return sat at the 1000 ceiling).
 verdict:
   compare: {x: reg-vaml, y: mle}
-  supported_if: >-
-    paired_difference.mean_return.reg-vaml.mle.invertedpendulum-v5.ci_high < 50
-  contradicted_if: >-
-    paired_difference.mean_return.reg-vaml.mle.invertedpendulum-v5.ci_low > 50
+  confidence: 0.975  # 1 - 0.05 / 2: contradicted_if joins the two parts with `or` (see the amendment of 2026-12-18)
+  parts:
+    invertedpendulum:
+      statement: MLE is as good as reg-VAML on InvertedPendulum (no end-task advantage from the value-aware model).
+      supported_if: paired_difference.mean_return.reg-vaml.mle.invertedpendulum-v5.ci_high < 50
+      contradicted_if: paired_difference.mean_return.reg-vaml.mle.invertedpendulum-v5.ci_low > 50
+    pusher:
+      statement: MLE is better than reg-VAML on Pusher (Fig. 3, 60k steps; about -110 against -210).
+      supported_if: paired_difference.mean_return.reg-vaml.mle.pusher-v5.ci_high < 0
+      contradicted_if: paired_difference.mean_return.reg-vaml.mle.pusher-v5.ci_low > 0
+      rationale: >-
+        Written before any Pusher run. "Better" is read as the whole paired interval of reg-VAML - MLE in mean
+        return below 0 (MLE ahead at the same seed); contradicted when it lies wholly above 0 (reg-VAML ahead).
+        The paper's gap (about 100 of a 40-point random-to-MLE range) is far larger than any margin would be, so
+        no margin is set.
   rationale: >-
     Rewritten (see amendments). The claim is a null result ("no end-task advantage"), so support needs
     positive evidence that any advantage is small, not a failure to find one. The two arms of one seed are the
     same run until the first refit after the warm-up (same environment seed, random warm-up, first fit with
     alpha = 1), so they are compared by the paired per-seed difference of the mean return over all evaluations
-    (reg-VAML - MLE), with a Student-t 95% interval over the seeds. Supported when the whole interval lies
+    (reg-VAML - MLE), with a Student-t 97.5% interval over the seeds (see the amendment of 2026-12-18). Supported when the whole interval lies
     below +50 (any advantage of reg-VAML is under 5% of the 0-1000 return range); contradicted when it lies
     wholly above +50 (a clear advantage); otherwise inconclusive. The two cannot both hold. Both need the
     controls: the MLE arm learned and its mean return leaves room for a 50-point advantage. P(reg-VAML > MLE)
@@ -137,6 +148,17 @@ amendments:
       P(reg-VAML > MLE) <= 0.5 in every resample and "supported" held automatically. Its result (supported,
       P = 0.33 [0.00, 0.50]) was seen; the model's head init and bounds were also corrected (see deviations),
       so every run is new. Nothing of the corrected runs had been seen when these rules were written.
+  - date: "2026-12-18"
+    what: >-
+      The rules are written in two parts, as the claim states it: `invertedpendulum` (the rules above,
+      unchanged) and `pusher` (MLE better: the paired interval of reg-VAML - MLE below 0). The claim is supported
+      only when both are. Every interval the rules and controls read is a 97.5% interval (1 - 0.05 / 2) instead
+      of 95%, since contradicted_if now joins two parts with `or`.
+    why: >-
+      An audit found "supported" printed for a claim whose Pusher half was never run. A part whose task a budget
+      does not run is now "not tested" there, and the claim cannot be supported with a part not tested: the
+      reduced verdict becomes inconclusive (InvertedPendulum supported, Pusher not tested). The InvertedPendulum
+      result had been seen; no Pusher run has been made.
 deviations:
   - "Gymnasium v5 tasks on mujoco>=3 (the paper: gym v2 on mujoco-py). InvertedPendulum-v5 pays 0 on the terminating step; Pusher-v5 computes its distance rewards after the physics step and has a denser object (see the task notes). The known reward functions (harness/envs/known_rewards.py) are v5's."
   - "The agent acts in [-1, 1], rescaled to each task's action range (harness/tasks.py::make_env); the known rewards rescale back."

@@ -17,10 +17,12 @@ from typing import Any, cast
 import numpy as np
 
 from harness.aggregate_inputs import aggregation_digest, analysis_versions
-from harness.claims import Claim, reads_data_run
+from harness.claims import RULE_FIELDS, Claim, reads_data_run, rules_at, parts_tested
 from harness.diagnostics import pooled_diagnostics
 from harness.distribution_free import median_interval, signed_rank_interval
-from harness.design_rates import DESIGN_RATE_RATIONALE, claim_design, claim_design_rates, design_rate_check
+from harness.design_rates import (
+    DESIGN_RATE_RATIONALE, claim_design, claim_design_rates, design_rate_check, part_design_rates,
+)
 from harness.error_rates import Source, verdict_error_rates
 from harness.results import RunOutputError, RunRecord, dumps_json, read_run, read_table, write_text_atomic
 from harness.runspec import claim_dir, config_hash, expand_runs, resolved_config, run_dir
@@ -31,7 +33,7 @@ from harness.stats import (
     iqm_difference, normalize, performance_profile, t_interval,
 )
 from harness.stats_file import (
-    BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, DesignRateEntry, ErrorRate, PerformanceProfile, Power,
+    BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, DesignRateEntry, ErrorRate, PartResult, PerformanceProfile, Power,
     ProfileCurve, Rules, StatsFile, TableRow, TrainingDiagnostics, Welch, STATS_SCHEMA_VERSION,
     write_stats,
 )
@@ -220,7 +222,8 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
     for check in _rank_design_checks(claim, pairs, scores, confidence):
         controls.append(check)
         rationales[check.name] = RANK_DESIGN_RATIONALE
-    rules = {"supported_if": claim.verdict.supported_if, "contradicted_if": claim.verdict.contradicted_if}
+    rules = rules_at(claim, budget)  # a claim in parts: the parts this budget tests, joined
+    untested = [name for name in claim.verdict.parts if name not in parts_tested(claim, budget)]
     # The resampled rates are a diagnostic of the runs' own spread; the design's rates gate (harness/design_rates.py).
     error_rates = verdict_error_rates(rules, sources, seed=zlib.crc32(f"{label}/error_rates".encode()))
     held = {name: text for name, text in rules.items() if evaluate_rule(parse_rule(text), statistics)}
@@ -229,8 +232,8 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
     if rate_check is not None:
         controls.append(rate_check)
         rationales[rate_check.name] = DESIGN_RATE_RATIONALE
-    verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if, statistics, budget,
-                     budget_note(claim, budget), controls)
+    verdict = decide(rules["supported_if"], rules["contradicted_if"], statistics, budget,
+                     budget_note(claim, budget), controls, untested)
     power = None
     if verdict.rules_outcome in ("inconclusive", NOT_JUDGED):  # what would settle it
         power = _power_analysis(claim, conditions, better, statistics)
@@ -263,6 +266,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         error_rates={name: ErrorRate.model_validate(e) for name, e in error_rates.items()},
         design_rates={name: DesignRateEntry.from_rate(r) for name, r in design_rates.items()},
         pre_registration=pre_registration(claim, budget),
+        parts=_part_results(claim, budget, statistics, untested),
         power=power,
         budget_fraction=budget_fraction(claim, budget),
         scalars=scalars,
@@ -277,6 +281,28 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         performance_profile=profile,
         training_diagnostics=(TrainingDiagnostics.model_validate(diagnostics) if diagnostics is not None else None),
     )
+
+
+def _part_results(claim: Claim, budget: str, statistics: dict[str, float], untested: list[str]) -> list[PartResult]:
+    """Each part of a claim stated in parts: which of its rules held and whether that decides at this design."""
+    results = []
+    for name, part in claim.verdict.parts.items():
+        held = {field: evaluate_rule(parse_rule(getattr(part, field)), statistics) for field in RULE_FIELDS}
+        rates = part_design_rates(claim, budget, name) if budget != "smoke" and name not in untested else {}
+        outcome: str
+        if name in untested:
+            outcome = "not tested"
+        elif held["supported_if"] == held["contradicted_if"]:
+            outcome = "inconclusive"
+        else:
+            field = "supported_if" if held["supported_if"] else "contradicted_if"
+            decided = budget == "smoke" or rates[field].decides
+            outcome = ("supported" if held["supported_if"] else "contradicted") if decided else NOT_JUDGED
+        results.append(PartResult(name=name, statement=" ".join(part.statement.split()), outcome=outcome,
+                                  supported_rule_held=held["supported_if"],
+                                  contradicted_rule_held=held["contradicted_if"],
+                                  design_rates={k: DesignRateEntry.from_rate(r) for k, r in rates.items()}))
+    return results
 
 
 RANK_DESIGN_RATIONALE = (

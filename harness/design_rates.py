@@ -376,9 +376,18 @@ def claim_design(claim: Claim, budget: str, seeds: int | None = None) -> Design:
 
 
 def claim_design_rates(claim: Claim, budget: str) -> dict[str, DesignRate]:
-    """{rule name: its design rate} for the claim's two verdict rules at `budget`."""
+    """{rule name: its design rate} for the claim's two verdict rules as `budget` reads them (for a claim in
+    parts, the tested parts' rules joined: a contradicted_if of k parts fires wrongly about k times as often)."""
+    from harness.claims import rules_at
+
     design = claim_design(claim, budget)
-    return {name: design_rate(getattr(claim.verdict, name), design) for name in RULE_NAMES}
+    return {name: design_rate(text, design) for name, text in rules_at(claim, budget).items()}
+
+
+def part_design_rates(claim: Claim, budget: str, part: str) -> dict[str, DesignRate]:
+    """{rule name: its design rate} for one part's own rules at `budget`."""
+    design = claim_design(claim, budget)
+    return {name: design_rate(getattr(claim.verdict.parts[part], name), design) for name in RULE_NAMES}
 
 
 SEARCH_SIMULATIONS = 2_000

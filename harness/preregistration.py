@@ -31,6 +31,8 @@ def design_text(claim: Claim, budget: str) -> str:
 def pre_registration(claim: Claim, budget: str) -> PreRegistration:
     digests = {f"verdict.{name}": _digest(getattr(claim.verdict, name)) for name in ("supported_if",
                                                                                        "contradicted_if")}
+    digests |= {f"verdict.parts.{name}.{field}": _digest(getattr(part, field)) for name, part in claim.verdict.parts.items()
+                for field in ("supported_if", "contradicted_if")}
     digests |= {f"controls.{name}": _digest(control.rule) for name, control in claim.controls.items()}
     digests["design"] = _digest(design_text(claim, budget))
     return PreRegistration(digests=dict(sorted(digests.items())), amendments=len(claim.amendments))

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any, Union
+from typing import Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
@@ -99,6 +99,19 @@ class DesignRateEntry(_Strict):
     def from_rate(cls, rate: Any) -> "DesignRateEntry":
         return cls(rate=rate.rate, mc_error=rate.mc_error, worst_shape=rate.worst_shape, shapes=rate.shapes,
                    simulations=rate.simulations, can_fire=rate.can_fire, decides=rate.decides, text=rate.text())
+
+
+class PartResult(_Strict):
+    """One part of a claim stated in parts (claim file `verdict.parts`), as judged at this budget."""
+
+    name: str
+    statement: str
+    outcome: Literal["supported", "contradicted", "inconclusive", "not judged", "not tested"]
+    """"not judged": a rule held but cannot decide at this design; "not tested": the budget does not run it."""
+    supported_rule_held: bool
+    contradicted_rule_held: bool
+    design_rates: dict[str, DesignRateEntry]
+    """Empty where the part is not tested (or at the smoke budget)."""
 
 
 class PreRegistration(_Strict):
@@ -229,6 +242,8 @@ class StatsFile(_Strict):
     design_rates: dict[str, DesignRateEntry]
     """Per rule name: the rate at the claim's design, which gates the verdict; empty at the smoke budget."""
     pre_registration: PreRegistration
+    parts: list[PartResult]
+    """Per part of a claim stated in parts, in the claim file's order; empty for a claim in one piece."""
     power: Power | None
     budget_fraction: BudgetFraction
     scalars: dict[str, dict[str, dict[str, Interval]]]

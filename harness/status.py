@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from harness.aggregate import STATS_FILE
-from harness.claims import Claim
+from harness.claims import Claim, rules_at
 from harness.diagnostics import diverged, run_diagnostics
 from harness.preregistration import unamended_changes
 from harness.results import RunOutputError, RunRecord, read_run
@@ -75,8 +75,7 @@ def _aggregate_state(claim: Claim, stats: StatsFile | None, done: dict[RunSpec, 
     unamended = unamended_changes(claim, stats.budget, stats.pre_registration)
     if unamended:
         return f"changed without an amendment: {unamended[0].split(' changed')[0]}"
-    if (stats.rules.supported_if, stats.rules.contradicted_if) != (claim.verdict.supported_if,
-                                                                   claim.verdict.contradicted_if):
+    if stats.rules.model_dump() != rules_at(claim, stats.budget):
         return "out of date: the claim's rules changed"
     if len(stats.amendments) != len(claim.amendments):
         return "out of date: the claim's amendments changed"

@@ -340,10 +340,12 @@ class Verdict:
 
 
 def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, float], budget: str,
-           budget_note: str = "", controls: Iterable[ControlResult] = ()) -> Verdict:
+           budget_note: str = "", controls: Iterable[ControlResult] = (), untested: Iterable[str] = ()) -> Verdict:
     """Apply a claim's controls, then its two pre-registered rules. A failed control means the experiment cannot
     judge the claim: "not judged", with what was measured and what was needed, whatever the rules say. At the
-    smoke budget the answer is never evidence; below the paper's budget the text says how far below."""
+    smoke budget the answer is never evidence; below the paper's budget the text says how far below. `untested`:
+    the claim's parts this budget does not test, so its rules cover only the rest: "supported" there is the
+    tested parts' alone, and the claim is inconclusive."""
     supported = evaluate_rule(parse_rule(supported_if), statistics)
     contradicted = evaluate_rule(parse_rule(contradicted_if), statistics)
     failed = [c for c in controls if not c.passed]
@@ -352,6 +354,9 @@ def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, flo
         outcome, text = NOT_JUDGED, f"{NOT_JUDGED}: " + "; ".join(c.failure_text() for c in failed)
     elif supported and contradicted:
         outcome, text = "inconclusive", "both pre-registered rules held: the rules overlap, so no verdict"
+    elif supported and list(untested):
+        outcome, text = "inconclusive", (f"inconclusive: every part tested is supported, but {', '.join(untested)} "
+                                         f"{'is' if len(list(untested)) == 1 else 'are'} not tested at this budget")
     elif supported:
         outcome, text = "supported", f"supported: {supported_if}"
     elif contradicted:

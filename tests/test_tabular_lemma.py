@@ -23,7 +23,7 @@ from harness.results import dumps_json
 from harness.run_context import StudyContext
 from harness.stats import Interval
 from harness.tasks import TABULAR_LEMMA_SCALARS, TABULAR_LEMMA_TABLES, task_info
-from harness.verdict import decide
+from harness.verdict import decide, evaluate_controls
 from tests.conftest import REPO
 from tests.stats_files import minimal_stats
 
@@ -170,13 +170,16 @@ def _statistics(violations: tuple[float, float], ci_high: tuple[float, float], m
 @pytest.mark.parametrize("violations,ci_high,mismatch,expected", [
     ((0.2, 0.0), (0.3, 0.0), 0.0, "contradicted"),  # one task violates the stated bound
     ((0.0, 0.0), (0.0, 0.0), 0.0, "supported"),  # no seed finds a violation on either task
-    ((0.2, 0.0), (0.3, 0.0), 0.05, "inconclusive"),  # the implementation disagrees with the exact formula
+    ((0.2, 0.0), (0.3, 0.0), 0.05, "not judged"),  # the implementation disagrees with the exact formula
 ])
-def test_the_claims_rules_decide_as_written(violations, ci_high, mismatch, expected) -> None:
+def test_the_claims_rules_and_control_decide_as_written(violations, ci_high, mismatch, expected) -> None:
     claim = load_claim(REPO / "claims" / "lsp-tabular-lemma.yaml")
-    verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if,
-                     _statistics(violations, ci_high, mismatch), "reduced")
+    statistics = _statistics(violations, ci_high, mismatch)
+    controls = evaluate_controls({name: (c.kind, c.rule) for name, c in claim.controls.items()}, statistics)
+    verdict = decide(claim.verdict.supported_if, claim.verdict.contradicted_if, statistics, "reduced",
+                     controls=controls)
     assert verdict.outcome == expected
+    assert verdict.failed_controls == (("exact-formula-describes-the-algorithm",) if mismatch else ())
 
 
 def test_the_tabular_figure_is_drawn_from_stats_alone(tmp_path: Path) -> None:

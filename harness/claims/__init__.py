@@ -4,17 +4,19 @@
 
 from harness.claims.schema import (
     BUDGET_NAMES, SCHEMA_VERSION, Amendment, Budget, Budgets, Claim, Compare, Condition, Control, Experiment, Metric,
-    Normalization, PaperResult, PaperValue, PathName, Source, StrictModel, VerdictRules,
+    Normalization, PaperResult, PaperValue, Part, PathName, Source, StrictModel, VerdictRules,
 )
-from harness.claims.consistency import MAX_NOMINAL_RATE, reads_data_run, rule_vocabulary
+from harness.claims.consistency import (
+    MAX_NOMINAL_RATE, RULE_FIELDS, reads_data_run, rule_vocabulary, rules_at, parts_tested,
+)
 from harness.claims.errors import ClaimError
 from harness.claims.loading import MAX_CLAIM_BYTES, claim_paths, load_claim, load_claims, validate_claim_data
 from harness.claims.yaml_loader import MAX_FLOW_DEPTH, parse_yaml
 
 __all__ = [
     "BUDGET_NAMES", "SCHEMA_VERSION", "Amendment", "Budget", "Budgets", "Claim", "Compare", "Condition", "Control",
-    "Experiment", "Metric", "Normalization", "PaperResult", "PaperValue", "PathName", "Source", "StrictModel", "VerdictRules",
-    "MAX_NOMINAL_RATE", "reads_data_run", "rule_vocabulary",
+    "Experiment", "Metric", "Normalization", "PaperResult", "PaperValue", "Part", "PathName", "Source", "StrictModel", "VerdictRules",
+    "MAX_NOMINAL_RATE", "RULE_FIELDS", "reads_data_run", "rule_vocabulary", "rules_at", "parts_tested",
     "MAX_CLAIM_BYTES", "MAX_FLOW_DEPTH", "ClaimError", "claim_paths", "load_claim", "load_claims", "parse_yaml",
     "validate_claim_data",
 ]

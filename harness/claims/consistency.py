@@ -10,7 +10,7 @@ from pydantic import ValidationError
 
 from harness.algorithms import ALGORITHMS
 from harness.claims.errors import describe_error
-from harness.claims.schema import BUDGET_NAMES, Budget, Claim, Compare
+from harness.claims.schema import BUDGET_NAMES, Budget, Claim, Compare, joined_rules
 from harness.hyperparameters import LSPHyperparameters
 from harness.tasks import CONDITION_NAME, SNAPSHOT_FIT_SCALARS, TaskInfo, UnknownTask, is_task, task_info, task_slug
 from harness.validation import FieldError
@@ -20,7 +20,7 @@ from harness.rule_logic import (
 )
 from harness.statistic_ranges import statistic_range
 from harness.verdict import (
-    CALIBRATED_FAMILIES, FALSE_VERDICT_AIM, Comparison, Rule, RuleError, check_rule, rule_statistics, statistic_vocabulary, uncalibrated_bounds,
+    CALIBRATED_FAMILIES, FALSE_VERDICT_AIM, Comparison, Rule, RuleError, parse_rule, check_rule, rule_statistics, statistic_vocabulary, uncalibrated_bounds,
 )
 
 
@@ -262,6 +262,10 @@ def _check_verdict(claim: Claim) -> None:
         if not CONDITION_NAME.match(name) or len(name) > 64:
             raise FieldError(f"controls.{name}", "control names must match [a-z0-9][a-z0-9_-]*")
         rules[f"controls.{name}.rule"] = control.rule
+    for name, part in claim.verdict.parts.items():
+        if not CONDITION_NAME.match(name) or len(name) > 64:
+            raise FieldError(f"verdict.parts.{name}", "part names must match [a-z0-9][a-z0-9_-]*")
+        rules |= {f"verdict.parts.{name}.{field}": getattr(part, field) for field in RULE_FIELDS}
     parsed = {}
     for field, text in rules.items():
         try:
@@ -272,12 +276,20 @@ def _check_verdict(claim: Claim) -> None:
             raise FieldError(field, str(error)) from None
     for field in ("verdict.supported_if", "verdict.contradicted_if"):
         _check_nominal_rate(field, parsed[field], claim.verdict.confidence)
-    if can_hold_together(parsed["verdict.supported_if"], parsed["verdict.contradicted_if"]):
-        raise FieldError("verdict.contradicted_if", "can hold together with supported_if (some statistics, with "
-                         "ci_low <= point <= ci_high, satisfy both): make the rules exclusive")
+    for prefix in ["verdict."] + [f"verdict.parts.{name}." for name in claim.verdict.parts]:
+        if can_hold_together(parsed[f"{prefix}supported_if"], parsed[f"{prefix}contradicted_if"]):
+            raise FieldError(f"{prefix}contradicted_if", "can hold together with supported_if (some statistics, "
+                             "with ci_low <= point <= ci_high, satisfy both): make the rules exclusive")
     for budget_name in (b for b in BUDGET_NAMES if b != "smoke"):  # smoke is plumbing: its verdict is never read
         produced = rule_vocabulary(claim, budget_name)
+        if claim.verdict.parts and budget_name != "paper":  # a part whose tasks a budget leaves out is not tested
+            if not parts_tested(claim, budget_name):
+                raise FieldError(f"budgets.{budget_name}", "tests no part of the claim (none of its parts' "
+                                 "statistics is produced at this budget)")
+            continue
         for field, rule in parsed.items():
+            if claim.verdict.parts and field in ("verdict.supported_if", "verdict.contradicted_if"):
+                continue  # the parts' own rules are checked
             missing = sorted(rule_statistics(rule) - produced)
             if missing:
                 raise FieldError(field, f"names {missing[0]!r}, which budget {budget_name!r} does not produce "
@@ -355,3 +367,23 @@ def rule_vocabulary(claim: Claim, budget: str | None = None) -> set[str]:
         normalized=claim.metric.normalize is not None, scalars=scalars, data_condition=data,
         data_scalars={task_slug(t): claim.scalars_of(data, t) for t in tasks if is_task(t)} if data else None,
     )
+
+
+RULE_FIELDS = ("supported_if", "contradicted_if")
+
+
+def parts_tested(claim: Claim, budget: str) -> list[str]:
+    """The claim's parts whose rules read only statistics `budget` produces (a part on tasks it leaves out is
+    not tested there)."""
+    produced = rule_vocabulary(claim, budget)
+    return [name for name, part in claim.verdict.parts.items()
+            if all(rule_statistics(parse_rule(getattr(part, field))) <= produced for field in RULE_FIELDS)]
+
+
+def rules_at(claim: Claim, budget: str) -> dict[str, str]:
+    """{supported_if, contradicted_if} as the verdict at `budget` reads them: the claim's own rules, or those of
+    the parts tested there, joined (every part supported; any part contradicted)."""
+    if not claim.verdict.parts:
+        return {field: getattr(claim.verdict, field) for field in RULE_FIELDS}
+    tested = {name: claim.verdict.parts[name] for name in parts_tested(claim, budget)}
+    return dict(zip(RULE_FIELDS, joined_rules(tested)))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, create_model
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
 from harness.algorithms import ALGORITHMS
 from harness.experiment_kinds import EXPERIMENT_KINDS, ExperimentKind
@@ -191,10 +191,34 @@ class Budgets(StrictModel):
     paper: Budget = Field(description="The source's budget, for a cluster or a GPU machine.")
 
 
+class Part(StrictModel):
+    """One part of a claim the paper states in parts ("as good on four tasks, better on Humanoid"), with its own
+    pre-registered rules."""
+
+    statement: str = Field(min_length=1, description="This part of the claim, as the paper states it.")
+    supported_if: str = Field(min_length=1, description="Rule under which this part holds.")
+    contradicted_if: str = Field(min_length=1, description="Rule under which this part is contradicted.")
+    rationale: str | None = Field(None, description="Why these thresholds, where the claim's rationale does not say.")
+
+
+def joined_rules(parts: dict[str, Part]) -> tuple[str, str]:
+    """The claim's rules from its parts: supported when every part is, contradicted when any part is."""
+    supported = " and ".join(f"({' '.join(p.supported_if.split())})" for p in parts.values())
+    contradicted = " or ".join(f"({' '.join(p.contradicted_if.split())})" for p in parts.values())
+    return supported, contradicted
+
+
 class VerdictRules(StrictModel):
     compare: Compare | None = Field(None, description="The pair whose probability of improvement P(x > y) is computed.")
-    supported_if: str = Field(min_length=1, description="Rule (harness/verdict.py grammar) under which the claim holds.")
-    contradicted_if: str = Field(min_length=1, description="Rule under which the claim is contradicted.")
+    supported_if: str = Field(min_length=1, description="Rule (harness/verdict.py grammar) under which the claim "
+                              "holds. With `parts`, leave it out: it is every part's supported_if joined by `and`.")
+    contradicted_if: str = Field(min_length=1, description="Rule under which the claim is contradicted. With "
+                                 "`parts`, leave it out: it is every part's contradicted_if joined by `or`.")
+    parts: dict[str, Part] = Field(
+        default_factory=dict, max_length=16, description="The claim as its paper states it, in parts, each with "
+        "its own rules: the claim is supported when every part is, contradicted when any part is. A part whose "
+        "statistics a budget does not produce (its tasks not run) is 'not tested' there, and a claim with a part "
+        "not tested is never 'supported' at that budget.")
     rationale: str = Field(min_length=1, description="Why these thresholds, written before anything ran.")
     confidence: float = Field(
         0.95, gt=0.5, lt=1.0, allow_inf_nan=False,
@@ -202,6 +226,22 @@ class VerdictRules(StrictModel):
         "paired_log_ratio, P(improvement)). A rule whose `or` joins k bounds, each erring at (1 - confidence) / 2 "
         "on its boundary, errs up to k times as often; validate refuses one above 5%, and 1 - 0.05 / k "
         "(Bonferroni) keeps it at one bound's 2.5%. The descriptive rliable intervals stay at 95%.")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _rules_from_parts(cls, data: Any) -> Any:
+        """With parts, the claim's own rules are theirs joined (writing them too would say one thing twice)."""
+        if not isinstance(data, dict) or not data.get("parts"):
+            return data
+        if "supported_if" in data or "contradicted_if" in data:
+            raise ValueError("with `parts`, leave out supported_if and contradicted_if: they are the parts' rules "
+                             "joined (every part supported; any part contradicted)")
+        try:
+            parts = {name: Part.model_validate(part) for name, part in data["parts"].items()}
+        except (AttributeError, ValidationError):
+            return data  # the parts' own errors are reported by their fields
+        supported, contradicted = joined_rules(parts)
+        return {**data, "supported_if": supported, "contradicted_if": contradicted}
 
 
 class Control(StrictModel):
