@@ -34,6 +34,7 @@ onstart:
 
 localrules:
     all,
+    look,
     aggregate,
     report,
 
@@ -77,11 +78,29 @@ rule run:
         ) + f"; python -m harness.pipeline_progress {pipeline.progress_plan}"
 
 
+checkpoint look:
+    # A budget in stages: each look's verdict decides whether the next stage's runs are made (harness/looks.py).
+    wildcard_constraints:
+        claim=pipeline.selected_claims_pattern,
+        look=r"\d+",
+    input:
+        runs=pipeline.run_dirs_of_look,
+        claim="claims/{claim}.yaml",
+    output:
+        "results/{budget}/claims/{claim}/looks/look{look}.json",
+    log:
+        "results/{budget}/logs/{claim}/look{look}.log",
+    conda:
+        SOFTWARE
+    shell:
+        logged("python -m harness look --claim {wildcards.claim} --budget {wildcards.budget} --look {wildcards.look}")
+
+
 rule aggregate:
     wildcard_constraints:
         claim=pipeline.selected_claims_pattern,
     input:
-        runs=pipeline.run_dirs_of_claim,
+        runs=lambda wildcards: pipeline.run_dirs_of_claim(wildcards, checkpoints),
         claim="claims/{claim}.yaml",
     output:
         # update: Snakemake keeps (and backs up) these before the job instead of deleting them, so that

@@ -47,11 +47,15 @@ log = logging.getLogger("harness.aggregate")
 STATS_FILE, PROVENANCE_FILE, FIGURES_DIR = "stats.json", "provenance.json", "figures"
 
 
-def collect_runs(claim: Claim, budget: str, results: Path | str) -> dict[tuple[str, str], list[RunRecord]]:
-    """Every run of the claim at this budget, validated; refuses missing, corrupt or mismatched runs."""
+def collect_runs(claim: Claim, budget: str, results: Path | str, seeds: int | None = None
+                 ) -> dict[tuple[str, str], list[RunRecord]]:
+    """Every run of the claim at this budget (`seeds`: only seeds below it, a staged budget's look), validated;
+    refuses missing, corrupt or mismatched runs."""
     missing, broken, mismatched = [], [], []
     runs: dict[tuple[str, str], list[RunRecord]] = defaultdict(list)
     for spec in expand_runs(claim, budget):
+        if seeds is not None and spec.seed >= seeds:
+            continue
         path = run_dir(results, spec)
         if not path.is_dir():
             missing.append(str(path))
@@ -165,7 +169,10 @@ def _profile_taus(scores: dict[str, np.ndarray], normalized: bool) -> np.ndarray
     return np.linspace(low, high, 81)
 
 
-def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[RunRecord]]) -> StatsFile:
+def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[RunRecord]],
+                  look: int | None = None) -> StatsFile:
+    """`look`: of a budget in stages, which look (1-based; default the last) these runs are, which sets the
+    confidence of the intervals the rules read (harness/sequential.py)."""
     reps = claim.budget(budget).bootstrap_reps or DEFAULT_BOOTSTRAP_REPS[budget]
     tasks, conditions = claim.tasks_for(budget), claim.compared_conditions(budget)
     norm = claim.metric.normalize
@@ -186,7 +193,8 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
     comparisons = []
     # Comparisons read "x improves on y": on an error metric that is x scoring lower, so they see -score.
     better = scores if claim.metric.higher_is_better else {c: -scores[c] for c in conditions}
-    confidence = claim.verdict.confidence  # of the intervals rules read; rliable's descriptive ones stay at 95%
+    # Of the intervals rules read (at a look of a staged budget, the look's); rliable's descriptive ones stay at 95%.
+    confidence = claim_design(claim, budget).looks()[(look or 0) - 1][1]
     sources: dict[str, Source] = {}  # what each verdict statistic is computed from, for the error rates
     for x, y in pairs:
         poi = probability_of_improvement_interval(better[x], better[y], confidence)
@@ -267,6 +275,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         design_rates={name: DesignRateEntry.from_rate(r) for name, r in design_rates.items()},
         pre_registration=pre_registration(claim, budget),
         parts=_part_results(claim, budget, statistics, untested),
+        sequential=None,  # set by harness/looks.py for a budget in stages
         power=power,
         budget_fraction=budget_fraction(claim, budget),
         scalars=scalars,
@@ -520,8 +529,12 @@ def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool
                     force: bool = False) -> Path:
     """Aggregate the claim's runs; skipped (outputs kept, their times renewed) where no input changed."""
     from harness.report.figures import draw_claim_figures  # before the digest: its code is an input
+    from harness import looks  # likewise; it imports this module, so not at the top
 
-    runs = collect_runs(claim, budget, results)
+    staged = claim.budget(budget).stages is not None
+    done_stages = looks.looks_to_make(claim, budget, results) if staged else 0
+    seeds = claim_design(claim, budget).looks()[done_stages - 1][0] if done_stages else None
+    runs = collect_runs(claim, budget, results, seeds=seeds)
     provenance = compute_provenance(runs)
     if strict and provenance["mixed_code_versions"]:
         raise RunOutputError(f"claim {claim.id!r}: runs come from {len(provenance['git_shas'])} code versions "
@@ -537,7 +550,7 @@ def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool
                  claim.id, budget, digest[:12])
         return out / STATS_FILE
     (out / PROVENANCE_FILE).unlink(missing_ok=True)  # its digest vouches for the outputs: none while they change
-    stats = compute_stats(claim, budget, runs)
+    stats = looks.sequential_stats(claim, budget, results)[0] if staged else compute_stats(claim, budget, runs)
     figures = out / FIGURES_DIR
     figures.mkdir(parents=True, exist_ok=True)
     draw_claim_figures(stats, figures)

@@ -1,4 +1,4 @@
-"""`harness validate | schema | run | aggregate | report | status | random-score | bench | bench-parity` (also
+"""`harness validate | schema | run | aggregate | look | report | status | random-score | bench | bench-parity` (also
 `python -m harness`; `bench-one` is bench's own one-measurement worker).
 
 Exit codes: 0 success, 2 bad input (a claim file, a run directory, an argument), 1 anything else.
@@ -131,6 +131,20 @@ def cmd_aggregate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_look(args: argparse.Namespace) -> int:
+    from harness.looks import write_look
+
+    _configure_logging()
+    claim = _load(args.claims, args.claim)
+    stages = claim.budget(args.budget).stages
+    if not stages or not 1 <= args.look <= len(stages):
+        print(f"--look {args.look}: budget {args.budget!r} of claim {claim.id!r} has "
+              f"{len(stages) if stages else 'no'} stages", file=sys.stderr)
+        return BAD_INPUT
+    print(write_look(claim, args.budget, args.results, args.look))
+    return 0
+
+
 def cmd_report(args: argparse.Namespace) -> int:
     from harness.report.render import render_report
     from harness.workflow import report_folder
@@ -234,6 +248,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="aggregate even where no input changed since the last aggregation (default: keep it)")
     common(p)
     p.set_defaults(func=cmd_aggregate)
+
+    p = sub.add_parser("look", help="one look of a budget in stages: its verdict, and whether the next stage runs")
+    p.add_argument("--claim", required=True)
+    p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
+    p.add_argument("--look", type=int, required=True, help="1-based")
+    common(p)
+    p.set_defaults(func=cmd_look)
 
     p = sub.add_parser("report", help="render report/index.html and report/report.pdf from stats.json files")
     p.add_argument("--claim", action="append", help="claim id (repeatable; default: every claim file)")

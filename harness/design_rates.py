@@ -48,6 +48,7 @@ from scipy.optimize import brentq
 
 from harness.distribution_free import order_statistic_ranks, signed_rank_ranks
 from harness.rank_interval import design_can_reach, score_interval
+from harness.sequential import Spending, look_confidences
 from harness.rule_logic import evaluate, leaves, reads_points_only, rejects_a_hypothesis
 from harness.statistic_ranges import Range, statistic_range
 from harness.verdict import COMPARATORS, FALSE_VERDICT_AIM, Comparison, Rule, oriented, parse_rule
@@ -116,15 +117,24 @@ its mirror image meet exactly the same data sets, and the gate cannot tell them 
 
 @dataclass(frozen=True)
 class Design:
-    """What a rule's false-verdict rate depends on: seeds per arm, tasks pooled by P(improvement) and the
-    confidence of the intervals it reads (with the declared ranges of its statistics, harness/statistic_ranges.py)."""
+    """What a rule's false-verdict rate depends on: seeds per arm, tasks pooled by P(improvement), the
+    confidence of the intervals it reads (with the declared ranges of its statistics, harness/statistic_ranges.py)
+    and, for seeds in stages, the seeds at each look and the spending function that sets each look's confidence."""
 
     seeds: int
     tasks: int
     confidence: float
+    stages: tuple[int, ...] | None = None
+    spending: Spending = "obrien-fleming"
 
     def range_of(self, statistic: str) -> Range:
         return statistic_range(statistic)
+
+    def looks(self) -> tuple[tuple[int, float], ...]:
+        """(seeds per arm, confidence) at each look: one look at `seeds` without stages."""
+        if not self.stages:
+            return ((self.seeds, self.confidence),)
+        return tuple(zip(self.stages, look_confidences(self.confidence, self.stages, self.spending)))
 
 
 @dataclass(frozen=True)
@@ -210,43 +220,53 @@ def _poi_shift(shape: Shape, boundary: float) -> float:
     return (low + high) / 2
 
 
-def _poi_bounds(shape: Shape, boundary: float, design: Design, rng: np.random.Generator,
-                simulations: int) -> dict[str, np.ndarray]:
-    n, tasks = design.seeds, design.tasks
-    d = _poi_shift(shape, boundary)
-    x = shape.draw(rng, (simulations, n, 1, tasks))
-    y = shape.draw(rng, (simulations, 1, n, tasks), d)
+def _poi_bounds(x: np.ndarray, y: np.ndarray, tasks: int, confidence: float) -> dict[str, np.ndarray]:
+    """P(improvement) with the score interval on (draws, n, 1, tasks) and (draws, 1, n, tasks) arms."""
+    n = x.shape[1]
     theta = ((x > y).mean(axis=(1, 2)) + 0.5 * (x == y).mean(axis=(1, 2))).mean(axis=1)  # (draws,)
     sizes = tuple((n, n) for _ in range(tasks))
-    reachable = design_can_reach(sizes, design.confidence)
+    reachable = design_can_reach(sizes, confidence)
     values, inverse = np.unique(np.round(theta, 12), return_inverse=True)
     low, high = np.empty(values.size), np.empty(values.size)
     for k, value in enumerate(values):
-        low[k], high[k] = score_interval(float(value), sizes, design.confidence)
+        low[k], high[k] = score_interval(float(value), sizes, confidence)
         if not reachable:  # as probability_of_improvement_interval widens it
             low[k], high[k] = min(low[k], 0.5), max(high[k], 0.5)
     return {"point": theta, "ci_low": low[inverse], "ci_high": high[inverse]}
 
 
+def _bounds(family: str, values: np.ndarray, confidence: float) -> dict[str, np.ndarray]:
+    """One look's point and bounds of a mean-type family on (draws, n) per-seed values."""
+    if family == "median":
+        return _median_bounds(values, confidence)
+    if family == "signed_rank":
+        return _signed_rank_bounds(values, confidence)
+    if values.shape[1] < 2:
+        nan = np.full(values.shape[0], np.nan)
+        return {"point": values[:, 0], "ci_low": nan, "ci_high": nan}
+    return _t_bounds(values, confidence)
+
+
 def statistic_bounds(statistic: str, shape: Shape, boundary: float, design: Design, rng: np.random.Generator,
                      simulations: int = SIMULATIONS) -> dict[str, np.ndarray]:
-    """The statistic's point and bounds on `simulations` data sets drawn under `shape` with its truth (the
-    family's estimand) at `boundary`."""
+    """The statistic's point and bounds, (looks, simulations) each, on data sets drawn under `shape` with its
+    truth (the family's estimand) at `boundary`: every look reads the first seeds of the same draws, at its own
+    confidence (one look without stages)."""
     family, n = family_of(statistic), design.seeds
+    looks = design.looks()
     if family == "poi":
-        return _poi_bounds(shape, boundary, design, rng, simulations)
-    if family in ("paired_t", "signed_rank"):
-        values = boundary + shape.draw(rng, (simulations, n)) - shape.draw(rng, (simulations, n))
-        return _t_bounds(values, design.confidence) if family == "paired_t" else _signed_rank_bounds(
-            values, design.confidence)
-    centre = shape.centre("median" if family == "median" else "mean")
-    values = shape.draw(rng, (simulations, n)) - centre + boundary
-    if family == "median":
-        return _median_bounds(values, design.confidence)
-    if n < 2:
-        return {"point": values[:, 0], "ci_low": np.full(simulations, np.nan),
-                "ci_high": np.full(simulations, np.nan)}
-    return _t_bounds(values, design.confidence)
+        x = shape.draw(rng, (simulations, n, 1, design.tasks))
+        y = shape.draw(rng, (simulations, 1, n, design.tasks), _poi_shift(shape, boundary))
+        per_look = [_poi_bounds(x[:, :k], y[:, :, :k], design.tasks, c) for k, c in looks]
+    else:
+        if family in ("paired_t", "signed_rank"):
+            values = boundary + shape.draw(rng, (simulations, n)) - shape.draw(rng, (simulations, n))
+        else:
+            values = shape.draw(rng, (simulations, n)) - shape.centre("median" if family == "median" else "mean") \
+                + boundary
+        kind = "t" if family in ("paired_t", "t", "mean") else family
+        per_look = [_bounds(kind, values[:, :k], c) for k, c in looks]
+    return {field: np.stack([b[field] for b in per_look]) for field in ("point", "ci_low", "ci_high")}
 
 
 # -- one comparison, then the rule ---------------------------------------------------------------------------
@@ -269,37 +289,39 @@ def _at_range_edge(statistic: str, comparator: str, boundary: float, design: Des
 
 def comparison_fires(comparison: Comparison, shape: Shape, design: Design, seed: int,
                      simulations: int = SIMULATIONS) -> np.ndarray:
-    """Whether the comparison holds on each simulated data set with its truth on the boundary (two statistics
-    compared: at equal truths, drawn independently). Evaluated strictly: `ci_high <= 0` rejects "above 0",
-    whose least favourable truths lie just above 0, where `<=` and `<` fire alike."""
+    """Whether the comparison holds, (looks, simulations), on data sets simulated with its truth on the boundary
+    (two statistics compared: at equal truths, drawn independently). Evaluated strictly: `ci_high <= 0` rejects
+    "above 0", whose least favourable truths lie just above 0, where `<=` and `<` fire alike."""
     rng = np.random.default_rng(seed)
     found = oriented(comparison)
     if found is None:
-        left, right = str(comparison.left), str(comparison.right)
-        sides = [statistic_bounds(side.rpartition(".")[0] + ".x", shape, 0.0, design, rng, simulations)
-                 [side.rpartition(".")[2]] for side in (left, right)]
-        return _fires(sides[0], STRICT[comparison.comparator], np.where(np.isnan(sides[1]), np.nan, sides[1])) \
-            & ~np.isnan(sides[1])
+        sides = [statistic_bounds(str(side), shape, 0.0, design, rng, simulations)[str(side).rpartition(".")[2]]
+                 for side in (comparison.left, comparison.right)]
+        return _fires(sides[0], STRICT[comparison.comparator], sides[1]) & ~np.isnan(sides[1])
     statistic, comparator, boundary = found
     if _at_range_edge(statistic, comparator, boundary, design):
-        return np.zeros(simulations, dtype=bool)
-    base, _, field = statistic.rpartition(".")
+        return np.zeros((len(design.looks()), simulations), dtype=bool)
     bounds = statistic_bounds(statistic, shape, boundary, design, rng, simulations)
-    return _fires(bounds[field], STRICT[comparator], boundary)
+    return _fires(bounds[statistic.rpartition(".")[2]], STRICT[comparator], boundary)
+
+
+def _holds_at_some_look(rule: Rule, outcomes: list[np.ndarray]) -> np.ndarray:
+    """(simulations,): whether the rule holds at any look, given each comparison's (looks, simulations)."""
+    return np.asarray(evaluate(rule, outcomes, np.logical_and, np.logical_or)).any(axis=0)
 
 
 def _rate_under(rule: Rule, fires: list[np.ndarray | None]) -> float:
-    """The largest share of draws on which the rule holds over the truths it rejects (each comparison true, or
-    false on its boundary; comparisons that reject nothing held true)."""
+    """The largest share of data sets on which the rule holds at some look, over the truths it rejects (each
+    comparison true, or false on its boundary; comparisons that reject nothing held true)."""
     from harness.rule_logic import falsifying_truths
 
     count = len(fires)
     free = [i for i, f in enumerate(fires) if f is not None]
-    always = np.ones(next((f.size for f in fires if f is not None), 1), dtype=bool)
+    always = np.ones(next(f.shape for f in fires if f is not None), dtype=bool)
     worst = 0.0
     for truth in falsifying_truths(rule, free):
         outcomes = [fires[i] if fires[i] is not None and not truth[i] else always for i in range(count)]
-        worst = max(worst, float(evaluate(rule, outcomes, np.logical_and, np.logical_or).mean()))
+        worst = max(worst, float(_holds_at_some_look(rule, outcomes).mean()))
     return worst
 
 
@@ -309,10 +331,11 @@ def _can_fire(rule: Rule, design: Design, seed: int) -> bool:
     (an order-statistic interval that needs more seeds, a rank interval that cannot exclude 0.5) cannot decide."""
     outcomes = []
     rng = np.random.default_rng(seed)
+    looks = len(design.looks())
     for leaf in leaves(rule):
         found = oriented(leaf)
         if found is None or not rejects_a_hypothesis(leaf):
-            outcomes.append(np.ones(1000, dtype=bool))
+            outcomes.append(np.ones((looks, 1000), dtype=bool))
             continue
         statistic, comparator, boundary = found
         family = family_of(statistic)
@@ -320,7 +343,7 @@ def _can_fire(rule: Rule, design: Design, seed: int) -> bool:
             boundary + (10.0 if comparator in (">", ">=") else -10.0)
         bounds = statistic_bounds(statistic, Shape("normal"), far, design, rng, 1000)
         outcomes.append(_fires(bounds[statistic.rpartition(".")[2]], STRICT[comparator], boundary))
-    return bool(evaluate(rule, outcomes, np.logical_and, np.logical_or).mean() > 0.5)
+    return bool(_holds_at_some_look(rule, outcomes).mean() > 0.5)
 
 
 REFINE = 10
@@ -352,7 +375,7 @@ def _design_rate(text: str, design: Design, simulations: int, shapes: tuple[Shap
             # Seeded by the shape (not its orientation), the comparison's place and the design, never the rule's
             # text: a rule and its mirror image (numbers negated, bounds and comparators swapped) then meet the
             # same draws negated, so their rates are equal exactly.
-            seed = zlib.crc32(f"{shape.name}/{i}/{design.seeds}/{design.tasks}/{design.confidence!r}".encode())
+            seed = zlib.crc32(f"{shape.name}/{i}/{design!r}".encode())
             fires.append(comparison_fires(leaf, shape, design, seed, simulations))
         rate = _rate_under(rule, fires) if any(f is not None for f in fires) else 1.0
         if rate > worst:
@@ -368,11 +391,11 @@ RULE_NAMES = ("supported_if", "contradicted_if")
 MOST_SEEDS_SEARCHED = 30
 
 
-def claim_design(claim: Claim, budget: str, seeds: int | None = None) -> Design:
-    """The design of the claim's rules at `budget` (`seeds`: another number of seeds per arm, for a search)."""
+def claim_design(claim: Claim, budget: str) -> Design:
+    """The design of the claim's rules at `budget`."""
     used = claim.budget(budget)
-    return Design(seeds=seeds or used.seeds, tasks=len(claim.tasks_for(budget)),
-                  confidence=claim.verdict.confidence)
+    return Design(seeds=used.seeds, tasks=len(claim.tasks_for(budget)), confidence=claim.verdict.confidence,
+                  stages=tuple(used.stages) if used.stages else None, spending=used.spending)
 
 
 def claim_design_rates(claim: Claim, budget: str) -> dict[str, DesignRate]:

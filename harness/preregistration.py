@@ -23,7 +23,7 @@ def _digest(text: str) -> str:
 def design_text(claim: Claim, budget: str) -> str:
     """The design a budget's verdict rests on, as canonical text."""
     used = claim.budget(budget)
-    return json.dumps({"seeds": used.seeds, "tasks": claim.tasks_for(budget),
+    return json.dumps({"seeds": used.seeds, "stages": used.stages, "spending": used.spending, "tasks": claim.tasks_for(budget),
                        "conditions": claim.compared_conditions(budget), "confidence": claim.verdict.confidence,
                        "metric": claim.metric.model_dump(mode="json")}, sort_keys=True)
 

@@ -114,6 +114,29 @@ class PartResult(_Strict):
     """Empty where the part is not tested (or at the smoke budget)."""
 
 
+class Look(_Strict):
+    look: int
+    seeds: int
+    """Seeds per arm the look read."""
+    confidence: float
+    """Of the intervals the rules read at this look (harness/sequential.py)."""
+    outcome: str
+
+
+class Sequential(_Strict):
+    """A budget whose seeds run in stages: each look made, where it stopped, and the compute that saved."""
+
+    stages: list[int]
+    spending: str
+    looks: list[Look]
+    """The looks made, in order; the last is the one this file's verdict comes from."""
+    stopped_at: int
+    """The look (1-based) at which the verdict decided, or the last stage."""
+    runs_made: int
+    runs_every_stage: int
+    """Runs had every stage been run: runs_every_stage - runs_made is the compute saved."""
+
+
 class PreRegistration(_Strict):
     """Digests of what the claim fixed before its runs, as aggregated (harness/preregistration.py): a later change
     to any of them without a new amendment entry is flagged by `harness status` and `harness validate`."""
@@ -244,6 +267,8 @@ class StatsFile(_Strict):
     pre_registration: PreRegistration
     parts: list[PartResult]
     """Per part of a claim stated in parts, in the claim file's order; empty for a claim in one piece."""
+    sequential: Sequential | None
+    """For a budget in stages; None otherwise."""
     power: Power | None
     budget_fraction: BudgetFraction
     scalars: dict[str, dict[str, dict[str, Interval]]]

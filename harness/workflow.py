@@ -5,6 +5,7 @@ The Snakefile stays a table of contents; each function here takes Snakemake's `w
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 from typing import Any, Mapping
@@ -95,8 +96,26 @@ class Pipeline:
     def runs(self, claim_id: str) -> list[RunSpec]:
         return expand_runs(self.claims[claim_id], self.budget)
 
-    def run_dirs_of_claim(self, wildcards: Any) -> list[str]:
-        return [str(run_dir(self.results, spec)) for spec in self.runs(wildcards.claim)]
+    def run_dirs_of_claim(self, wildcards: Any, checkpoints: Any = None) -> list[str]:
+        """The runs a claim's aggregate reads. For a budget in stages, only the stages its looks call for: each
+        undecided look's checkpoint output (harness/looks.py) adds the next stage's seeds."""
+        claim = self.claims[wildcards.claim]
+        stages = claim.budget(self.budget).stages
+        seeds = claim.budget(self.budget).seeds
+        if stages:
+            seeds = stages[0]
+            for look in range(1, len(stages)):
+                output = checkpoints.look.get(budget=self.budget, claim=claim.id, look=str(look)).output[0]
+                if json.loads(Path(output).read_text(encoding="utf-8"))["decided"]:  # harness/looks.py wrote it
+                    break
+                seeds = stages[look]
+        return [str(run_dir(self.results, spec)) for spec in self.runs(claim.id) if spec.seed < seeds]
+
+    def run_dirs_of_look(self, wildcards: Any) -> list[str]:
+        """The runs look k reads: the seeds of its stage."""
+        stages = self.claims[wildcards.claim].budget(self.budget).stages or []
+        seeds = stages[int(wildcards.look) - 1]
+        return [str(run_dir(self.results, spec)) for spec in self.runs(wildcards.claim) if spec.seed < seeds]
 
     @property
     def selected_claims_pattern(self) -> str:

@@ -23,7 +23,7 @@ def minimal_stats(**fields: Any) -> StatsFile:
                     "failed_controls": []},
         "controls": [], "amendments": [], "paper_values": [], "paired": {},
         "rules": {"supported_if": "x.ci_low > 0", "contradicted_if": "x.ci_high < 0"},
-        "error_rates": {}, "design_rates": {}, "pre_registration": {"digests": {}, "amendments": 0}, "parts": [], "power": None, "budget_fraction": {"steps": {}, "seeds": 0.5, "tasks": 1.0},
+        "error_rates": {}, "design_rates": {}, "pre_registration": {"digests": {}, "amendments": 0}, "parts": [], "sequential": None, "power": None, "budget_fraction": {"steps": {}, "seeds": 0.5, "tasks": 1.0},
         "scalars": {}, "tables": {}, "curves": None, "data_condition": None, "sample_efficiency": None,
         "performance_profile": None, "training_diagnostics": None,
     }

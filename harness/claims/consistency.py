@@ -209,6 +209,11 @@ def _check_rl_budget(claim: Claim, name: str, budget: Budget, tasks: list[str]) 
 
 
 def _check_budget(claim: Claim, name: str) -> None:
+    stages = claim.budget(name).stages
+    if stages is not None and (any(b <= a for a, b in zip(stages, stages[1:])) or stages[0] < 2
+                               or stages[-1] != claim.budget(name).seeds):
+        raise FieldError(f"budgets.{name}.stages", "must increase, start at 2 seeds or more and end at the "
+                         f"budget's seeds ({claim.budget(name).seeds})")
     budget: Budget = getattr(claim.budgets, name)
     prefix = f"budgets.{name}"
     _check_subset(f"{prefix}.tasks", budget.tasks, claim.experiment.tasks, "experiment.tasks")

@@ -165,6 +165,17 @@ class Budget(StrictModel):
     bootstrap_reps: int | None = Field(
         None, ge=10, le=1_000_000, description="Bootstrap replications (default: smoke 200, reduced 2000, paper 50000)."
     )
+    stages: list[int] | None = Field(
+        None, min_length=2, max_length=8, description="Seeds per arm at each look of a group-sequential design, "
+        "increasing, the last equal to `seeds` (e.g. [3, 6, 10]): the pipeline runs the first stage, and the next "
+        "only where the verdict has not decided, stopping at a verdict or the last stage. Each look reads its "
+        "intervals at the confidence `spending` gives it (harness/sequential.py), so the error across looks stays "
+        "within the rule's."
+    )
+    spending: Literal["obrien-fleming", "pocock"] = Field(
+        "obrien-fleming", description="With `stages`: the alpha-spending function (Lan & DeMets 1983; Jennison & "
+        "Turnbull 2000): O'Brien-Fleming spends little at early looks, Pocock about evenly."
+    )
     descriptive: bool = Field(
         False, description="True: this budget is run to describe, not to decide; `harness validate` then accepts "
         "rules that cannot fire, or fire wrongly above 5%, at its design (each is named at plan time and its "
