@@ -86,3 +86,35 @@ def design_problems(claim: Claim, results: Path | str = "results") -> tuple[list
             else:
                 errors.append((f"budgets.{budget}", f"{plan.line}; or declare budgets.{budget}.descriptive: true"))
     return errors, notes
+
+
+def _recorded_rates(claim: Claim, budget: str, results: Path | str) -> dict[str, bool] | None:
+    """{rule: decides} from the committed aggregate where it was made under the same rules and design (its
+    pre-registration digests equal the claim's now), so the plan need not simulate again; else None."""
+    from harness.preregistration import pre_registration
+    from harness.runspec import claim_dir
+    from harness.stats_file import StaleStatsFile, StatsFileError, read_stats
+
+    path = claim_dir(Path(results), budget, claim.id) / "stats.json"
+    try:
+        stats = read_stats(path)
+    except (StaleStatsFile, StatsFileError):
+        return None
+    if stats.pre_registration.digests != pre_registration(claim, budget).digests or not stats.design_rates:
+        return None
+    return {name: entry.decides for name, entry in stats.design_rates.items()}
+
+
+def descriptive_notes(claim: Claim, budget: str, results: Path | str = "results") -> list[str]:
+    """For the pipeline's plan, before any run: one line per verdict rule that cannot decide at this budget."""
+    if budget == "smoke":
+        return []
+    recorded = _recorded_rates(claim, budget, results)
+    if recorded is None:
+        recorded = {name: rate.decides for name, rate in claim_design_rates(claim, budget).items()}
+    cannot = [name for name in RULE_NAMES if not recorded.get(name, False)]
+    if not cannot:
+        return []
+    return [f"plan: {claim.id} ({budget}) is descriptive for {' and '.join(cannot)}: "
+            f"{'that rule cannot' if len(cannot) == 1 else 'neither rule can'} decide at this design "
+            f"(`harness validate claims/{claim.id}.yaml` says what would)"]

@@ -145,10 +145,15 @@ class Pipeline:
         return self.results / self.budget / "logs" / "progress.json"
 
     def write_progress_plan(self) -> str:
-        """Start the invocation's progress line (harness/pipeline_progress.py); the plan's summary, to print."""
+        """Start the invocation's progress line (harness/pipeline_progress.py); the plan's summary, to print,
+        with a line for each selected claim whose rules cannot decide at this budget (harness/design_plan.py)."""
+        from harness.design_plan import descriptive_notes  # simulation code: only at the start of a real run
+
         runs = [(str(run_dir(self.results, spec)), float(self._runtime(spec)))
                 for claim_id in self.claims for spec in self.runs(claim_id)]
-        return write_plan(self.progress_plan, runs, MANIFEST_FILE)
+        notes = [line for claim in self.claims.values() for line in descriptive_notes(claim, self.budget,
+                                                                                       self.results)]
+        return "\n".join([write_plan(self.progress_plan, runs, MANIFEST_FILE), *notes])
 
     # -- one run ------------------------------------------------------------------------------------------
     def spec(self, wildcards: Any) -> RunSpec:
