@@ -33,9 +33,9 @@ from harness.stats import (
     iqm_difference, normalize, performance_profile, t_interval,
 )
 from harness.stats_file import (
-    BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, DesignRateEntry, ErrorRate, PartResult, PerformanceProfile, Power,
-    ProfileCurve, Rules, StatsFile, TableRow, TrainingDiagnostics, Welch, STATS_SCHEMA_VERSION,
-    write_stats,
+    BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, DesignRateEntry, ErrorRate, Look,
+    PartResult, PerformanceProfile, Power, ProfileCurve, Rules, Sequential, StatsFile, TableRow, TrainingDiagnostics,
+    Welch, STATS_SCHEMA_VERSION, write_stats,
 )
 from harness.rank_interval import design_shortfall, probability_of_improvement_interval, smallest_exact_p
 from harness.tasks import TableSpec, task_slug
@@ -529,10 +529,9 @@ def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool
                     force: bool = False) -> Path:
     """Aggregate the claim's runs; skipped (outputs kept, their times renewed) where no input changed."""
     from harness.report.figures import draw_claim_figures  # before the digest: its code is an input
-    from harness import looks  # likewise; it imports this module, so not at the top
 
     staged = claim.budget(budget).stages is not None
-    done_stages = looks.looks_to_make(claim, budget, results) if staged else 0
+    done_stages = looks_to_make(claim, budget, results) if staged else 0
     seeds = claim_design(claim, budget).looks()[done_stages - 1][0] if done_stages else None
     runs = collect_runs(claim, budget, results, seeds=seeds)
     provenance = compute_provenance(runs)
@@ -550,7 +549,7 @@ def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool
                  claim.id, budget, digest[:12])
         return out / STATS_FILE
     (out / PROVENANCE_FILE).unlink(missing_ok=True)  # its digest vouches for the outputs: none while they change
-    stats = looks.sequential_stats(claim, budget, results)[0] if staged else compute_stats(claim, budget, runs)
+    stats = sequential_stats(claim, budget, results)[0] if staged else compute_stats(claim, budget, runs)
     figures = out / FIGURES_DIR
     figures.mkdir(parents=True, exist_ok=True)
     draw_claim_figures(stats, figures)
@@ -560,3 +559,42 @@ def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool
     write_text_atomic(out / PROVENANCE_FILE, dumps_json(provenance))  # last: it marks a finished aggregation
     log.info("claim %s (%s): %s", claim.id, budget, stats.verdict.text)
     return out / STATS_FILE
+
+
+# -- a budget in stages (harness/sequential.py): the looks the runs made allow ---------------------------------
+
+DECIDED = ("supported", "contradicted")
+
+
+def looks_to_make(claim: Claim, budget: str, results: Path | str) -> int:
+    """How many stages' runs exist complete (0 where even the first stage's do not)."""
+    stages = [n for n, _ in claim_design(claim, budget).looks()]
+    done = 0
+    for k, seeds in enumerate(stages, start=1):
+        if not all(run_dir(results, s).is_dir() for s in expand_runs(claim, budget) if s.seed < seeds):
+            break
+        done = k
+    return done
+
+
+def sequential_stats(claim: Claim, budget: str, results: Path | str
+                     ) -> tuple[StatsFile, dict[tuple[str, str], list[RunRecord]]]:
+    """Walk the looks over the stages whose runs exist: the verdict of the first look that decides, or of the
+    last look made; with what each look said and the compute the stop saved. Returns the stats and the runs
+    they read."""
+    looks = claim_design(claim, budget).looks()
+    available = looks_to_make(claim, budget, results)
+    if available == 0:
+        collect_runs(claim, budget, results, seeds=looks[0][0])  # raises, naming the missing runs
+    made: list[Look] = []
+    for k in range(1, available + 1):
+        runs = collect_runs(claim, budget, results, seeds=looks[k - 1][0])
+        stats = compute_stats(claim, budget, runs, look=k)
+        made.append(Look(look=k, seeds=looks[k - 1][0], confidence=looks[k - 1][1], outcome=stats.verdict.outcome))
+        if stats.verdict.outcome in DECIDED:
+            break
+    per_seed = len(expand_runs(claim, budget)) // claim.budget(budget).seeds
+    sequential = Sequential(stages=[n for n, _ in looks], spending=claim.budget(budget).spending, looks=made,
+                            stopped_at=made[-1].look, runs_made=per_seed * made[-1].seeds,
+                            runs_every_stage=per_seed * looks[-1][0])
+    return stats.model_copy(update={"sequential": sequential}), runs

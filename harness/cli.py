@@ -1,4 +1,6 @@
-"""`harness validate | schema | run | aggregate | look | report | status | random-score | bench | bench-parity` (also
+"""The claims harness: check claim files, run them, aggregate their runs into verdicts, and render the report.
+
+Commands: validate, schema, run, aggregate, look, report, docs, status, random-score, bench, bench-parity (also as
 `python -m harness`; `bench-one` is bench's own one-measurement worker).
 
 Exit codes: 0 success, 2 bad input (a claim file, a run directory, an argument), 1 anything else.
@@ -131,6 +133,19 @@ def cmd_aggregate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_docs(args: argparse.Namespace) -> int:
+    from harness.report.glance import update_glance
+    from harness.runspec import claim_dir
+    from harness.stats_file import read_stats
+
+    stats = [read_stats(claim_dir(Path(args.results), args.budget, path.stem) / "stats.json")
+             for path in claim_paths(args.claims)
+             if (claim_dir(Path(args.results), args.budget, path.stem) / "stats.json").exists()]
+    update_glance(Path(args.doc), stats)
+    print(f"{args.doc}: verdicts of {len(stats)} claims rendered from {args.results}/{args.budget}")
+    return 0
+
+
 def cmd_look(args: argparse.Namespace) -> int:
     from harness.looks import write_look
 
@@ -248,6 +263,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="aggregate even where no input changed since the last aggregation (default: keep it)")
     common(p)
     p.set_defaults(func=cmd_aggregate)
+
+    p = sub.add_parser("docs", help="render docs/claims.md's verdict table from the committed stats.json files")
+    p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
+    p.add_argument("--doc", default="docs/claims.md")
+    common(p)
+    p.set_defaults(func=cmd_docs)
 
     p = sub.add_parser("look", help="one look of a budget in stages: its verdict, and whether the next stage runs")
     p.add_argument("--claim", required=True)

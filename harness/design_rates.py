@@ -297,7 +297,7 @@ def comparison_fires(comparison: Comparison, shape: Shape, design: Design, seed:
     if found is None:
         sides = [statistic_bounds(str(side), shape, 0.0, design, rng, simulations)[str(side).rpartition(".")[2]]
                  for side in (comparison.left, comparison.right)]
-        return _fires(sides[0], STRICT[comparison.comparator], sides[1]) & ~np.isnan(sides[1])
+        return np.asarray(_fires(sides[0], STRICT[comparison.comparator], sides[1]) & ~np.isnan(sides[1]))
     statistic, comparator, boundary = found
     if _at_range_edge(statistic, comparator, boundary, design):
         return np.zeros((len(design.looks()), simulations), dtype=bool)
@@ -307,7 +307,7 @@ def comparison_fires(comparison: Comparison, shape: Shape, design: Design, seed:
 
 def _holds_at_some_look(rule: Rule, outcomes: list[np.ndarray]) -> np.ndarray:
     """(simulations,): whether the rule holds at any look, given each comparison's (looks, simulations)."""
-    return np.asarray(evaluate(rule, outcomes, np.logical_and, np.logical_or)).any(axis=0)
+    return np.asarray(np.asarray(evaluate(rule, outcomes, np.logical_and, np.logical_or)).any(axis=0))
 
 
 def _rate_under(rule: Rule, fires: list[np.ndarray | None]) -> float:
@@ -320,7 +320,10 @@ def _rate_under(rule: Rule, fires: list[np.ndarray | None]) -> float:
     always = np.ones(next(f.shape for f in fires if f is not None), dtype=bool)
     worst = 0.0
     for truth in falsifying_truths(rule, free):
-        outcomes = [fires[i] if fires[i] is not None and not truth[i] else always for i in range(count)]
+        outcomes: list[np.ndarray] = []
+        for i in range(count):
+            found = fires[i]
+            outcomes.append(found if found is not None and not truth[i] else always)
         worst = max(worst, float(_holds_at_some_look(rule, outcomes).mean()))
     return worst
 
