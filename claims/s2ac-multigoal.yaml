@@ -88,7 +88,7 @@ verdict:
     or mean_t.left_share.s2ac.multigoalasymmetric-v0.ci_high < 0.5
   rationale: >-
     Three parts, all on the stochastic policy's rollouts after training. "Reaches every goal": S2AC covers all
-    four goals (each reached by at least 5% of 100 episodes) in every seed, i.e. the 95% Student-t interval of its
+    four goals (each reached by at least 5% of 100 episodes) in every seed, i.e. the 98.3% Student-t interval (verdict.confidence) of its
     mean goals_covered lies above 3.5. "SAC collapses": SAC's CI lies entirely below S2AC's. "Biased towards the side
     with more modes": on the asymmetric variant, more than half of S2AC's goal-reaching episodes end on the
     two-goal side (CI above 0.5). Contradicted when any part is clearly reversed: S2AC misses a goal, SAC covers

@@ -136,7 +136,7 @@ verdict:
     below +50 (any advantage of reg-VAML is under 5% of the 0-1000 return range); contradicted when it lies
     wholly above +50 (a clear advantage); otherwise inconclusive. The two cannot both hold. Both need the
     controls: the MLE arm learned and its mean return leaves room for a 50-point advantage. P(reg-VAML > MLE)
-    is reported beside it, not judged (3 or 4 runs per arm cannot give it a 95% interval narrower than the rule).
+    is reported beside it, not judged (3 or 4 runs per arm cannot give it an interval narrower than the rule).
 amendments:
   - date: "2026-12-16"
     what: >-

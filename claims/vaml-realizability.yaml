@@ -92,7 +92,7 @@ controls:
       dynamics as well as the two-layer one, the environment cannot answer the realizability half and the
       verdict must say so. Measured on the MLE fits (NLL is what MLE optimizes): at every judged width the
       unrealizable model's test NLL must exceed the realizable one's (same seed, same data) by more than 0.05 nats
-      per transition, the whole 95% t-interval over seeds above it. 0.05 nats is the KL of a mean error of 8% of
+      per transition, the whole 98.3% t-interval (verdict.confidence) over seeds above it. 0.05 nats is the KL of a mean error of 8% of
       the noise's std in every one of the 11 dimensions: below it the two classes fit alike for any purpose.
 verdict:
   confidence: 0.9833  # 1 - 0.05 / 3: see the amendment of 2026-12-16
@@ -116,7 +116,7 @@ verdict:
     Rewritten (see amendments) before any run of the corrected code, and before any fit on the corrected
     environment was looked at. Each seed builds one environment, data set and initial model that every arm
     shares, so each arm is judged by its paired per-seed log ratio ln(VAML / MLE) of the test value-aware
-    error, with a Student-t 95% interval over the 5 seeds, per realizability and width (h = 32, 128, 512, the
+    error, with a Student-t 98.3% interval (verdict.confidence) over the 5 seeds, per realizability and width (h = 32, 128, 512, the
     widths both the reduced and the paper budget run). A clear advantage is one of more than 10%, a ratio below
     0.9, ln 0.9 = -0.10536 (the report calls VAML's ~5% edge at h = 1024, 0.042 vs 0.044, narrow); consistent
     means at every width. Contradicted (VAML has a clear, consistent advantage) when, in either realizability,

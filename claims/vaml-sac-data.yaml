@@ -125,7 +125,7 @@ verdict:
     value-aware models end with a lower one. The arms of one seed fit the same snapshots on the same split from
     the same initial model, so VAML is compared with MLE by the paired per-seed log ratio at the last
     snapshot, ln(VAML / MLE); MLE's growth is ln(error at the last snapshot / error at the first), per run.
-    Both use Student-t 95% intervals over seeds. Supported when, on both tasks, MLE's growth interval lies above
+    Both use Student-t 98.75% intervals (verdict.confidence) over seeds. Supported when, on both tasks, MLE's growth interval lies above
     0 and VAML's paired log-ratio interval below 0. Contradicted when, on some task, MLE's error clearly
     shrinks or VAML's is clearly above MLE's. Otherwise inconclusive; the two cannot both hold. Either needs the
     fits-converged control.

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -279,3 +280,16 @@ def test_whole_numbers_may_be_written_with_exponents(tmp_path: Path, capsys) -> 
     path.write_text(text.replace("    steps: 15000\n", "    steps: 1.5e0\n"), encoding="utf-8")  # not whole
     assert main(["validate", str(path)]) == 2
     assert "budgets.reduced.steps: must be an integer" in capsys.readouterr().err
+
+
+def test_no_rationale_states_a_confidence_other_than_the_rules() -> None:
+    """A rationale that says "95% interval" where the rules read 98.3% ones misleads the reader."""
+    stated = re.compile(r"(\d+(?:\.\d+)?)% (?:Student-t |t-|stratified bootstrap |order-statistic )?"
+                        r"(?:intervals?|CIs?|t-intervals?)\b")
+    for path in claim_paths(REPO / "claims"):
+        claim = load_claim(path)
+        texts = [claim.verdict.rationale] + [c.rationale for c in claim.controls.values()]
+        for text in texts:
+            for match in stated.finditer(" ".join(text.split())):
+                assert float(match.group(1)) == pytest.approx(100 * claim.verdict.confidence, abs=0.06), (
+                    f"{path.name}: {match.group(0)!r}, but verdict.confidence is {claim.verdict.confidence}")

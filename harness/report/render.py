@@ -22,7 +22,9 @@ from harness.runspec import claim_dir
 from harness.stats import Interval
 from harness.stats_file import StatsFile, read_stats
 from harness.tasks import task_info
-from harness.verdict import INTERVAL_FIELDS, parse_rule, rule_statistics
+from harness.design_rates import DESIGN_RATE_CHECK
+from harness.rule_logic import leaves
+from harness.verdict import INTERVAL_FIELDS, evaluate_rule, parse_rule, rule_statistics
 
 log = logging.getLogger("harness.report")
 HTML_FILE, PDF_FILE = "index.html", "report.pdf"
@@ -44,11 +46,26 @@ def _statistic_interval(stats: StatsFile, family: str) -> Interval | None:
     return None if point is None or low is None or high is None else Interval(point, low, high)
 
 
+def _deciding_families(stats: StatsFile) -> list[str]:
+    """The statistics of the comparisons that made the held rule hold (for a verdict by `or`, the branch that
+    fired), so the summary leads with the number that decided, not the first in alphabetical order."""
+    held = [text for text, flag in ((stats.rules.supported_if, stats.verdict.supported_rule_held),
+                                    (stats.rules.contradicted_if, stats.verdict.contradicted_rule_held)) if flag]
+    found = []
+    for text in held:
+        for leaf in leaves(parse_rule(text)):
+            if evaluate_rule(leaf, stats.statistics):
+                found += [str(side).rsplit(".", 1)[0] for side in (leaf.left, leaf.right) if isinstance(side, str)]
+    return list(dict.fromkeys(found))
+
+
 def _measured(stats: StatsFile) -> list[str]:
-    """The summary table's 'what we measured' cell: every statistic the verdict rules name, with its CI."""
+    """The summary table's 'what we measured' cell: every statistic the verdict rules name, with its CI, those
+    that decided first."""
     names = rule_statistics(parse_rule(stats.rules.supported_if)) | rule_statistics(
         parse_rule(stats.rules.contradicted_if))
-    families = sorted({name.rsplit(".", 1)[0] for name in names})
+    deciding = _deciding_families(stats)
+    families = deciding + sorted({name.rsplit(".", 1)[0] for name in names} - set(deciding))
     lines = []
     for family in families:
         value = _statistic_interval(stats, family)
@@ -112,10 +129,19 @@ def _found(stats: StatsFile) -> str:
     return f"{outcome}: the pre-registered rule {rule} held" + text[len(f"{outcome}: {rule_text}"):]
 
 
+BUILT_IN_CHECKS = (DESIGN_RATE_CHECK,)
+DESIGN_CHECK_PREFIX = "design-can-reach-"
+
+
 def _settled_by(stats: StatsFile) -> str | None:
     """For a verdict the rules did not reach: the fewest seeds a rule's projection needs, where one does."""
     if stats.verdict.outcome not in ("inconclusive", "not judged") or stats.power is None:
         return None
+    own_controls = [name for name in stats.verdict.failed_controls if name not in BUILT_IN_CHECKS
+                    and not name.startswith(DESIGN_CHECK_PREFIX)]
+    if own_controls:  # seeds do not mend an experiment that cannot test the claim
+        return (f"first the failed control{'s' if len(own_controls) > 1 else ''} {', '.join(own_controls)}: no "
+                "number of seeds settles a verdict while a control fails (see the controls for what was needed)")
     needed = [p.seeds_needed for p in stats.power.projections if p.seeds_needed is not None]
     if not needed:
         return None

@@ -1,0 +1,39 @@
+"""The summary cells a reader sees first: the number that decided leads, and a failed control is not offered
+more seeds as its remedy."""
+
+from __future__ import annotations
+
+from harness.report.render import _measured, _settled_by
+from tests.stats_files import minimal_stats
+
+
+def _verdict(outcome: str, supported: bool, contradicted: bool, failed: list[str]) -> dict:
+    return {"outcome": outcome, "text": outcome, "supported_rule_held": supported,
+            "contradicted_rule_held": contradicted, "rules_outcome": outcome, "failed_controls": failed}
+
+
+def _interval(prefix: str, low: float, point: float, high: float) -> dict[str, float]:
+    return {f"{prefix}.ci_low": low, f"{prefix}.point": point, f"{prefix}.ci_high": high}
+
+
+def test_the_statistic_that_decided_leads_the_summary() -> None:
+    statistics = _interval("a.x.t", 0.1, 0.2, 0.3) | _interval("b.x.t", 11.0, 12.0, 13.0)
+    stats = minimal_stats(rules={"supported_if": "a.x.t.ci_high < 5 and b.x.t.ci_high < 5",
+                                 "contradicted_if": "a.x.t.ci_low > 5 or b.x.t.ci_low > 5"},
+                          statistics=statistics, verdict=_verdict("contradicted", False, True, []))
+    assert _measured(stats) == ["b.x.t = 12.0 [11.0, 13.0]", "a.x.t = 0.20 [0.10, 0.30]"]
+    undecided = minimal_stats(rules=stats.rules, statistics=statistics,
+                              verdict=_verdict("inconclusive", False, False, []))
+    assert _measured(undecided)[0].startswith("a.x.t")  # no rule held: alphabetical
+
+
+def test_a_failed_control_is_not_settled_by_seeds() -> None:
+    power = {"seeds_now": 3, "projections": [{"rule": "supported_if", "statistic": "a.x.t.ci_low",
+                                              "comparator": ">", "threshold": 0.0, "seeds_needed": 5,
+                                              "reason": ""}], "welch": None}
+    failed = minimal_stats(verdict=_verdict("not judged", False, False, ["baseline-learned"]), power=power)
+    assert _settled_by(failed).startswith("first the failed control baseline-learned: no number of seeds")
+    design_only = minimal_stats(verdict=_verdict("not judged", False, False, ["design-can-reach-95%-a-vs-b"]),
+                                power=power)
+    assert _settled_by(design_only) == ("about 5 seeds per condition and task (now 3), if the observed effect "
+                                        "and spread held")
