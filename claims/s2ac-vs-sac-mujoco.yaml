@@ -98,13 +98,52 @@ budgets:
     notes: SAC's own budgets (Haarnoja et al.), 5 seeds as the paper.
 verdict:
   compare: {x: s2ac, y: sac}
-  supported_if: "probability_of_improvement.ci_low > 0.5"
-  contradicted_if: "probability_of_improvement.ci_high < 0.5"
+  confidence: 0.99  # 1 - 0.05 / 5: contradicted_if joins the five parts with `or` (see the amendment of 2026-12-18)
+  parts:
+    hopper:
+      statement: S2AC is as good as SAC on Hopper.
+      supported_if: task_probability_of_improvement.s2ac.sac.hopper-v5.ci_low > 0.3
+      contradicted_if: task_probability_of_improvement.s2ac.sac.hopper-v5.ci_high < 0.5 and task_probability_of_improvement.s2ac.sac.hopper-v5.ci_low <= 0.3
+    walker2d:
+      statement: S2AC is as good as SAC on Walker2d.
+      supported_if: task_probability_of_improvement.s2ac.sac.walker2d-v5.ci_low > 0.3
+      contradicted_if: task_probability_of_improvement.s2ac.sac.walker2d-v5.ci_high < 0.5 and task_probability_of_improvement.s2ac.sac.walker2d-v5.ci_low <= 0.3
+    halfcheetah:
+      statement: S2AC is as good as SAC on HalfCheetah.
+      supported_if: task_probability_of_improvement.s2ac.sac.halfcheetah-v5.ci_low > 0.3
+      contradicted_if: task_probability_of_improvement.s2ac.sac.halfcheetah-v5.ci_high < 0.5 and task_probability_of_improvement.s2ac.sac.halfcheetah-v5.ci_low <= 0.3
+    ant:
+      statement: S2AC is as good as SAC on Ant.
+      supported_if: task_probability_of_improvement.s2ac.sac.ant-v5.ci_low > 0.3
+      contradicted_if: task_probability_of_improvement.s2ac.sac.ant-v5.ci_high < 0.5 and task_probability_of_improvement.s2ac.sac.ant-v5.ci_low <= 0.3
+    humanoid:
+      statement: S2AC is better than SAC on Humanoid.
+      supported_if: task_probability_of_improvement.s2ac.sac.humanoid-v5.ci_low > 0.5
+      contradicted_if: task_probability_of_improvement.s2ac.sac.humanoid-v5.ci_high < 0.5
   rationale: >-
-    Fig. 8's evidence is the probability of improvement of S2AC over SAC with 95% CIs. Supported when the whole
-    CI of P(S2AC > SAC) is above 0.5 (S2AC better overall), contradicted when it is below 0.5 (SAC better);
-    otherwise inconclusive. Haarnoja's SAC is the primary baseline; the authors' fixed-α SAC is reported beside
-    it, because the verdict may differ with the baseline.
+    The claim as the paper states it, in five parts, each on one task's probability of improvement P(S2AC >
+    SAC) with its score interval (99%: the claim is contradicted when any part is, an `or` of five). "As good
+    as" on Hopper, Walker2d, HalfCheetah and Ant is non-inferiority: supported when the whole interval lies
+    above 0.3 (SAC wins at most 70% of run pairings, about d = 0.74 on normal scores), the margin the harness
+    uses for two implementations of one algorithm (sac-reference), contradicted when it lies below 0.5 and
+    reaches 0.3 or below (SAC better by more than the margin could excuse). At the paper's 5 seeds per arm such
+    an interval lies above 0.3 only when S2AC wins most pairings, so a part that is truly even is expected to
+    stay inconclusive: the paper's design cannot show equivalence at this margin. "Better" on Humanoid is
+    supported when the whole interval lies above 0.5, contradicted when below. Haarnoja's SAC is the primary
+    baseline; the authors' fixed-temperature SAC is reported beside it, because the verdict may differ with the
+    baseline.
+amendments:
+  - date: "2026-12-18"
+    what: >-
+      The single rule on P(S2AC > SAC) pooled over tasks (supported above 0.5, contradicted below) is replaced by
+      five parts, one per task as the paper states the claim: non-inferiority (P above 0.3) on Hopper,
+      Walker2d, HalfCheetah and Ant, superiority (P above 0.5) on Humanoid; every interval the rules read is a
+      99% interval (1 - 0.05 / 5).
+    why: >-
+      An audit found the pooled rule unable to fit the claim: were the claim exactly true (even on four tasks,
+      better on one) the pooled P is about 0.6, and at the paper's 5 seeds x 5 tasks its interval is roughly
+      [0.43, 0.74], inconclusive by design. The reduced result (Hopper only, 3 seeds: not judged, P = 0.56)
+      had been seen; at that budget four parts are not tested and Hopper's cannot decide at 3 seeds.
 deviations:
   - "Gymnasium v5 tasks on mujoco>=3 (the paper: gym v2 on mujoco-py); see the task notes."
   - Normalization max values are SAC's 1M-step returns read off Haarnoja et al.'s plots (v2 tasks).

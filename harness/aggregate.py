@@ -40,7 +40,8 @@ from harness.stats_file import (
 from harness.rank_interval import design_shortfall, probability_of_improvement_interval, smallest_exact_p
 from harness.tasks import TableSpec, task_slug
 from harness.verdict import (
-    MEDIAN_EXACT, NOT_JUDGED, PAIRED_BY_SEED, PAIRED_SIGNED_RANK, T_MEAN, ControlResult, decide, evaluate_controls, evaluate_rule, parse_rule,
+    MEDIAN_EXACT, NOT_JUDGED, PAIRED_BY_SEED, PAIRED_SIGNED_RANK, T_MEAN, TASK_POI, ControlResult, decide,
+    evaluate_controls, evaluate_rule, parse_rule,
 )
 
 log = logging.getLogger("harness.aggregate")
@@ -197,6 +198,9 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
     confidence = claim_design(claim, budget).looks()[(look or 0) - 1][1]
     sources: dict[str, Source] = {}  # what each verdict statistic is computed from, for the error rates
     for x, y in pairs:
+        for i, task in enumerate(tasks):  # task by task, for claims the paper states per task
+            one = probability_of_improvement_interval(better[x][:, [i]], better[y][:, [i]], confidence)
+            _add(statistics, f"{TASK_POI}.{x}.{y}.{task_slug(task)}", one)
         poi = probability_of_improvement_interval(better[x], better[y], confidence)
         sources[f"probability_of_improvement.{x}.{y}"] = Source("poi", better[x], better[y], confidence=confidence)
         diff = iqm_difference(better[x], better[y], reps, f"{label}/iqm_difference/{x}/{y}")

@@ -12,7 +12,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from harness.claims import Claim
+from harness.claims import Claim, rules_at
 from harness.design_rates import RULE_NAMES, DesignRate, claim_design, claim_design_rates, seeds_to_decide, shortfall
 from harness.runspec import expand_runs, run_dir, run_steps
 
@@ -57,7 +57,7 @@ def plan_rules(claim: Claim, budget: str, results: Path | str = "results") -> li
     arms = len(claim.compared_conditions(budget)) * len(claim.tasks_for(budget))
     plans = []
     for name in RULE_NAMES:
-        rate, text = rates[name], getattr(claim.verdict, name)
+        rate, text = rates[name], rules_at(claim, budget)[name]  # a claim in parts: the parts tested here
         if rate.decides:
             plans.append(RulePlan(name, rate, ""))
             continue
@@ -65,9 +65,10 @@ def plan_rules(claim: Claim, budget: str, results: Path | str = "results") -> li
         found = seeds_to_decide(text, design)
         per_run = measured_cpu_seconds(claim, budget, results)
         if found is not None:
-            line += (f"; {found[0] * arms} runs, {found[0] * arms * per_run / 3600:.1f} CPU-hours at the measured "
+            runs = found[0] * arms
+            line += (f"; {runs} runs in all, {runs * per_run / 3600:.1f} CPU-hours at the measured "
                      f"{per_run / 60:.1f} min per run" if per_run is not None else
-                     f"; {found[0] * arms} runs (no committed run to measure their cost)")
+                     f"; {runs} runs in all (no committed run to measure their cost)")
         plans.append(RulePlan(name, rate, line))
     return plans
 

@@ -51,7 +51,7 @@ from harness.rank_interval import design_can_reach, score_interval
 from harness.sequential import Spending, look_confidences
 from harness.rule_logic import evaluate, leaves, reads_points_only, rejects_a_hypothesis
 from harness.statistic_ranges import Range, statistic_range
-from harness.verdict import COMPARATORS, FALSE_VERDICT_AIM, Comparison, Rule, oriented, parse_rule
+from harness.verdict import COMPARATORS, FALSE_VERDICT_AIM, TASK_POI, Comparison, Rule, oriented, parse_rule
 
 if TYPE_CHECKING:
     from harness.claims import Claim
@@ -170,7 +170,7 @@ def family_of(statistic: str) -> str:
     """The simulation model of a statistic (`<family>.….<field>`): 'poi', 't', 'paired_t', 'median',
     'signed_rank' or 'mean' (a point estimate of any other family)."""
     head = statistic.split(".")[0]
-    return {"probability_of_improvement": "poi", "mean_t": "t", "paired_difference": "paired_t",
+    return {"probability_of_improvement": "poi", TASK_POI: "poi", "mean_t": "t", "paired_difference": "paired_t",
             "paired_log_ratio": "paired_t", "median_exact": "median",
             "paired_signed_rank": "signed_rank"}.get(head, "mean")
 
@@ -255,9 +255,10 @@ def statistic_bounds(statistic: str, shape: Shape, boundary: float, design: Desi
     family, n = family_of(statistic), design.seeds
     looks = design.looks()
     if family == "poi":
-        x = shape.draw(rng, (simulations, n, 1, design.tasks))
-        y = shape.draw(rng, (simulations, 1, n, design.tasks), _poi_shift(shape, boundary))
-        per_look = [_poi_bounds(x[:, :k], y[:, :, :k], design.tasks, c) for k, c in looks]
+        tasks = 1 if statistic.startswith(TASK_POI) else design.tasks  # one task's P, or the pooled one
+        x = shape.draw(rng, (simulations, n, 1, tasks))
+        y = shape.draw(rng, (simulations, 1, n, tasks), _poi_shift(shape, boundary))
+        per_look = [_poi_bounds(x[:, :k], y[:, :, :k], tasks, c) for k, c in looks]
     else:
         if family in ("paired_t", "signed_rank"):
             values = boundary + shape.draw(rng, (simulations, n)) - shape.draw(rng, (simulations, n))
@@ -455,7 +456,8 @@ def shortfall(name: str, text: str, rate: DesignRate, design: Design) -> str:
 DESIGN_RATE_CHECK = f"false-verdict-rate-within-{100 * FALSE_VERDICT_AIM:.0f}%"
 DESIGN_RATE_RATIONALE = (
     f"built in: a verdict is printed only where the rule that gave it fires wrongly at most "
-    f"{100 * FALSE_VERDICT_AIM:.0f}% of the time (within two Monte Carlo standard errors) at this claim's design — its "
+    f"{100 * FALSE_VERDICT_AIM:.0f}% of the time (within two Monte Carlo standard errors) at this claim's design — "
+    "its "
     "seeds per arm, tasks, interval family and confidence — at the rule's least favourable truth, the worst of a "
     "family of score shapes (normal, log-normal, ceiling-tied, heavy-tailed, some seeds failing; skewed ones in "
     "both orientations), computed before anything ran (harness/design_rates.py). It never reads the runs, so a data "

@@ -23,7 +23,8 @@ def _digest(text: str) -> str:
 def design_text(claim: Claim, budget: str) -> str:
     """The design a budget's verdict rests on, as canonical text."""
     used = claim.budget(budget)
-    return json.dumps({"seeds": used.seeds, "stages": used.stages, "spending": used.spending, "tasks": claim.tasks_for(budget),
+    return json.dumps({"seeds": used.seeds, "stages": used.stages, "spending": used.spending,
+                       "tasks": claim.tasks_for(budget),
                        "conditions": claim.compared_conditions(budget), "confidence": claim.verdict.confidence,
                        "metric": claim.metric.model_dump(mode="json")}, sort_keys=True)
 
@@ -31,8 +32,8 @@ def design_text(claim: Claim, budget: str) -> str:
 def pre_registration(claim: Claim, budget: str) -> PreRegistration:
     digests = {f"verdict.{name}": _digest(getattr(claim.verdict, name)) for name in ("supported_if",
                                                                                        "contradicted_if")}
-    digests |= {f"verdict.parts.{name}.{field}": _digest(getattr(part, field)) for name, part in claim.verdict.parts.items()
-                for field in ("supported_if", "contradicted_if")}
+    digests |= {f"verdict.parts.{name}.{field}": _digest(getattr(part, field))
+                for name, part in claim.verdict.parts.items() for field in ("supported_if", "contradicted_if")}
     digests |= {f"controls.{name}": _digest(control.rule) for name, control in claim.controls.items()}
     digests["design"] = _digest(design_text(claim, budget))
     return PreRegistration(digests=dict(sorted(digests.items())), amendments=len(claim.amendments))

@@ -59,7 +59,7 @@ def statistic_range(statistic: str) -> Range:
     """The range of `<family>.….<field>` (any of point, ci_low, ci_high: the bounds lie in the range too)."""
     parts = statistic.split(".")
     head = parts[0]
-    if head == "probability_of_improvement":
+    if head in ("probability_of_improvement", "task_probability_of_improvement"):
         return UNIT
     if head in _UNBOUNDED_FAMILIES or len(parts) < 3:
         return UNBOUNDED

@@ -37,6 +37,9 @@ OUTCOMES: tuple[str, ...] = get_args(VerdictOutcome)
 INTERVAL_FIELDS = ("point", "ci_low", "ci_high")
 PER_CONDITION_AGGREGATES = ("iqm", "mean", "median", "optimality_gap")
 PAIRWISE = ("probability_of_improvement", "iqm_difference")
+TASK_POI = "task_probability_of_improvement"
+"""P(x > y) on one task, with the same score interval as the pooled `probability_of_improvement`: for a claim
+the paper states task by task ("as good on four tasks, better on Humanoid")."""
 PAIRED_BY_SEED = ("paired_difference", "paired_log_ratio", "paired_relative_difference")
 """Per-seed x - y, log(x / y) and (x - y) / |y| of a per-run scalar, for arms that share each seed's environment
 and data."""
@@ -47,8 +50,8 @@ MEDIAN_EXACT = "median_exact"
 calibrated whatever the shape of the per-seed values; absent where the seeds cannot reach the confidence."""
 PAIRED_SIGNED_RANK = "paired_signed_rank"
 """The Hodges-Lehmann centre of the per-seed differences x - y with the exact Wilcoxon signed-rank interval."""
-CALIBRATED_FAMILIES = ("probability_of_improvement", T_MEAN, MEDIAN_EXACT, "paired_difference", "paired_log_ratio",
-                       PAIRED_SIGNED_RANK)
+CALIBRATED_FAMILIES = ("probability_of_improvement", TASK_POI, T_MEAN, MEDIAN_EXACT, "paired_difference",
+                       "paired_log_ratio", PAIRED_SIGNED_RANK)
 """The families whose CI bounds a rule may read: their coverage at 3-10 seeds is simulated in the suite
 (tests/test_rank_interval.py, tests/test_t_intervals.py, tests/test_distribution_free.py): 93% or more on normal,
 skewed and tied scores, except the one-sample `mean_t` on skewed values (~83%; exact on normal ones), where
@@ -203,14 +206,15 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
 
     Per condition: `iqm|mean|median.<c>.<field>` (and `optimality_gap.<c>.<field>` on normalized scores).
     The primary pair (`verdict.compare`): `probability_of_improvement.<field>`, `iqm_difference.<field>`.
+    Every pair on each task: `task_probability_of_improvement.<x>.<y>.<task slug>.<field>`.
     Every pair, primary included: `probability_of_improvement.<x>.<y>.<field>`, `iqm_difference.<x>.<y>.<field>`.
     Per condition and task, the mean over seeds of every per-run scalar the task or the algorithm reports:
     `<scalar>.<c>.<task slug>.<field>`, the same with a Student-t
     interval `mean_t.<scalar>.<c>.<task slug>.<field>`, the median with its exact interval
     `median_exact.<scalar>.<c>.<task slug>.<field>` (`scalars` maps task slug -> condition -> the scalars its
     runs report), and for every pair and scalar both its arms report the paired per-seed difference
-    `paired_difference.<scalar>.<x>.<y>.<task slug>.<field>` (and `paired_log_ratio.…`, `paired_relative_difference.…`,
-    `paired_signed_rank.…`).
+    `paired_difference.<scalar>.<x>.<y>.<task slug>.<field>` (and `paired_log_ratio.…`,
+    `paired_relative_difference.…`, `paired_signed_rank.…`).
     The data condition (not compared) gets only `mean_t.<scalar>.<data condition>.<task slug>.<field>` for each of
     `data_scalars`.
     """
@@ -224,6 +228,7 @@ def statistic_vocabulary(conditions: Iterable[str], primary: tuple[str, str] | N
                   for c in conditions for s in reported[c] for f in INTERVAL_FIELDS}
         names |= {f"{p}.{s}.{x}.{y}.{task}.{f}" for p in PAIRED_BY_SEED + (PAIRED_SIGNED_RANK,) for x, y in all_pairs
                   for s in reported[x] & reported[y] for f in INTERVAL_FIELDS}
+        names |= {f"{TASK_POI}.{x}.{y}.{task}.{f}" for x, y in all_pairs for f in INTERVAL_FIELDS}
     if data_condition is not None:
         names |= {f"{T_MEAN}.{s}.{data_condition}.{task}.{f}" for task, task_scalars in (data_scalars or {}).items()
                   for s in task_scalars for f in INTERVAL_FIELDS}
