@@ -37,3 +37,16 @@ def test_a_failed_control_is_not_settled_by_seeds() -> None:
                                 power=power)
     assert _settled_by(design_only) == ("about 5 seeds per condition and task (now 3), if the observed effect "
                                         "and spread held")
+
+
+def test_a_part_not_tested_is_settled_by_running_it_not_by_seeds() -> None:
+    power = {"seeds_now": 3, "projections": [{"rule": "supported_if", "statistic": "a.x.t.ci_low",
+                                              "comparator": ">", "threshold": 0.0, "seeds_needed": 3,
+                                              "reason": ""}], "welch": None}
+    part = {"name": "pusher", "statement": "MLE better on Pusher", "outcome": "not tested",
+            "supported_rule_held": False, "contradicted_rule_held": False, "design_rates": {}}
+    stats = minimal_stats(verdict=_verdict("inconclusive", True, False, []), power=power, parts=[part])
+    assert _settled_by(stats) == ("the part not tested at this budget (pusher): a budget that runs its tasks "
+                                  "(the paper budget runs every task)")
+    # A projection at the seeds already run says nothing.
+    assert _settled_by(minimal_stats(verdict=_verdict("inconclusive", False, False, []), power=power)) is None

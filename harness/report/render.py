@@ -142,7 +142,13 @@ def _settled_by(stats: StatsFile) -> str | None:
     if own_controls:  # seeds do not mend an experiment that cannot test the claim
         return (f"first the failed control{'s' if len(own_controls) > 1 else ''} {', '.join(own_controls)}: no "
                 "number of seeds settles a verdict while a control fails (see the controls for what was needed)")
-    needed = [p.seeds_needed for p in stats.power.projections if p.seeds_needed is not None]
+    untested = [part.name for part in stats.parts if part.outcome == "not tested"]
+    if untested:  # no number of seeds on the tasks run tests a part on tasks not run
+        return (f"the part{'s' if len(untested) > 1 else ''} not tested at this budget ({', '.join(untested)}): "
+                f"a budget that runs {'their' if len(untested) > 1 else 'its'} tasks (the paper budget runs every "
+                "task)")
+    needed = [p.seeds_needed for p in stats.power.projections
+              if p.seeds_needed is not None and p.seeds_needed > stats.power.seeds_now]
     if not needed:
         return None
     return (f"about {min(needed)} seeds per condition and task (now {stats.power.seeds_now}), if the "
