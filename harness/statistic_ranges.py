@@ -1,10 +1,10 @@
 """The range of values every statistic a rule may read can take, so that a comparison true (or false) over the
 whole range is refused as a tautology, and a comparison at the range's end is known to be exact.
 
-A run scalar's range is declared here by its name; a family maps it on: the mean, median or bootstrap mean of a
-scalar keeps its range, a paired difference spans [low - high, high - low], a log ratio is unbounded, and a
-probability of improvement lies in [0, 1]. A scalar not named here is unbounded (no comparison on it is refused
-for its range, none is called exact).
+A run scalar's range is declared here by its name, bounded in SCALAR_RANGES or unbounded in UNBOUNDED_SCALARS
+(tests/test_statistic_ranges.py checks that every scalar a task or algorithm reports is in one of them); a family
+maps it on: the mean, median or bootstrap mean of a scalar keeps its range, a paired difference spans
+[low - high, high - low], a log ratio is unbounded, and a probability of improvement lies in [0, 1].
 """
 
 from __future__ import annotations
@@ -43,7 +43,15 @@ SCALAR_RANGES: dict[str, Range] = {
         "epochs_realizable", "epochs_unrealizable")},
     **{f"{name}_{mode}": NON_NEGATIVE for mode in ("resampled", "fixed", "deterministic")
        for name in ("sector_entropy", "circular_std", "mean_distance")},
+    **{f"mean_abs_state_{when}": NON_NEGATIVE for when in ("step_1", "step_20", "last_step")},
 }
+UNBOUNDED_SCALARS = frozenset({
+    # returns, log-likelihoods, entropies and their estimates, signed gaps and excesses, headings in radians
+    "final_return", "best_return", "mean_return", "final_return_stochastic", "estimate", "truth", "nll_gap",
+    "nll_realizable", "nll_unrealizable", "nll_true", "nll_last", "log_error_growth", "corrected_bound_slack",
+    "max_stated_bound_excess", "max_stated_reachable_bound_excess",
+    *(f"mean_heading_{mode}" for mode in ("resampled", "fixed", "deterministic")),
+})
 
 _KEEPS_RANGE = ("mean_t", "median_exact")
 _DIFFERENCES = ("paired_difference", "paired_signed_rank")
