@@ -48,9 +48,10 @@ budgets:
     eval_episodes: 5
     analysis_episodes: 30
     notes: >-
-      The protocol's 5 training seeds and 30 rollouts per mode, each trained for 100k steps (the code: 1M):
-      about 12 min per run on one core. A policy that has not learned to move makes the verdict inconclusive
-      (the rules require most rollouts to travel 1 m).
+      The protocol's 5 training seeds and 30 rollouts per mode, each trained for 100k steps (the code: 1M).
+      Measured in the committed manifests: 34-64 min per run (26-49 env steps/s, the cores shared), so the
+      code's 1M steps would take about 7.5 CPU-hours per seed, 38 for 5 seeds. A policy that has not learned to
+      move fails the control low-level-is-competent.
   paper:
     descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
     seeds: 5

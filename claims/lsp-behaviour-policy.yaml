@@ -95,9 +95,12 @@ budgets:
       behaviour: {behaviour_steps: 16000}
     notes: >-
       Ant only, 3 seeds: a 50k-step low level then 50k steps per arm (the report: 1.5M or 3M, then 3M), the
-      behaviour phase scaled with it (1M of 3M in the report, 16k of 50k here). Five 50k-step runs per seed (the pretraining and four arms) at
-      about 150 env steps/s on one core (the LSP's 128-unit networks and batch 128 make a step cheaper than
-      the harness's 256-unit SAC).
+      behaviour phase scaled with it (1M of 3M in the report, 16k of 50k here). Five 50k-step runs per seed (the
+      pretraining and four arms); measured in the committed manifests: 18-60 min per run (14-45 env steps/s,
+      the cores shared; 38 steps/s for the fastest pretraining). To settle it: a low level that passes the
+      control (the report pretrains for 1M steps or more: about 7.3 CPU-hours per seed at 38 steps/s), then 4
+      seeds per arm so that P(improvement) can reach 95%: about 29 CPU-hours of pretraining and 7 of arms, 36
+      in all.
   paper:
     seeds: 5
     data_steps: {Ant-v5: 1500000, Humanoid-v5: 3000000}

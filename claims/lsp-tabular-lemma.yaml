@@ -123,6 +123,13 @@ deviations:
     "The policy derived from Q-hat" has no action at a state whose actions all still hold the init (unvisited):
     such a state counts as not recovered. An argmax tie-break would pick pi*'s action there by luck (1/M).
   - >-
+    Finding, not a change: the violation is a definitional slip in Eq. 13. It defines p(s) as the expected
+    number of visits to s in an episode, which exceeds 1 for a state visited more than once; then
+    (1 - p(s))^D is negative for odd D, the stated bound 1 - sum_i (1 - p(s_i))^D rises above 1, and so above
+    the exact probability (hence violations at every odd D). With p(s) the probability that s is visited at
+    all, as the proof's union bound (Eq. 14) needs, over the states pi* reaches, the corrected bound is never
+    violated: corrected_bound_violation_rate is 0 on every seed of both tasks.
+  - >-
     Finding, not a change: on states pi* never reaches from rho0 nothing is learned, so "derived policy = pi*" on
     all N states has probability 0 whenever a state is unreachable; the corrected statement restricts it to the
     reachable states.
