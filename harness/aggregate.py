@@ -33,7 +33,7 @@ from harness.stats import (
     iqm_difference, normalize, performance_profile, t_interval,
 )
 from harness.stats_file import (
-    BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, DesignRateEntry, ErrorRate, Look,
+    BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, ErrorRate, Look,
     PartResult, PerformanceProfile, Power, ProfileCurve, Rules, Sequential, StatsFile, TableRow, TrainingDiagnostics,
     Welch, STATS_SCHEMA_VERSION, write_stats,
 )
@@ -276,7 +276,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         paired=paired,
         rules=Rules(**rules),
         error_rates={name: ErrorRate.model_validate(e) for name, e in error_rates.items()},
-        design_rates={name: DesignRateEntry.from_rate(r) for name, r in design_rates.items()},
+        design_rates=design_rates,
         pre_registration=pre_registration(claim, budget),
         parts=_part_results(claim, budget, statistics, untested),
         sequential=None,  # set by harness/looks.py for a budget in stages
@@ -314,7 +314,7 @@ def _part_results(claim: Claim, budget: str, statistics: dict[str, float], untes
         results.append(PartResult(name=name, statement=" ".join(part.statement.split()), outcome=outcome,
                                   supported_rule_held=held["supported_if"],
                                   contradicted_rule_held=held["contradicted_if"],
-                                  design_rates={k: DesignRateEntry.from_rate(r) for k, r in rates.items()}))
+                                  design_rates=rates))
     return results
 
 

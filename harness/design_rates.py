@@ -43,6 +43,8 @@ from functools import lru_cache
 from typing import TYPE_CHECKING, Callable, Iterable, Mapping
 
 import numpy as np
+from pydantic import ConfigDict
+from pydantic.dataclasses import dataclass as pydantic_dataclass
 from scipy import stats as scipy_stats
 from scipy.optimize import brentq
 
@@ -137,31 +139,31 @@ class Design:
         return tuple(zip(self.stages, look_confidences(self.confidence, self.stages, self.spending)))
 
 
-@dataclass(frozen=True)
+@pydantic_dataclass(frozen=True, config=ConfigDict(extra="forbid", allow_inf_nan=False))
 class DesignRate:
-    """A rule's design false-verdict rate: the worst shape's, its Monte Carlo standard error, and whether the rule
-    can fire at all at this design (on data whose truth makes it true)."""
+    """A rule's design false-verdict rate, as stats.json stores it (`design_rates`) and the gate reads it."""
 
     rate: float
+    """The worst shape's rate at the rule's least favourable truth."""
     mc_error: float
+    """Its Monte Carlo standard error."""
     worst_shape: str
     shapes: int
     simulations: int
     can_fire: bool
+    """False where no data set at this design makes the rule hold (the budget cannot decide by it)."""
+    decides: bool
+    """can_fire, and within the 5% aim by two Monte Carlo standard errors (one lucky batch of draws never decides)."""
+    text: str
+    """As the report prints it, e.g. '3.1% ± 0.2 (design, worst of 5 shapes: lognormal)'."""
 
-    @property
-    def within_aim(self) -> bool:
-        """Within the 5% aim by two Monte Carlo standard errors, so that one lucky batch of draws never decides."""
-        return self.rate + 2 * self.mc_error <= FALSE_VERDICT_AIM
 
-    @property
-    def decides(self) -> bool:
-        return self.can_fire and self.within_aim
-
-    def text(self) -> str:
-        """'3.1% ± 0.2 (design, worst of 5 shapes: lognormal)' — as the report prints it."""
-        return (f"{100 * self.rate:.1f}% ± {100 * self.mc_error:.2g} (design, worst of {self.shapes} shapes: "
-                f"{self.worst_shape})")
+def _design_rate_of(rate: float, mc_error: float, worst_shape: str, shapes: int, simulations: int,
+                    can_fire: bool) -> DesignRate:
+    return DesignRate(rate=rate, mc_error=mc_error, worst_shape=worst_shape, shapes=shapes, simulations=simulations,
+                      can_fire=can_fire, decides=can_fire and rate + 2 * mc_error <= FALSE_VERDICT_AIM,
+                      text=f"{100 * rate:.1f}% ± {100 * mc_error:.2g} (design, worst of {shapes} shapes: "
+                           f"{worst_shape})")
 
 
 # -- one statistic's bounds on simulated data sets -----------------------------------------------------------
@@ -385,7 +387,7 @@ def _design_rate(text: str, design: Design, simulations: int, shapes: tuple[Shap
         if rate > worst:
             worst, worst_shape = rate, shape.label
     mc_error = math.sqrt(max(worst * (1 - worst), 1 / simulations) / simulations)
-    return DesignRate(rate=worst, mc_error=mc_error, worst_shape=worst_shape, shapes=len({s.name for s in shapes}),
+    return _design_rate_of(rate=worst, mc_error=mc_error, worst_shape=worst_shape, shapes=len({s.name for s in shapes}),
                       simulations=simulations, can_fire=_can_fire(rule, design, zlib.crc32(repr(design).encode())))
 
 
@@ -449,7 +451,7 @@ def shortfall(name: str, text: str, rate: DesignRate, design: Design) -> str:
               "(median_exact, paired_signed_rank) or a higher verdict.confidence")
     if not rate.can_fire:
         return f"{name} cannot fire at {design.seeds} seeds per arm (no data set makes it hold): {remedy}"
-    return (f"{name} fires wrongly {rate.text()} at {design.seeds} seeds per arm, above the "
+    return (f"{name} fires wrongly {rate.text} at {design.seeds} seeds per arm, above the "
             f"{100 * FALSE_VERDICT_AIM:.0f}% aim: {remedy}")
 
 

@@ -14,6 +14,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 
 from harness.claims.schema import Amendment, PaperValue
 from harness.results import RunOutputError, dumps_json, first_problem, write_text_atomic
+from harness.design_rates import DesignRate
 from harness.power import Projection
 from harness.stats import Interval
 from harness.verdict import Verdict
@@ -78,29 +79,6 @@ class ErrorRate(_Strict):
     simulations: int
 
 
-class DesignRateEntry(_Strict):
-    """A rule's false-verdict rate at the claim's design (harness/design_rates.py): what gates its verdict."""
-
-    rate: float
-    """The worst shape's rate at the rule's least favourable truth."""
-    mc_error: float
-    """Its Monte Carlo standard error."""
-    worst_shape: str
-    shapes: int
-    simulations: int
-    can_fire: bool
-    """False where no data set at this design makes the rule hold (the budget cannot decide by it)."""
-    decides: bool
-    """can_fire and rate + 2 mc_error <= 5%."""
-    text: str
-    """As the report prints it, e.g. '3.1% ± 0.2 (design, worst of 5 shapes: lognormal)'."""
-
-    @classmethod
-    def from_rate(cls, rate: Any) -> "DesignRateEntry":
-        return cls(rate=rate.rate, mc_error=rate.mc_error, worst_shape=rate.worst_shape, shapes=rate.shapes,
-                   simulations=rate.simulations, can_fire=rate.can_fire, decides=rate.decides, text=rate.text())
-
-
 class PartResult(_Strict):
     """One part of a claim stated in parts (claim file `verdict.parts`), as judged at this budget."""
 
@@ -110,7 +88,7 @@ class PartResult(_Strict):
     """"not judged": a rule held but cannot decide at this design; "not tested": the budget does not run it."""
     supported_rule_held: bool
     contradicted_rule_held: bool
-    design_rates: dict[str, DesignRateEntry]
+    design_rates: dict[str, DesignRate]
     """Empty where the part is not tested (or at the smoke budget)."""
 
 
@@ -262,7 +240,7 @@ class StatsFile(_Strict):
     rules: Rules
     error_rates: dict[str, ErrorRate]
     """Per rule name: resampled from the runs' own values (a diagnostic; it gates nothing)."""
-    design_rates: dict[str, DesignRateEntry]
+    design_rates: dict[str, DesignRate]
     """Per rule name: the rate at the claim's design, which gates the verdict; empty at the smoke budget."""
     pre_registration: PreRegistration
     parts: list[PartResult]

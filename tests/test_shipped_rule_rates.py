@@ -20,7 +20,7 @@ CASES = [(cid, budget) for cid in CLAIMS for budget in ("reduced", "paper")]
 def test_a_shipped_budget_decides_or_says_it_is_descriptive(claim_id: str, budget: str) -> None:
     claim = CLAIMS[claim_id]
     rates = claim_design_rates(claim, budget)
-    print(claim_id, budget, {name: rates[name].text() for name in RULE_NAMES})
+    print(claim_id, budget, {name: rates[name].text for name in RULE_NAMES})
     if not claim.budget(budget).descriptive:
         assert all(rates[name].decides for name in RULE_NAMES), rates
     else:  # a budget declared descriptive is one where some rule really cannot decide
