@@ -138,9 +138,9 @@ def cmd_docs(args: argparse.Namespace) -> int:
     from harness.runspec import claim_dir
     from harness.stats_file import read_stats
 
-    stats = [read_stats(claim_dir(Path(args.results), args.budget, path.stem) / "stats.json")
-             for path in claim_paths(args.claims)
-             if (claim_dir(Path(args.results), args.budget, path.stem) / "stats.json").exists()]
+    # A stale or broken stats.json stops it (read_stats says which): the table must not silently lose a claim.
+    files = [claim_dir(Path(args.results), args.budget, path.stem) / "stats.json" for path in claim_paths(args.claims)]
+    stats = [read_stats(path) for path in files if path.exists()]
     update_glance(Path(args.doc), stats)
     print(f"{args.doc}: verdicts of {len(stats)} claims rendered from {args.results}/{args.budget}")
     return 0

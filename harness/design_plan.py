@@ -55,6 +55,7 @@ def plan_rules(claim: Claim, budget: str, results: Path | str = "results") -> li
     design = claim_design(claim, budget)
     rates = claim_design_rates(claim, budget)
     arms = len(claim.compared_conditions(budget)) * len(claim.tasks_for(budget))
+    per_run: float | None = None
     plans = []
     for name in RULE_NAMES:
         rate, text = rates[name], rules_at(claim, budget)[name]  # a claim in parts: the parts tested here
@@ -63,8 +64,8 @@ def plan_rules(claim: Claim, budget: str, results: Path | str = "results") -> li
             continue
         line = shortfall(name, text, rate, design)
         found = seeds_to_decide(text, design)
-        per_run = measured_cpu_seconds(claim, budget, results)
         if found is not None:
+            per_run = per_run or measured_cpu_seconds(claim, budget, results)
             runs = found[0] * arms
             line += (f"; {runs} runs in all, {runs * per_run / 3600:.1f} CPU-hours at the measured "
                      f"{per_run / 60:.1f} min per run" if per_run is not None else
@@ -92,16 +93,11 @@ def design_problems(claim: Claim, results: Path | str = "results") -> tuple[list
 def _recorded_rates(claim: Claim, budget: str, results: Path | str) -> dict[str, bool] | None:
     """{rule: decides} from the committed aggregate where it was made under the same rules and design (its
     pre-registration digests equal the claim's now), so the plan need not simulate again; else None."""
-    from harness.preregistration import pre_registration
-    from harness.runspec import claim_dir
-    from harness.stats_file import StaleStatsFile, StatsFileError, read_stats
+    from harness.preregistration import committed_stats, pre_registration
 
-    path = claim_dir(Path(results), budget, claim.id) / "stats.json"
-    try:
-        stats = read_stats(path)
-    except (StaleStatsFile, StatsFileError):
-        return None
-    if stats.pre_registration.digests != pre_registration(claim, budget).digests or not stats.design_rates:
+    stats = committed_stats(claim.id, budget, results)
+    if stats is None or stats.pre_registration.digests != pre_registration(claim, budget).digests \
+            or not stats.design_rates:
         return None
     return {name: entry.decides for name, entry in stats.design_rates.items()}
 

@@ -52,7 +52,7 @@ from harness.distribution_free import order_statistic_ranks, signed_rank_ranks
 from harness.rank_interval import design_can_reach, score_interval
 from harness.sequential import Spending, look_confidences
 from harness.rule_logic import evaluate, leaves, reads_points_only, rejects_a_hypothesis
-from harness.statistic_ranges import Range, statistic_range
+from harness.statistic_ranges import statistic_range
 from harness.verdict import COMPARATORS, FALSE_VERDICT_AIM, TASK_POI, Comparison, Rule, oriented, parse_rule
 
 if TYPE_CHECKING:
@@ -129,9 +129,6 @@ class Design:
     stages: tuple[int, ...] | None = None
     spending: Spending = "obrien-fleming"
 
-    def range_of(self, statistic: str) -> Range:
-        return statistic_range(statistic)
-
     def looks(self) -> tuple[tuple[int, float], ...]:
         """(seeds per arm, confidence) at each look: one look at `seeds` without stages."""
         if not self.stages:
@@ -177,7 +174,8 @@ def family_of(statistic: str) -> str:
             "paired_signed_rank": "signed_rank"}.get(head, "mean")
 
 
-def _t_bounds(values: np.ndarray, confidence: float) -> dict[str, np.ndarray]:
+def t_bounds(values: np.ndarray, confidence: float) -> dict[str, np.ndarray]:
+    """The Student-t interval of each row of (draws, n) values, as harness/stats.py's t_interval computes it."""
     n = values.shape[1]
     mean = values.mean(axis=1)
     half = scipy_stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(axis=1, ddof=1) / math.sqrt(n)
@@ -246,7 +244,7 @@ def _bounds(family: str, values: np.ndarray, confidence: float) -> dict[str, np.
     if values.shape[1] < 2:
         nan = np.full(values.shape[0], np.nan)
         return {"point": values[:, 0], "ci_low": nan, "ci_high": nan}
-    return _t_bounds(values, confidence)
+    return t_bounds(values, confidence)
 
 
 def statistic_bounds(statistic: str, shape: Shape, boundary: float, design: Design, rng: np.random.Generator,
@@ -285,7 +283,7 @@ STRICT = {"<=": "<", ">=": ">", "<": "<", ">": ">"}
 def _at_range_edge(statistic: str, comparator: str, boundary: float, design: Design) -> bool:
     """`point > low` (or `< high`) with the boundary at the end of the statistic's range: the truth there is a
     point mass, so no data set shows the comparison."""
-    value_range = design.range_of(statistic)
+    value_range = statistic_range(statistic)
     return ((comparator in (">", ">=") and boundary <= value_range.low) or
             (comparator in ("<", "<=") and boundary >= value_range.high))
 

@@ -27,13 +27,12 @@ at all, may hold every time, true or false: where that alone makes the rule fire
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
-from scipy import stats as scipy_stats
 
+from harness.design_rates import t_bounds
 from harness.rank_interval import probability_of_improvement_interval
 from harness.stats import CONFIDENCE
 from harness.rule_logic import evaluate, every_branch_tests, falsifying_truths, leaves, rejects_a_hypothesis
@@ -57,13 +56,6 @@ class Source:
     confidence: float = CONFIDENCE  # of the t and P(improvement) intervals; the bootstrap's is rliable's 95%
 
 
-def _t_bounds(draws: np.ndarray, confidence: float) -> dict[str, np.ndarray]:
-    n = draws.shape[1]
-    mean = draws.mean(axis=1)
-    half = scipy_stats.t.ppf(0.5 + confidence / 2, n - 1) * draws.std(axis=1, ddof=1) / math.sqrt(n)
-    return {"point": mean, "ci_low": mean - half, "ci_high": mean + half}
-
-
 def _bootstrap_bounds(draws: np.ndarray, rng: np.random.Generator) -> dict[str, np.ndarray]:
     n = draws.shape[1]
     inner = np.take_along_axis(draws[:, None, :], rng.integers(0, n, (draws.shape[0], BOOTSTRAP_INNER, n)), axis=2)
@@ -79,7 +71,7 @@ def _bounds_centred_on(source: Source, centre: float, rng: np.random.Generator,
     values = np.asarray(source.values, dtype=float)
     pool = values - values.mean() + centre
     draws = pool[rng.integers(0, values.size, (simulations, source.seeds or values.size))]
-    return _t_bounds(draws, source.confidence) if source.kind == "t" else _bootstrap_bounds(draws, rng)
+    return t_bounds(draws, source.confidence) if source.kind == "t" else _bootstrap_bounds(draws, rng)
 
 
 def _mean_fires(source: Source, field: str, comparator: str, boundary: float, rng: np.random.Generator,

@@ -13,7 +13,8 @@ import json
 from pathlib import Path
 
 from harness.claims import Claim
-from harness.stats_file import PreRegistration, StaleStatsFile, StatsFileError, read_stats
+from harness.runspec import claim_dir
+from harness.stats_file import PreRegistration, StaleStatsFile, StatsFile, StatsFileError, read_stats
 
 
 def _digest(text: str) -> str:
@@ -48,19 +49,21 @@ def unamended_changes(claim: Claim, budget: str, recorded: PreRegistration) -> l
     return [f"{name} changed since the {budget} aggregate (no new entry in amendments)" for name in changed]
 
 
+def committed_stats(claim_id: str, budget: str, results: Path | str) -> StatsFile | None:
+    """The claim's stats.json at `budget` under `results`; None where it is missing, unreadable or of an older
+    format (which records no digests or design rates to compare)."""
+    try:
+        return read_stats(claim_dir(Path(results), budget, claim_id) / "stats.json")
+    except (StaleStatsFile, StatsFileError):
+        return None
+
+
 def committed_changes(claim: Claim, results: Path | str, budgets: tuple[str, ...] = ("reduced", "paper")
                       ) -> list[str]:
-    """`unamended_changes` against each budget's stats.json under `results` that exists and is readable."""
-    from harness.runspec import claim_dir
-
+    """`unamended_changes` against each budget's committed stats.json under `results`."""
     found = []
     for budget in budgets:
-        path = claim_dir(Path(results), budget, claim.id) / "stats.json"
-        if not path.exists():
-            continue
-        try:
-            stats = read_stats(path)
-        except (StaleStatsFile, StatsFileError):
-            continue  # an older format records no digests: nothing to compare
-        found += unamended_changes(claim, budget, stats.pre_registration)
+        stats = committed_stats(claim.id, budget, results)
+        if stats is not None:
+            found += unamended_changes(claim, budget, stats.pre_registration)
     return found

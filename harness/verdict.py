@@ -353,15 +353,16 @@ def decide(supported_if: str, contradicted_if: str, statistics: Mapping[str, flo
     tested parts' alone, and the claim is inconclusive."""
     supported = evaluate_rule(parse_rule(supported_if), statistics)
     contradicted = evaluate_rule(parse_rule(contradicted_if), statistics)
+    untested = list(untested)
     failed = [c for c in controls if not c.passed]
     outcome: VerdictOutcome
     if failed:
         outcome, text = NOT_JUDGED, f"{NOT_JUDGED}: " + "; ".join(c.failure_text() for c in failed)
     elif supported and contradicted:
         outcome, text = "inconclusive", "both pre-registered rules held: the rules overlap, so no verdict"
-    elif supported and list(untested):
+    elif supported and untested:
         outcome, text = "inconclusive", (f"inconclusive: every part tested is supported, but {', '.join(untested)} "
-                                         f"{'is' if len(list(untested)) == 1 else 'are'} not tested at this budget")
+                                         f"{'is' if len(untested) == 1 else 'are'} not tested at this budget")
     elif supported:
         outcome, text = "supported", f"supported: {supported_if}"
     elif contradicted:
