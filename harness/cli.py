@@ -139,17 +139,17 @@ def _count(n: int, noun: str) -> str:
 
 
 def cmd_docs(args: argparse.Namespace) -> int:
-    from harness.report.glance import CLAIMS_BEGIN, CLAIMS_END, claims_table, replace_block, update_glance
-    from harness.runspec import claim_dir
-    from harness.stats_file import read_stats
+    from harness.report.doc_blocks import DocBlockError, load_published, write_docs
 
-    # A stale or broken stats.json stops it (read_stats says which): the table must not silently lose a claim.
-    claims = [load_claim(path) for path in claim_paths(args.claims)]
-    files = {c.id: claim_dir(Path(args.results), args.budget, c.id) / "stats.json" for c in claims}
-    stats = {claim_id: read_stats(path) for claim_id, path in files.items() if path.exists()}
-    update_glance(Path(args.doc), stats.values())
-    replace_block(Path(args.readme), CLAIMS_BEGIN, CLAIMS_END, claims_table(claims, stats))
-    print(f"{args.doc}, {args.readme}: verdicts of {len(stats)} claims rendered from {args.results}/{args.budget}")
+    published = load_published(args.claims, args.results, args.budget)
+    try:
+        changed = write_docs(Path(args.root), published)
+    except DocBlockError as error:
+        print(error, file=sys.stderr)
+        return BAD_INPUT
+    print(f"generated blocks of README.md and docs/*.md rendered from {args.results}/{args.budget} "
+          f"({len(published.stats)} claims): " + (", ".join(str(doc) for doc in changed) + " changed" if changed
+                                                  else "all current"))
     return 0
 
 
@@ -289,11 +289,10 @@ def build_parser() -> argparse.ArgumentParser:
     common(p)
     p.set_defaults(func=cmd_aggregate)
 
-    p = sub.add_parser("docs", help="render docs/claims.md's verdict table and the README's claims table from the "
-                                    "claim files and the committed stats.json files")
+    p = sub.add_parser("docs", help="render every generated block of README.md and docs/*.md (verdicts, measured "
+                                    "numbers, costs, the bench) from the claim files and the committed results")
     p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
-    p.add_argument("--doc", default="docs/claims.md")
-    p.add_argument("--readme", default="README.md")
+    p.add_argument("--root", default=".", help="the project root whose README.md and docs/ to render")
     common(p)
     p.set_defaults(func=cmd_docs)
 

@@ -3,7 +3,7 @@ more seeds as its remedy."""
 
 from __future__ import annotations
 
-from harness.report.render import _measured, _settled_by
+from harness.report.summary import measured_lines, settled_by
 from tests.stats_files import minimal_stats
 
 
@@ -26,11 +26,11 @@ def test_the_statistic_that_decided_leads_the_summary() -> None:
     stats = minimal_stats(rules={"supported_if": "a.x.t.ci_high < 5 and b.x.t.ci_high < 5",
                                  "contradicted_if": "a.x.t.ci_low > 5 or b.x.t.ci_low > 5"},
                           statistics=statistics, verdict=_verdict("contradicted", False, True, []))
-    assert _plain(_measured(stats)) == ["b.x.t = 12.0 [11.0, 13.0] (rule: ci_high < 5, ci_low > 5)",
+    assert _plain(measured_lines(stats)) == ["b.x.t = 12.0 [11.0, 13.0] (rule: ci_high < 5, ci_low > 5)",
                                         "a.x.t = 0.20 [0.10, 0.30] (rule: ci_high < 5, ci_low > 5)"]
     undecided = minimal_stats(rules=stats.rules, statistics=statistics,
                               verdict=_verdict("inconclusive", False, False, []))
-    assert _plain(_measured(undecided))[0].startswith("a.x.t")  # no rule held: alphabetical
+    assert _plain(measured_lines(undecided))[0].startswith("a.x.t")  # no rule held: alphabetical
 
 
 def test_a_failed_control_is_not_settled_by_seeds() -> None:
@@ -38,10 +38,10 @@ def test_a_failed_control_is_not_settled_by_seeds() -> None:
                                               "comparator": ">", "threshold": 0.0, "seeds_needed": 5,
                                               "reason": ""}], "welch": None}
     failed = minimal_stats(verdict=_verdict("not judged", False, False, ["baseline-learned"]), power=power)
-    assert _settled_by(failed).startswith("first the failed control baseline-learned: no number of seeds")
+    assert settled_by(failed).startswith("first the failed control baseline-learned: no number of seeds")
     design_only = minimal_stats(verdict=_verdict("not judged", False, False, ["design-can-reach-95%-a-vs-b"]),
                                 power=power)
-    assert _settled_by(design_only) == ("about 5 seeds per condition and task (now 3), if the observed effect "
+    assert settled_by(design_only) == ("about 5 seeds per condition and task (now 3), if the observed effect "
                                         "and spread held")
 
 
@@ -52,10 +52,10 @@ def test_a_part_not_tested_is_settled_by_running_it_not_by_seeds() -> None:
     part = {"name": "pusher", "statement": "MLE better on Pusher", "outcome": "not tested",
             "supported_rule_held": False, "contradicted_rule_held": False, "design_rates": {}}
     stats = minimal_stats(verdict=_verdict("inconclusive", True, False, []), power=power, parts=[part])
-    assert _settled_by(stats) == ("the part not tested at this budget (pusher): a budget that runs its tasks "
+    assert settled_by(stats) == ("the part not tested at this budget (pusher): a budget that runs its tasks "
                                   "(the paper budget runs every task)")
     # A projection at the seeds already run says nothing.
-    assert _settled_by(minimal_stats(verdict=_verdict("inconclusive", False, False, []), power=power)) is None
+    assert settled_by(minimal_stats(verdict=_verdict("inconclusive", False, False, []), power=power)) is None
 
 
 def test_a_bound_next_to_its_threshold_shows_which_side_it_is_on() -> None:
@@ -63,7 +63,7 @@ def test_a_bound_next_to_its_threshold_shows_which_side_it_is_on() -> None:
     statistics = _interval("p.x.t", 0.02, 0.26, 0.4953)
     stats = minimal_stats(rules={"supported_if": "p.x.t.ci_low > 0.3", "contradicted_if": "p.x.t.ci_high < 0.5"},
                           statistics=statistics, verdict=_verdict("contradicted", False, True, []))
-    assert _plain(_measured(stats)) == ["p.x.t = 0.26 [0.02, 0.495] (rule: ci_low > 0.3, ci_high < 0.5)"]
+    assert _plain(measured_lines(stats)) == ["p.x.t = 0.26 [0.02, 0.495] (rule: ci_low > 0.3, ci_high < 0.5)"]
 
 
 def test_an_undecided_verdict_says_what_the_paper_budget_would_cost_and_how_to_run_it() -> None:
@@ -73,13 +73,13 @@ def test_an_undecided_verdict_says_what_the_paper_budget_would_cost_and_how_to_r
                              "snakemake --cores 8 --resources gpu=1 --config claims=tiny budget=paper device=cuda"]}
     stats = minimal_stats(verdict=_verdict("not judged", False, False, ["baseline-learned"]), settling_budget=settling,
                           power={"seeds_now": 3, "projections": [], "welch": None})
-    assert _settled_by(stats).endswith(
+    assert settled_by(stats).endswith(
         "(see the controls for what was needed). The paper budget, whose design can decide: 12 runs, about 90.2 "
         "CPU-hours at the cost per step measured in the committed runs; run it with snakemake --cores 2 --config "
         "claims=tiny budget=paper (on SLURM: snakemake --profile profiles/slurm --config claims=tiny budget=paper; "
         "on a GPU machine: snakemake --cores 8 --resources gpu=1 --config claims=tiny budget=paper device=cuda)")
     decided = minimal_stats(verdict=_verdict("supported", True, False, []), settling_budget=settling)
-    assert _settled_by(decided) is None
+    assert settled_by(decided) is None
 
 
 def test_a_failed_control_leads_the_summary_with_its_measured_value_and_rule() -> None:
@@ -90,5 +90,5 @@ def test_a_failed_control_leads_the_summary_with_its_measured_value_and_rule() -
                           statistics=statistics, controls=[control],
                           verdict=_verdict("not judged", False, True, ["low-level-is-competent"]))
     # 9.996 would print as "10.0" at three significant digits: it gets the places that show it is below 10.
-    assert _plain(_measured(stats)) == ["d.x.t.point = 9.996 (control low-level-is-competent: >= 10)",
+    assert _plain(measured_lines(stats)) == ["d.x.t.point = 9.996 (control low-level-is-competent: >= 10)",
                                         "a.x.t = 0.20 [0.10, 0.30] (rule: ci_low > 0.5, ci_high < 0.5)"]

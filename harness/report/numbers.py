@@ -65,11 +65,11 @@ def interval(value: Interval, against: dict[str, float] | None = None) -> str:
     fields = {"point": point, "ci_low": low, "ci_high": high}
     places: dict[str, int | None] = dict.fromkeys(fields, decimals)
     for field, threshold in (against or {}).items():
-        base = decimals if decimals is not None else _significant_places(fields[field])
+        base = decimals if decimals is not None else significant_places(fields[field])
         places[field] = separating_decimals(fields[field], threshold, base)
     shown = {field: number(x, places[field]) for field, x in fields.items()}
     return f"{shown['point']} [{shown['ci_low']}, {shown['ci_high']}]"
 
 
-def _significant_places(value: float) -> int:
+def significant_places(value: float) -> int:
     return 0 if value == 0 else max(0, SIGNIFICANT - 1 - math.floor(math.log10(abs(value))))
