@@ -35,7 +35,7 @@ wildcard_constraints:
 
 onstart:
     # One overall progress line (with an ETA) after each finished run; the profile keeps Snakemake's own quiet.
-    print(pipeline.write_progress_plan(), flush=True)
+    print(pipeline.write_progress_plan(pipeline.job_slots(workflow)), flush=True)
 
 
 localrules:

@@ -145,16 +145,31 @@ class Pipeline:
     def progress_plan(self) -> Path:
         return self.results / self.budget / "logs" / "progress.json"
 
-    def write_progress_plan(self) -> str:
-        """Start the invocation's progress line (harness/pipeline_progress.py); the plan's summary, to print,
-        with a line for each selected claim whose rules cannot decide at this budget (harness/design_plan.py)."""
+    def write_progress_plan(self, slots: int = 1) -> str:
+        """Start the invocation's progress line (harness/pipeline_progress.py), `slots` runs side by side; the
+        plan's summary, to print, with a line for each selected claim whose rules cannot decide at this budget
+        (harness/design_plan.py)."""
         from harness.design_plan import descriptive_notes  # simulation code: only at the start of a real run
 
         runs = [(str(run_dir(self.results, spec)), float(self._runtime(spec)))
                 for claim_id in self.claims for spec in self.runs(claim_id)]
         notes = [line for claim in self.claims.values() for line in descriptive_notes(claim, self.budget,
                                                                                        self.results)]
-        return "\n".join([write_plan(self.progress_plan, runs, MANIFEST_FILE), *notes])
+        return "\n".join([write_plan(self.progress_plan, runs, MANIFEST_FILE, slots=slots), *notes])
+
+    @staticmethod
+    def job_slots(workflow: Any) -> int:
+        """How many one-thread runs Snakemake keeps going at once: --cores locally, --jobs on a cluster (where
+        Snakemake has no total of cores)."""
+        counts = []
+        for name in ("cores", "nodes"):
+            try:
+                value = getattr(workflow, name)
+            except Exception:  # snakemake raises WorkflowError for cores it was not given
+                continue
+            if isinstance(value, int) and 0 < value < 1_000_000:
+                counts.append(value)
+        return min(counts) if counts else 1
 
     # -- one run ------------------------------------------------------------------------------------------
     def spec(self, wildcards: Any) -> RunSpec:
