@@ -9,8 +9,9 @@ The ETA is the time the remaining runs take on the plan's job slots. Each run st
 wall time its finished siblings took (same claim, condition and task), else by its scheduler runtime (a cautious
 upper bound) scaled by how the finished runs compared with theirs. A run in progress has already run since a slot
 freed for it: the plan's start, or a finish this file recorded. The remaining runs are then laid on the slots in
-plan order, each on the first one free. Counting only the finished runs' time, as an earlier version did, made
-the ETA high by the work in progress: 1.5x with one of ten runs done on 2 cores.
+plan order, each on the first one free, each with the time a run has cost beyond its own so far (scheduling,
+the job's shell). Counting only the finished runs' time, as an earlier version did, made the ETA high by the
+work in progress: 1.5x with one of ten runs done on 2 cores.
 
 Each printed line is recorded beside the plan, so a count already printed (two runs finishing together) is not
 printed again. Standard library only: it runs once per finished run, and must never fail the run it follows.
@@ -82,19 +83,33 @@ def _in_progress(folder: str) -> bool:
     return (final.parent / f".{final.name}.partial").is_dir()  # harness.runspec.partial_dir, without its imports
 
 
-def seconds_left(predicted: list[float], running: list[bool], slot_starts: list[float], slots: int,
-                 now: float) -> float:
-    """When the last run ends, from `now`: the runs in progress (`running`) have run since the latest slot starts
-    (the plan's start on every slot, then each recorded finish), the others follow in order, each on the first
-    slot free (the run that just finished has freed one)."""
+def running_for(slot_starts: list[float], running: int, slots: int, now: float) -> list[float]:
+    """How long each of the `running` runs in progress has run: since the latest slot starts (the plan's start on
+    every slot, then each recorded finish, which freed a slot for the next run), newest first; 0 past them."""
     starts = sorted(slot_starts)[-slots:]
-    busy = [max(p - (now - starts.pop()) if starts else p, 0.0) for p, r in zip(predicted, running) if r]
-    free = sorted(busy[:slots]) + [0.0] * max(slots - len(busy), 0)
+    return [now - starts.pop() if starts else 0.0 for _ in range(running)]
+
+
+def seconds_left(predicted: list[float], elapsed: list[float | None], slots: int) -> float:
+    """When the last run ends, from now: a run in progress (`elapsed` not None: how long it has run) continues on
+    its slot, the others follow in order, each on the first slot free (the run that just finished freed one)."""
+    busy = [max(p - e, 0.0) for p, e in zip(predicted, elapsed) if e is not None]
+    free = sorted(busy)[:slots] + [0.0] * max(slots - len(busy), 0)
     heapq.heapify(free)
-    for p, r in zip(predicted, running):
-        if not r:
+    for p, e in zip(predicted, elapsed):
+        if e is None:
             heapq.heappush(free, heapq.heappop(free) + p)
     return max(free) if free else 0.0
+
+
+def overhead_per_run(slots: int, elapsed: float, finished_walls: list[float], running_elapsed: list[float]) -> float:
+    """The seconds each run costs beyond its own wall time (Snakemake's scheduling, the job's shell, this line):
+    the slots' time so far less the runs' own, shared over the runs finished. Left out, it made the ETA 10-20%
+    low all along a 45-run pipeline."""
+    if not finished_walls:
+        return 0.0
+    own = sum(finished_walls) + sum(running_elapsed)
+    return max(slots * elapsed - own, 0.0) / len(finished_walls)
 
 
 def _printed(plan: Path) -> list[tuple[int, float]]:
@@ -129,8 +144,12 @@ def progress_line(path: Path, now: float | None = None) -> str | None:
     predicted = _predicted(done, todo)
     eta = "unknown"
     if predicted is not None:
-        slot_starts = [started] * slots + [at for _, at in printed]  # a finish frees a slot for the next run
-        eta = _duration(seconds_left(predicted, [_in_progress(f) for f, _ in todo], slot_starts, slots, now))
+        running = [_in_progress(folder) for folder, _ in todo]
+        ran = iter(running_for([started] * slots + [at for _, at in printed], sum(running), slots, now))
+        elapsed: list[float | None] = [next(ran) if r else None for r in running]
+        extra = overhead_per_run(slots, now - started, [wall for wall, _ in done.values()],
+                                 [e for e in elapsed if e is not None])
+        eta = _duration(seconds_left([p + extra for p in predicted], elapsed, slots))
     try:
         with _events_file(path).open("a", encoding="utf-8") as events:
             events.write(f"{len(finished)} {now}\n")
