@@ -9,8 +9,8 @@ The ETA is the time the remaining runs take on the plan's job slots. Each run st
 wall time its finished siblings took (same claim, condition and task), else by its scheduler runtime (a cautious
 upper bound) scaled by how the finished runs compared with theirs. A run in progress has already run since a slot
 freed for it: the plan's start, or a finish this file recorded. The remaining runs are then laid on the slots in
-plan order, each on the first one free, each with the time a run has cost beyond its own so far (scheduling,
-the job's shell). Counting only the finished runs' time, as an earlier version did, made the ETA high by the
+plan order, each on the first one free. A run's time is its manifest's wall time with its start-up (process start
+to work: seconds, a large part of a study's run). Counting only the finished runs' time, as an earlier version did, made the ETA high by the
 work in progress: 1.5x with one of ten runs done on 2 cores.
 
 Each printed line is recorded beside the plan, so a count already printed (two runs finishing together) is not
@@ -102,16 +102,6 @@ def seconds_left(predicted: list[float], elapsed: list[float | None], slots: int
     return max(free) if free else 0.0
 
 
-def overhead_per_run(slots: int, elapsed: float, finished_walls: list[float], running_elapsed: list[float]) -> float:
-    """The seconds each run costs beyond its own wall time (Snakemake's scheduling, the job's shell, this line):
-    the slots' time so far less the runs' own, shared over the runs finished. Left out, it made the ETA 10-20%
-    low all along a 45-run pipeline."""
-    if not finished_walls:
-        return 0.0
-    own = sum(finished_walls) + sum(running_elapsed)
-    return max(slots * elapsed - own, 0.0) / len(finished_walls)
-
-
 def _printed(plan: Path) -> list[tuple[int, float]]:
     try:
         lines = _events_file(plan).read_text(encoding="utf-8").splitlines()
@@ -147,9 +137,7 @@ def progress_line(path: Path, now: float | None = None) -> str | None:
         running = [_in_progress(folder) for folder, _ in todo]
         ran = iter(running_for([started] * slots + [at for _, at in printed], sum(running), slots, now))
         elapsed: list[float | None] = [next(ran) if r else None for r in running]
-        extra = overhead_per_run(slots, now - started, [wall for wall, _ in done.values()],
-                                 [e for e in elapsed if e is not None])
-        eta = _duration(seconds_left([p + extra for p in predicted], elapsed, slots))
+        eta = _duration(seconds_left(predicted, elapsed, slots))
     try:
         with _events_file(path).open("a", encoding="utf-8") as events:
             events.write(f"{len(finished)} {now}\n")

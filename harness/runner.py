@@ -17,6 +17,7 @@ from harness.algorithms import get_algorithm
 from harness.claims import Claim
 from harness.experiment_kinds import EXPERIMENT_KINDS
 from harness.hyperparameters import Hyperparameters
+from harness.progress import seconds_since_process_start
 from harness.provenance import git_state, host_info, package_versions
 from harness.checkpoint import remove_checkpoint
 from harness.results import (
@@ -198,8 +199,9 @@ def _train_rl(train: Callable[[RunContext, Hyperparameters], Policy], claim: Cla
 def _run_study(run: Callable[[StudyContext, Hyperparameters], Mapping[str, float]], claim: Claim, spec: RunSpec,
                config: dict, results: Path | str, hyperparameters: Hyperparameters, work: Path,
                show_progress: bool | None) -> Outcome:
+    startup = seconds_since_process_start()  # a study's run is seconds: its start-up is a large part of its cost
     started = time.perf_counter()
     data = _data_record(claim, spec, config, results)
     ctx = StudyContext(spec.seed, spec.task, work, log, show_progress=show_progress, data=data)
     scalars = run(ctx, hyperparameters)
-    return Outcome(dict(scalars), wall_time_s=time.perf_counter() - started)
+    return Outcome(dict(scalars), wall_time_s=time.perf_counter() - started, startup_seconds=startup)

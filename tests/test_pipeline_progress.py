@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from harness.pipeline_progress import main, overhead_per_run, progress_line, running_for, seconds_left, write_plan
+from harness.pipeline_progress import main, progress_line, running_for, seconds_left, write_plan
 from harness.results import MANIFEST_FILE
 from harness.workflow import FAILED_LOG_LINES, Pipeline, logged
 
@@ -61,17 +61,6 @@ def test_the_runs_left_go_each_to_the_first_slot_free() -> None:
     assert seconds_left([10.0], [50.0], 2) == 0.0  # overdue: ends now, not in the past
     assert running_for([0.0, 0.0, 70.0], 1, 2, now=100.0) == [30.0]  # the newest slot start first
     assert running_for([0.0, 0.0], 3, 2, now=10.0) == [10.0, 10.0, 0.0]
-
-
-def test_each_run_left_gets_the_time_runs_cost_beyond_their_own(tmp_path: Path) -> None:
-    # 2 slots for 100 s: 200 s, of which the finished runs took 120 and the one in progress 20: 30 s each
-    assert overhead_per_run(2, 100.0, [60.0, 60.0], [20.0]) == 30.0
-    assert overhead_per_run(2, 10.0, [], []) == 0.0 and overhead_per_run(1, 10.0, [30.0], []) == 0.0
-    a = tmp_path / "runs" / "claim" / "a" / "task"
-    write_plan(tmp_path / "plan.json", [(str(a / "seed0"), 10.0), (str(a / "seed1"), 10.0)], "manifest.json",
-               now=1000.0)
-    _finish(a / "seed0", 100.0)  # finished at 1120 after 100 s of its own: 20 s went elsewhere
-    assert progress_line(tmp_path / "plan.json", now=1120.0).endswith("ETA 0:02:00")
 
 
 def test_the_slots_are_the_cores_locally_and_the_jobs_on_a_cluster() -> None:

@@ -156,3 +156,15 @@ def test_a_finished_run_whose_files_changed_is_not_taken_as_complete(tmp_path: P
     (final / "curve.csv").write_text((final / "curve.csv").read_text() + "\n")
     with pytest.raises(RunError, match="exists but is not a valid run .*checksum mismatch"):
         run_one(claim, _spec(), tmp_path / "results", show_progress=False)
+
+
+def test_a_study_run_records_its_start_up_as_a_training_run_does(tmp_path: Path) -> None:
+    # A study's run takes seconds, so the interpreter's start-up is a large share of what the pipeline's ETA
+    # must predict; the manifest records it as a training run's does.
+    claim = load_claim(Path(__file__).parent.parent / "claims" / "lsp-tabular-lemma.yaml")
+    spec = RunSpec(claim.id, "mc-q-learning", "tabular-time-indexed", 0, "smoke")
+    from harness.progress import seconds_since_process_start
+
+    manifest = read_run(run_one(claim, spec, tmp_path, show_progress=False)).manifest
+    age = seconds_since_process_start()  # this test process's age now: the run started up inside it
+    assert manifest.startup_seconds is not None and age is not None and 0 < manifest.startup_seconds <= age
