@@ -116,7 +116,7 @@ def _cost(provenance: dict[str, Any]) -> str:
     runs, seconds = provenance.get("runs"), provenance.get("wall_time_s_total")
     if not runs or seconds is None:
         return "no run recorded"
-    return (f"{runs} runs, {number(seconds / 3600)} CPU-hours of run time as the manifests recorded it "
+    return (f"{runs} runs, {number(seconds / 3600)} hours of one-thread run time as the manifests recorded it "
             f"({number(seconds / 60 / runs)} min per run on average)")
 
 
@@ -142,7 +142,7 @@ def results_list(published: Published, doc: Path, claim_ids: list[str]) -> str:
 
 def costs_table(published: Published, doc: Path) -> str:
     """Each claim's committed runs at the published budget: how many, their recorded run time, the CPUs."""
-    lines = ["| claim | runs | CPU-hours of run time, as recorded | per run, mean | CPUs recorded |",
+    lines = ["| claim | runs | hours of one-thread run time, as recorded | per run, mean | CPUs recorded |",
              "|---|---|---|---|---|"]
     total_runs, total_seconds = 0, 0.0
     for claim in published.claims:
@@ -163,7 +163,7 @@ def total_cost_sentence(published: Published, doc: Path) -> str:
     """One sentence: what the published budget's committed runs took in all."""
     runs = sum(int(p.get("runs") or 0) for p in published.provenance.values())
     seconds = sum(float(p.get("wall_time_s_total") or 0.0) for p in published.provenance.values())
-    return (f"The {published.budget} budget's {runs} committed runs took {number(seconds / 3600)} CPU-hours of "
-            f"run time as their manifests recorded it, most with the cores shared (per claim: "
+    return (f"The {published.budget} budget's {runs} committed runs took {number(seconds / 3600)} hours of "
+            f"one-thread run time as their manifests recorded it, most with more runs than cores (per claim: "
             f"[`docs/benchmark.md`]({Path(os.path.relpath('docs/benchmark.md', doc.parent)).as_posix()}"
             f"#measured-budget-costs)).")
