@@ -559,7 +559,7 @@ def _unchanged_since_last(out: Path, digest: str) -> bool:
 def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool = False,
                     force: bool = False) -> Path:
     """Aggregate the claim's runs; skipped (outputs kept, their times renewed) where no input changed."""
-    from harness.report.figures import draw_claim_figures  # before the digest: its code is an input
+    from harness.report.figures import draw_claim_figures  # lazily: matplotlib only where an aggregate is made
 
     staged = claim.budget(budget).stages is not None
     done_stages = looks_to_make(claim, budget, results) if staged else 0

@@ -462,3 +462,54 @@ def test_a_control_reads_a_scalar_off_the_runs_own_table(tmp_path: Path) -> None
     assert control()["passed"] is True
     write_fit_tables(unconverged_row=1)
     assert control()["passed"] is False
+
+
+_LOADED_BY_AN_AGGREGATION = """
+import json, sys
+from pathlib import Path
+{first}
+from harness.aggregate import aggregate_claim
+from harness.aggregate_inputs import aggregation_digest
+from harness.claims import load_claim
+from harness.aggregate import collect_runs
+claim = load_claim(Path(sys.argv[1]))
+results = Path(sys.argv[2])
+aggregate_claim(claim, "smoke", results, force=True)
+digest = aggregation_digest(claim, "smoke", collect_runs(claim, "smoke", results))
+print(json.dumps({{"loaded": sorted(m for m in sys.modules if m.split(".")[0] == "harness"), "digest": digest}}))
+"""
+
+
+def _aggregate_in_a_fresh_process(claims_dir: Path, results: Path, first: str = "") -> dict:
+    import subprocess
+    import sys
+
+    script = _LOADED_BY_AN_AGGREGATION.format(first=first)
+    done = subprocess.run([sys.executable, "-c", script, str(claims_dir / "tiny.yaml"), str(results)],
+                          capture_output=True, text=True, check=True, cwd=Path(__file__).parent.parent)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def _module(path: Path) -> str:
+    from harness.aggregate_inputs import _PACKAGE_ROOT
+
+    parts = ("harness", *path.relative_to(_PACKAGE_ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def test_an_aggregation_loads_no_harness_module_outside_the_code_its_digest_reads(claims_dir: Path,
+                                                                                  tmp_path: Path) -> None:
+    from harness.aggregate_inputs import aggregation_code
+
+    fake_runs(load_claim(claims_dir / "tiny.yaml"), "smoke", tmp_path, lambda c, s: 1.0 + s)
+    inputs = {_module(path) for path in aggregation_code()}
+    alone = _aggregate_in_a_fresh_process(claims_dir, tmp_path)
+    assert set(alone["loaded"]) <= inputs, "the digest misses code the aggregation runs"
+    # The command line and the report's renderer import far more; the digest is the same (it was not, when it
+    # hashed whatever sys.modules held), and editing them keeps every aggregate.
+    after_cli = _aggregate_in_a_fresh_process(claims_dir, tmp_path,
+                                              first="import harness.cli, harness.report.render, harness.workflow")
+    assert set(after_cli["loaded"]) > set(alone["loaded"]) and after_cli["digest"] == alone["digest"]
+    assert not {"harness.cli", "harness.workflow", "harness.report.render", "harness.report.glance",
+                "harness.runner", "harness.algorithms.sac"} & inputs
+    assert {"harness.aggregate", "harness.stats", "harness.verdict", "harness.report.figures.rl"} <= inputs
