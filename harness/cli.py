@@ -1,7 +1,7 @@
 """The claims harness: check claim files, run them, aggregate their runs into verdicts, and render the report.
 
-Commands: validate, schema, run, aggregate, look, report, docs, status, random-score, bench, bench-parity (also as
-`python -m harness`; `bench-one` is bench's own one-measurement worker).
+Its commands are the subparsers below, which `harness --help` lists (also as `python -m harness`; `bench-one` is
+bench's own one-measurement worker).
 
 Exit codes: 0 success, 2 bad input (a claim file, a run directory, an argument), 1 anything else.
 """

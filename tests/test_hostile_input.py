@@ -166,8 +166,12 @@ def test_nothing_runs_nor_is_written_outside_results_for_hostile_names(tmp_path:
     assert written <= {"claims", "c2"}, written
 
 
-def test_mutated_claims_are_refused_cleanly_or_accepted(tmp_path: Path) -> None:
+def test_mutated_claims_are_refused_cleanly_or_accepted(tmp_path: Path, tmp_path_factory) -> None:
     # The property test and its count in one test: test workers (pytest-xdist) may split a module's tests.
+    # The first valid file pays the validator's cold start (lazy imports, the design-rate simulation's first
+    # call: 6.7 s here once); SECONDS_PER_FILE bounds what a file's content costs, so warm up untimed first.
+    with redirect_stdout(io.StringIO()), redirect_stderr(io.StringIO()):
+        assert main(["validate", str(write_claim(tmp_path_factory.mktemp("warm-up"), copy.deepcopy(TINY_CLAIM)))]) == 0
     before = TRIED["count"]
     _mutated_claims_are_refused_cleanly_or_accepted(tmp_path=tmp_path)
     tried = TRIED["count"] - before
