@@ -9,9 +9,9 @@ The ETA is the time the remaining runs take on the plan's job slots. Each run st
 wall time its finished siblings took (same claim, condition and task), else by its scheduler runtime (a cautious
 upper bound) scaled by how the finished runs compared with theirs. A run in progress has already run since a slot
 freed for it: the plan's start, or a finish this file recorded. The remaining runs are then laid on the slots in
-plan order, each on the first one free. A run's time is its manifest's wall time with its start-up (process start
-to work: seconds, a large part of a study's run). Counting only the finished runs' time, as an earlier version did, made the ETA high by the
-work in progress: 1.5x with one of ten runs done on 2 cores.
+plan order, each on the first one free. A run's time is its manifest's wall time with its start-up (process
+start to work: seconds, a large part of a study's run). Counting only the finished runs' time, as an earlier
+version did, made the ETA high by the work in progress: 1.5x with one of ten runs done on 2 cores.
 
 Each printed line is recorded beside the plan, so a count already printed (two runs finishing together) is not
 printed again. Standard library only: it runs once per finished run, and must never fail the run it follows.

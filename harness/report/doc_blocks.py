@@ -17,6 +17,8 @@ import re
 from pathlib import Path
 from typing import Any, Callable
 
+from harness.aggregate import PROVENANCE_FILE, STATS_FILE
+from harness.bench.run import BENCH_FILE
 from harness.claims import claim_paths, load_claim
 from harness.report import glance
 from harness.runspec import claim_dir
@@ -26,9 +28,6 @@ BLOCK = re.compile(r"<!-- BEGIN GENERATED (?P<kind>[A-Z]+)(?P<args>(?: [a-z0-9-]
                    r"(?P<body>.*?)<!-- END GENERATED (?P=kind) -->", re.S)
 DOCS = ("README.md", "docs/*.md")
 """The docs, relative to the project root, whose blocks `harness docs` renders."""
-
-BENCH_FILE = Path("bench") / "bench.json"
-
 
 class DocBlockError(ValueError):
     """A doc's block that cannot be rendered: an unknown kind, a missing argument, a claim that does not exist."""
@@ -66,11 +65,11 @@ def load_published(claims: Path | str, results: Path | str, budget: str) -> glan
     stats, provenance = {}, {}
     for claim in loaded:
         folder = claim_dir(Path(results), budget, claim.id)
-        if (folder / "stats.json").exists():
-            stats[claim.id] = read_stats(folder / "stats.json")
-        if (folder / "provenance.json").exists():
-            provenance[claim.id] = _read_json(folder / "provenance.json")
-    bench_path = Path(results) / BENCH_FILE
+        if (folder / STATS_FILE).exists():
+            stats[claim.id] = read_stats(folder / STATS_FILE)
+        if (folder / PROVENANCE_FILE).exists():
+            provenance[claim.id] = _read_json(folder / PROVENANCE_FILE)
+    bench_path = Path(results) / "bench" / BENCH_FILE  # `harness bench`'s default output folder
     return glance.Published(claims=loaded, budget=budget, stats=stats, provenance=provenance,
                             bench=_read_json(bench_path) if bench_path.exists() else None)
 

@@ -85,7 +85,8 @@ def _rule_lines(stats: StatsFile) -> list[str]:
         compared = compared_by_family.get(family, [])
         against = {field: threshold for field, _, threshold in compared}
         rule = ", ".join(f"{field} {comparator} {threshold:g}" for field, comparator, threshold in compared)
-        lines.append(f"{pretty_name(family, stats)} = {interval(value, against)}" + (f" (rule: {rule})" if rule else ""))
+        shown = f"{pretty_name(family, stats)} = {interval(value, against)}"
+        lines.append(shown + (f" (rule: {rule})" if rule else ""))
     return lines
 
 
