@@ -1,4 +1,5 @@
-# The claims harness as a DAG: every claim file -> seeded runs -> one aggregate per claim -> one report.
+# The claims harness as a DAG: every claim file -> seeded runs -> one aggregate per claim -> its figures
+# -> one report.
 #
 #   snakemake --cores 2                                  # the reduced budget, every claim
 #   snakemake --cores 2 --config budget=smoke            # plumbing check (minutes)
@@ -8,11 +9,11 @@
 #   snakemake --cores 8 --resources gpu=1 --config device=cuda   # training runs on a GPU
 #   snakemake --cores 2 --config matmul_precision=medium         # bf16 matmuls (recorded; README: Benchmark)
 #
-# The logic lives in harness/workflow.py (unit-tested); this file only names rules, files and resources.
+# The logic lives in harness/pipeline/workflow.py (unit-tested); this file only names rules, files and resources.
 
 import sys
 
-from harness.workflow import NAME_PATTERN, Pipeline, WorkflowError, logged
+from harness.pipeline.workflow import NAME_PATTERN, Pipeline, WorkflowError, logged
 
 try:
     pipeline = Pipeline(config)
@@ -42,6 +43,7 @@ localrules:
     all,
     look,
     aggregate,
+    figures,
     report,
 
 
@@ -81,11 +83,11 @@ rule run:
             "python -m harness run --claim {wildcards.claim} --condition {wildcards.condition} --task {wildcards.task}"
             " --seed {wildcards.seed} --budget {wildcards.budget} --threads {threads} --device {params.device}"
             " --matmul-precision {params.matmul_precision}"
-        ) + f"; python -m harness.pipeline_progress {pipeline.progress_plan}"
+        ) + f"; python -m harness.pipeline.progress {pipeline.progress_plan}"
 
 
 checkpoint look:
-    # A budget in stages: each look's verdict decides whether the next stage's runs are made (harness/looks.py).
+    # A budget in stages: each look's verdict decides whether the next stage's runs are made (harness/analysis/looks.py).
     wildcard_constraints:
         claim=pipeline.selected_claims_pattern,
         look=r"\d+",
@@ -114,13 +116,6 @@ rule aggregate:
         # did not change (a fresh clone's file times plan every aggregate; each then takes seconds, not minutes).
         stats=update("results/{budget}/claims/{claim}/stats.json"),
         provenance=update("results/{budget}/claims/{claim}/provenance.json"),
-        figures=report(
-            update(directory("results/{budget}/claims/{claim}/figures")),
-            patterns=["{name}.png"],
-            caption="harness/report/captions/figure.rst",
-            category="Figures",
-            subcategory="{claim}",
-        ),
     log:
         "results/{budget}/logs/{claim}/aggregate.log",
     conda:
@@ -129,9 +124,33 @@ rule aggregate:
         logged("python -m harness aggregate --claim {wildcards.claim} --budget {wildcards.budget}")
 
 
+rule figures:
+    # Pictures from the numbers alone: a changed figure re-draws here and re-aggregates nothing (its own digest,
+    # in figures/provenance.json, keeps unchanged figures as update() keeps unchanged aggregates).
+    wildcard_constraints:
+        claim=pipeline.selected_claims_pattern,
+    input:
+        stats="results/{budget}/claims/{claim}/stats.json",
+    output:
+        figures=report(
+            update(directory("results/{budget}/claims/{claim}/figures")),
+            patterns=["{name}.png"],
+            caption="harness/report/captions/figure.rst",
+            category="Figures",
+            subcategory="{claim}",
+        ),
+    log:
+        "results/{budget}/logs/{claim}/figures.log",
+    conda:
+        SOFTWARE
+    shell:
+        logged("python -m harness figures --claim {wildcards.claim} --budget {wildcards.budget}")
+
+
 rule report:
     input:
         stats=pipeline.stats_files,
+        figures=pipeline.figure_dirs,
         claims=pipeline.claim_files,
     output:
         # report/ at the default budget (the published report), report/<budget>/ at any other

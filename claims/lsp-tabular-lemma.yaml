@@ -107,7 +107,7 @@ deviations:
   - >-
     The report leaves N, M, rho0, T, gamma and R free and gives no instances: the MDPs are random (N = 8 states or
     8 time steps x 2 states, M = 3 actions, rho0 a Dirichlet(1) over 2 random start states, T = 8, gamma = 0.95,
-    rewards uniform in [-1, 1]); every default is a harness choice, named as such in harness/hyperparameters.py.
+    rewards uniform in [-1, 1]); every default is a harness choice, named as such in harness/spec/hyperparameters/tabular.py.
   - >-
     An episode takes T actions, at t = 0..T-1 (Eq. 12's trajectory). Eq. 13 sums p(s_t = s) up to t = T, but s_T
     has no action, so Q is never learned there; p(s) here sums t = 0..T-1, the visits that update Q-hat. Counting

@@ -34,7 +34,7 @@ experiment:
     sac:
       algorithm: sac
       label: SAC (Haarnoja, auto-α)
-      notes: Haarnoja et al. 2018b defaults (harness/hyperparameters.py), checked against SB3 by sac-reference.
+      notes: Haarnoja et al. 2018b defaults (harness/spec/hyperparameters/sac.py), checked against SB3 by sac-reference.
     sac-fixed:
       algorithm: sac
       label: SAC (authors' baseline, α = 0.2)

@@ -165,7 +165,7 @@ amendments:
       result had been seen; no Pusher run has been made.
 deviations:
   - "Gymnasium v5 tasks on mujoco>=3 (the paper: gym v2 on mujoco-py). InvertedPendulum-v5 pays 0 on the terminating step; Pusher-v5 computes its distance rewards after the physics step and has a denser object (see the task notes). The known reward functions (harness/envs/known_rewards.py) are v5's."
-  - "The agent acts in [-1, 1], rescaled to each task's action range (harness/tasks.py::make_env); the known rewards rescale back."
+  - "The agent acts in [-1, 1], rescaled to each task's action range (harness/spec/tasks.py::make_env); the known rewards rescale back."
   - "A single dynamics model, not an ensemble, as the paper (App. B)."
   - "The model fit is the harness's Adam loop (harness/algorithms/dynamics_model.py::fit_model), not PyTorch Lightning: same holdout, epoch limits, step limit, patience and any-decrease improvement; each refit ends with its best validation epoch's weights, as raylab's model trainer restores them (raylab 0.14.17, raylab/policy/model_based/lightning.py:226-229, :420-425). One Adam state is kept across refits, as the authors' code builds one optimizer (daml-for-ac vmac/agents/dyna_sac/policy.py:79)."
   - "The critic learns at fresh policy actions a ~ pi(s), not the replay's: the authors' code sets `old_actions: False` (daml-for-ac experiments/experiment5.py:20), which selects raylab's DynaQLearning (raylab 0.14.17, raylab/policy/losses/dyna.py:110-123); the report's Eq. 7 samples (s, a) from the replay (`critic_actions: replay`)."

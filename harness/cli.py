@@ -15,9 +15,9 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from harness.claims import BUDGET_NAMES, Claim, ClaimError, claim_paths, load_claim
-from harness.seeding import MATMUL_PRECISIONS
-from harness.tasks import PATH_COMPONENT
+from harness.spec.claims import BUDGET_NAMES, Claim, ClaimError, claim_paths, load_claim
+from harness.run.seeding import MATMUL_PRECISIONS
+from harness.spec.tasks import PATH_COMPONENT
 
 BAD_INPUT = 2
 
@@ -68,10 +68,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def design_and_amendment_problems(claim: Claim, results: str) -> tuple[list[tuple[str, str]], list[str]]:
-    """(errors, notes): designs that cannot decide at a budget not declared descriptive (harness/design_plan.py),
+    """(errors, notes): designs that cannot decide at a budget not declared descriptive (harness/analysis/design_plan.py),
     and rules, controls or designs changed since a committed aggregate without an amendment entry."""
-    from harness.design_plan import design_problems
-    from harness.preregistration import committed_changes
+    from harness.analysis.design_plan import design_problems
+    from harness.analysis.preregistration import committed_changes
 
     errors, notes = design_problems(claim, results)
     errors += [("amendments", f"{change}: add an entry saying what changed and what had been seen")
@@ -80,7 +80,7 @@ def design_and_amendment_problems(claim: Claim, results: str) -> tuple[list[tupl
 
 
 def cmd_schema(args: argparse.Namespace) -> int:
-    from harness.schema_docs import claim_json_schema, claim_markdown_reference, update_readme_reference
+    from harness.report.schema_docs import claim_json_schema, claim_markdown_reference, update_readme_reference
 
     if args.readme:
         update_readme_reference(Path(args.readme))
@@ -94,8 +94,8 @@ def cmd_schema(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from harness.runner import RunError, run_one
-    from harness.runspec import RunSpec
+    from harness.run.runner import RunError, run_one
+    from harness.spec.runs import RunSpec
 
     _configure_logging(args.verbose)
     claim = _load(args.claims, args.claim)
@@ -126,11 +126,25 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_aggregate(args: argparse.Namespace) -> int:
-    from harness.aggregate import aggregate_claim
+    from harness.analysis.aggregate import aggregate_claim
 
     _configure_logging()
     claim = _load(args.claims, args.claim)
     aggregate_claim(claim, args.budget, args.results, strict=args.strict, force=args.force)
+    return 0
+
+
+def cmd_figures(args: argparse.Namespace) -> int:
+    from harness.report.figure_stage import draw_figures
+    from harness.analysis.stats_file import StatsFileError
+
+    _configure_logging()
+    claim = _load(args.claims, args.claim)
+    try:
+        draw_figures(claim, args.budget, args.results, force=args.force)
+    except StatsFileError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return BAD_INPUT
     return 0
 
 
@@ -154,7 +168,7 @@ def cmd_docs(args: argparse.Namespace) -> int:
 
 
 def cmd_look(args: argparse.Namespace) -> int:
-    from harness.looks import write_look
+    from harness.analysis.looks import write_look
 
     _configure_logging()
     claim = _load(args.claims, args.claim)
@@ -169,7 +183,7 @@ def cmd_look(args: argparse.Namespace) -> int:
 
 def cmd_report(args: argparse.Namespace) -> int:
     from harness.report.render import render_report
-    from harness.workflow import report_folder
+    from harness.pipeline.workflow import report_folder
 
     _configure_logging()
     ids = args.claim or [p.stem for p in claim_paths(args.claims)]
@@ -179,7 +193,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def cmd_status(args: argparse.Namespace) -> int:
-    from harness.status import claim_status, status_table
+    from harness.pipeline.status import claim_status, status_table
 
     ids = args.claim or [p.stem for p in claim_paths(args.claims)]
     rows = [claim_status(_load(args.claims, claim_id), args.budget, args.results) for claim_id in ids]
@@ -191,7 +205,7 @@ def cmd_status(args: argparse.Namespace) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from harness.export import runs_frame, write_frame
+    from harness.analysis.export import runs_frame, write_frame
 
     try:
         frame = runs_frame(args.results, args.budget, args.claims, args.claim)
@@ -209,8 +223,8 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def cmd_random_score(args: argparse.Namespace) -> int:
-    from harness.evaluation import random_policy_score
-    from harness.tasks import UnknownTask, task_info
+    from harness.run.evaluation import random_policy_score
+    from harness.spec.tasks import UnknownTask, task_info
 
     try:
         kind = task_info(args.task).kind
@@ -280,7 +294,7 @@ def build_parser() -> argparse.ArgumentParser:
     common(p)
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("aggregate", help="statistics, verdict and figures of one claim from its runs")
+    p = sub.add_parser("aggregate", help="statistics and verdict of one claim from its runs (stats.json)")
     p.add_argument("--claim", required=True)
     p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
     p.add_argument("--strict", action="store_true", help="refuse runs made by different code versions")
@@ -288,6 +302,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="aggregate even where no input changed since the last aggregation (default: keep it)")
     common(p)
     p.set_defaults(func=cmd_aggregate)
+
+    p = sub.add_parser("figures", help="one claim's figures, drawn from its stats.json")
+    p.add_argument("--claim", required=True)
+    p.add_argument("--budget", default="reduced", choices=BUDGET_NAMES)
+    p.add_argument("--force", action="store_true",
+                   help="draw even where stats.json and the figures' code are unchanged (default: keep them)")
+    common(p)
+    p.set_defaults(func=cmd_figures)
 
     p = sub.add_parser("docs", help="render every generated block of README.md and docs/*.md (verdicts, measured "
                                     "numbers, costs, the bench) from the claim files and the committed results")
@@ -359,7 +381,7 @@ def cmd_bench_parity(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from harness.results import RunOutputError
+    from harness.spec.run_files import RunOutputError
 
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["bench-one"]:  # one measurement of `harness bench`, in its own process; its own parser

@@ -70,3 +70,13 @@ def claims_dir(tmp_path: Path, claim_data: dict[str, Any]) -> Path:
     folder = tmp_path / "claims"
     write_claim(folder, claim_data)
     return folder
+
+
+def aggregate_and_draw(claim: Any, budget: str, results: Path, **options: Any) -> Path:
+    """Both stages a report reads, in the pipeline's order: stats.json, then the figures drawn from it."""
+    from harness.analysis.aggregate import aggregate_claim
+    from harness.report.figure_stage import draw_figures
+
+    path = aggregate_claim(claim, budget, results, **options)
+    draw_figures(claim, budget, results, force=bool(options.get("force")))
+    return path

@@ -6,7 +6,7 @@ import logging
 from pathlib import Path
 from typing import Any, Callable
 
-from harness.run_context import RunContext, RunSettings
+from harness.run.context import RunContext, RunSettings
 
 
 def make_context(folder: Path, total_steps: int, *, context: Callable[..., RunContext] = RunContext,

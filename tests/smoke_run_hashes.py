@@ -19,11 +19,11 @@ import sys
 import tempfile
 from pathlib import Path
 
-from harness.claims import load_claims
-from harness.diagnostics import DIAGNOSTICS_FILE
-from harness.results import CHECKSUM_FILE, MANIFEST_FILE, TIMING_FILE
-from harness.runner import run_one
-from harness.runspec import data_run, expand_runs
+from harness.spec.claims import load_claims
+from harness.run.diagnostics import DIAGNOSTICS_FILE
+from harness.spec.run_files import CHECKSUM_FILE, MANIFEST_FILE, TIMING_FILE
+from harness.run.runner import run_one
+from harness.spec.runs import data_run, expand_runs
 
 RECORD = Path(__file__).with_name("smoke_run_hashes.json")
 NOT_HASHED = {MANIFEST_FILE, TIMING_FILE, CHECKSUM_FILE, DIAGNOSTICS_FILE, ".snakemake_timestamp"}

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from harness.stats import Interval
-from harness.stats_file import STATS_SCHEMA_VERSION, StatsFile
+from harness.statistics.intervals import Interval
+from harness.analysis.stats_file import STATS_SCHEMA_VERSION, StatsFile
 
 
 def minimal_stats(**fields: Any) -> StatsFile:

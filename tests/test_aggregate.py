@@ -11,17 +11,17 @@ import matplotlib.pyplot as plt
 import pytest
 from pypdf import PdfReader
 
-from harness.aggregate import aggregate_claim
-from harness.design_rates import DESIGN_RATE_CHECK
-from harness.claims import load_claim
+from harness.analysis.aggregate import aggregate_claim
+from harness.analysis.claim_design import DESIGN_RATE_CHECK
+from harness.spec.claims import load_claim
 from harness.report.figures.common import PAPER_CAPTION, paper_lines
 from harness.report.render import render_report
-from harness.results import CHECKSUM_FILE, RunOutputError, write_checksums
-from harness.runner import RunError, _finished_data_run
-from harness.runspec import config_hash, expand_runs, resolved_config, run_dir
-from tests.conftest import write_claim
-from harness.stats_file import read_stats
-from harness.synthetic import write_synthetic_runs as fake_runs
+from harness.spec.run_files import CHECKSUM_FILE, RunOutputError, write_checksums
+from harness.run.runner import RunError, _finished_data_run
+from harness.spec.runs import config_hash, expand_runs, resolved_config, run_dir
+from tests.conftest import aggregate_and_draw, write_claim
+from harness.analysis.stats_file import read_stats
+from harness.run.synthetic import write_synthetic_runs as fake_runs
 
 
 @pytest.fixture
@@ -41,7 +41,7 @@ def test_aggregation_computes_known_numbers_and_is_byte_identical(claim, tmp_pat
     results = tmp_path / "results"
     # Reduced budget, 2 seeds: sac scores 900 and 1000, sb3 scores 100 and 200 -> sac always better.
     fake_runs(claim, "reduced", results, lambda c, s: (900 if c == "sac" else 100) + 100 * s)
-    path = aggregate_claim(claim, "reduced", results)
+    path = aggregate_and_draw(claim, "reduced", results)
     first = path.read_bytes()
     stats = json.loads(first)
     assert stats["scores"]["sac"]["InvertedPendulum-v5"] == [900.0, 1000.0]
@@ -181,7 +181,7 @@ def test_report_has_a_row_per_claim_and_every_section_in_the_pdf(tmp_path: Path,
         claims.append(load_claim(write_claim(folder, {**claim_data, "id": claim_id,
                                                       "title": f"Claim <b>{claim_id}</b> & co"})))
         fake_runs(claims[-1], "smoke", tmp_path / "results", lambda c, s: 10.0 * (s + 1))
-        aggregate_claim(claims[-1], "smoke", tmp_path / "results")
+        aggregate_and_draw(claims[-1], "smoke", tmp_path / "results")
     monkeypatch.chdir(tmp_path)  # relative folders, as the Snakefile passes them
     html_path, pdf_path = render_report(claims, "smoke", Path("results"), Path("report"))
     figures = sorted((tmp_path / "report" / "figures").rglob("*.png"))
@@ -208,7 +208,7 @@ def test_the_papers_numbers_are_drawn_where_the_claim_gives_them(tmp_path: Path,
         {"task": "InvertedPendulum-v5", "condition": "sb3", "value": 640.0, "where": "Table 1"}]
     claim = load_claim(write_claim(tmp_path / "claims", claim_data))
     fake_runs(claim, "reduced", tmp_path / "results", lambda c, s: 100.0 * (s + 1))
-    stats = read_stats(aggregate_claim(claim, "reduced", tmp_path / "results"))
+    stats = read_stats(aggregate_and_draw(claim, "reduced", tmp_path / "results"))
     assert stats.paper_values == claim.paper_result.values
     figures = json.loads((tmp_path / "results/reduced/claims/tiny/figures/index.json").read_text())
     caption = next(f["caption"] for f in figures if f["name"] == "learning_curves")
@@ -268,7 +268,7 @@ def test_normalized_claims_get_an_optimality_gap_and_a_sample_efficiency_curve(t
                                          "Hopper-v5": {"min": 0.0, "max": 100.0, "source": "t"}}
     claim = load_claim(write_claim(tmp_path / "claims", claim_data))
     fake_runs(claim, "smoke", tmp_path, lambda c, s: 50.0)
-    stats = json.loads(aggregate_claim(claim, "smoke", tmp_path).read_text())
+    stats = json.loads(aggregate_and_draw(claim, "smoke", tmp_path).read_text())
     # Scores 50 normalize to 0.05 and 0.5: optimality gap = 1 - mean(0.05, 0.5) = 0.725.
     assert stats["aggregates"]["sac"]["optimality_gap"]["point"] == pytest.approx(0.725)
     assert stats["sample_efficiency"]["sac"]["steps"] == [300, 600]
@@ -279,17 +279,40 @@ def test_normalized_claims_get_an_optimality_gap_and_a_sample_efficiency_curve(t
     assert all((figures / f"{n}.svg").stat().st_size > 1000 for n in names)
 
 
-def test_figures_are_byte_identical_across_aggregations(claim, tmp_path: Path) -> None:
+def test_figures_are_byte_identical_across_drawings(claim, tmp_path: Path) -> None:
     fake_runs(claim, "smoke", tmp_path, lambda c, s: 10.0 * s)
-    folder = aggregate_claim(claim, "smoke", tmp_path).parent / "figures"
+    folder = aggregate_and_draw(claim, "smoke", tmp_path).parent / "figures"
     first = {p.name: p.read_bytes() for p in folder.iterdir()}
-    aggregate_claim(claim, "smoke", tmp_path, force=True)
+    assert "provenance.json" in first and len(first) > 5
+    aggregate_and_draw(claim, "smoke", tmp_path, force=True)
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == first
+
+
+def test_the_figures_stage_redraws_only_what_changed(claim, tmp_path: Path, monkeypatch) -> None:
+    import harness.report.figures as figures
+    from harness.report.figure_stage import draw_figures, figures_digest
+
+    fake_runs(claim, "smoke", tmp_path, lambda c, s: 10.0 * s)
+    stats = aggregate_and_draw(claim, "smoke", tmp_path)
+    drawn = []
+    real = figures.draw_claim_figures
+    monkeypatch.setattr(figures, "draw_claim_figures", lambda *a: drawn.append(a) or real(*a))
+    draw_figures(claim, "smoke", tmp_path)
+    assert drawn == []  # stats.json and the figures' code unchanged: kept
+    names = figures_digest(stats, [])[1]
+    assert "report/figures/rl.py" in names and "analysis/stats_file.py" in names
+    assert not {"analysis/aggregate.py", "report/render.py", "cli.py"} & set(names)
+    aggregate_claim(claim, "smoke", tmp_path, force=True)  # the same numbers: the same stats.json bytes
+    draw_figures(claim, "smoke", tmp_path)
+    assert drawn == []
+    stats.write_text(stats.read_text().replace('"smoke"', '"smoke" ', 1))  # other bytes: drawn again
+    draw_figures(claim, "smoke", tmp_path)
+    assert len(drawn) == 1
 
 
 def test_an_aggregation_whose_inputs_did_not_change_is_kept_not_repeated(claim, tmp_path: Path, claim_data: dict,
                                                                         monkeypatch) -> None:
-    import harness.aggregate as aggregate
+    import harness.analysis.aggregate as aggregate
 
     fake_runs(claim, "smoke", tmp_path, lambda c, s: 10.0 * s)
     stats = aggregate_claim(claim, "smoke", tmp_path)
@@ -334,8 +357,8 @@ def test_mixed_code_versions_are_flagged_and_strict_refuses_them(claim, tmp_path
 
 def test_an_algorithms_own_table_is_pooled_per_condition_and_drawn(tmp_path: Path) -> None:
     # vaml-mbac's runs write model_fits.csv (an mbac table, whatever the task): mean over seeds per refit step.
-    from harness.algorithms import MODEL_FITS_TABLE
-    from harness.results import table_csv
+    from harness.spec.algorithms import MODEL_FITS_TABLE
+    from harness.spec.run_files import table_csv
 
     claim = load_claim(Path(__file__).resolve().parent.parent / "claims" / "vaml-mbac.yaml")
     results = tmp_path / "results"
@@ -354,13 +377,13 @@ def test_an_algorithms_own_table_is_pooled_per_condition_and_drawn(tmp_path: Pat
     assert pooled["reg-vaml"][0]["value_aware_error"]["point"] == pytest.approx(0.5 + 3.0)
     assert pooled["reg-vaml"][0]["nll"]["point"] == pytest.approx(1.0)
     assert set(stats["tables"]["model_fits"]) == {t.lower() for t in claim.tasks_for("smoke")}  # every task has it
-    figures = json.loads((aggregate_claim(claim, "smoke", results).parent / "figures" / "index.json").read_text())
+    figures = json.loads((aggregate_and_draw(claim, "smoke", results).parent / "figures" / "index.json").read_text())
     assert "model_diagnostics" in [f["name"] for f in figures]
 
 
 def test_a_claim_without_algorithm_tables_gets_no_model_figure(claim, tmp_path: Path) -> None:
     fake_runs(claim, "smoke", tmp_path / "results", lambda c, s: 500.0)
-    path = aggregate_claim(claim, "smoke", tmp_path / "results")
+    path = aggregate_and_draw(claim, "smoke", tmp_path / "results")
     assert "model_fits" not in json.loads(path.read_text())["tables"]
     figures = json.loads((path.parent / "figures" / "index.json").read_text())
     assert "model_diagnostics" not in [f["name"] for f in figures]
@@ -468,10 +491,10 @@ _LOADED_BY_AN_AGGREGATION = """
 import json, sys
 from pathlib import Path
 {first}
-from harness.aggregate import aggregate_claim
-from harness.aggregate_inputs import aggregation_digest
-from harness.claims import load_claim
-from harness.aggregate import collect_runs
+from harness.analysis.aggregate import aggregate_claim
+from harness.analysis.inputs_digest import aggregation_digest
+from harness.spec.claims import load_claim
+from harness.analysis.aggregate import collect_runs
 claim = load_claim(Path(sys.argv[1]))
 results = Path(sys.argv[2])
 aggregate_claim(claim, "smoke", results, force=True)
@@ -491,15 +514,15 @@ def _aggregate_in_a_fresh_process(claims_dir: Path, results: Path, first: str = 
 
 
 def _module(path: Path) -> str:
-    from harness.aggregate_inputs import _PACKAGE_ROOT
+    from harness.analysis.code_closure import PACKAGE_ROOT
 
-    parts = ("harness", *path.relative_to(_PACKAGE_ROOT).with_suffix("").parts)
+    parts = ("harness", *path.relative_to(PACKAGE_ROOT).with_suffix("").parts)
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
 def test_an_aggregation_loads_no_harness_module_outside_the_code_its_digest_reads(claims_dir: Path,
                                                                                   tmp_path: Path) -> None:
-    from harness.aggregate_inputs import aggregation_code
+    from harness.analysis.inputs_digest import aggregation_code
 
     fake_runs(load_claim(claims_dir / "tiny.yaml"), "smoke", tmp_path, lambda c, s: 1.0 + s)
     inputs = {_module(path) for path in aggregation_code()}
@@ -508,8 +531,9 @@ def test_an_aggregation_loads_no_harness_module_outside_the_code_its_digest_read
     # The command line and the report's renderer import far more; the digest is the same (it was not, when it
     # hashed whatever sys.modules held), and editing them keeps every aggregate.
     after_cli = _aggregate_in_a_fresh_process(claims_dir, tmp_path,
-                                              first="import harness.cli, harness.report.render, harness.workflow")
+                                              first="import harness.cli, harness.report.render, harness.pipeline.workflow")
     assert set(after_cli["loaded"]) > set(alone["loaded"]) and after_cli["digest"] == alone["digest"]
-    assert not {"harness.cli", "harness.workflow", "harness.report.render", "harness.report.glance",
-                "harness.runner", "harness.algorithms.sac"} & inputs
-    assert {"harness.aggregate", "harness.stats", "harness.verdict", "harness.report.figures.rl"} <= inputs
+    assert not {"harness.cli", "harness.pipeline.workflow", "harness.report.render", "harness.report.glance",
+                "harness.run.runner", "harness.algorithms.sac"} & inputs
+    assert {"harness.analysis.aggregate", "harness.statistics.intervals", "harness.spec.rules"} <= inputs
+    assert not {m for m in inputs if m.startswith("harness.report")}  # the figures are their own stage

@@ -1,5 +1,6 @@
 """The code's shape: harness/ imports itself without a cycle, even counting imports made inside functions (a lazy
-import is how a cycle hides), and no block of six code lines is written twice.
+import is how a cycle hides); its packages stand in layers, a lower one never importing a higher one; and no block
+of six code lines is written twice.
 
 `python -m tests.test_architecture` prints the evidence: modules, edges, cycles, repeated blocks, largest modules.
 """
@@ -37,6 +38,54 @@ def _imported(node: ast.AST, importer: str, is_package: bool, known: set[str]) -
         base = ".".join([*package, base] if base else package)
     found = [base] if base in known else []
     return found + [f"{base}.{alias.name}" for alias in node.names if f"{base}.{alias.name}" in known]
+
+
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("harness.statistics",),  # intervals and tests that know nothing of claims
+    ("harness.spec",),  # what a claim says: its file, tasks, algorithms, hyperparameters, rules, runs
+    ("harness.run", "harness.algorithms", "harness.envs", "harness.experiments"),  # making one seeded run
+    ("harness.analysis",),  # a claim's numbers and verdict from its runs
+    ("harness.bench",),  # timing the stages
+    ("harness.report",),  # pictures and pages from the numbers
+    ("harness.pipeline",),  # the DAG around the stages
+    ("harness.cli", "harness.__main__"),  # the command line
+)
+"""Bottom first. A module may import its own layer and the layers below, never one above (harness/__init__.py,
+the package root, is in none)."""
+
+
+def layer_of(module: str) -> int | None:
+    for level, packages in enumerate(LAYERS):
+        if any(module == p or module.startswith(p + ".") for p in packages):
+            return level
+    return None
+
+
+def _type_checking_only(tree: ast.Module) -> set[int]:
+    """ids of the import statements under `if TYPE_CHECKING:`: annotations only, never executed."""
+    found: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING":
+            found |= {id(inner) for inner in ast.walk(node) if isinstance(inner, (ast.Import, ast.ImportFrom))}
+    return found
+
+
+def upward_imports() -> list[str]:
+    """Every executed import of a higher layer's module, as 'importer (layer) -> imported (layer)'."""
+    modules = harness_modules()
+    known = set(modules)
+    found = []
+    for name, path in modules.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        annotations_only = _type_checking_only(tree)
+        for node in ast.walk(tree):
+            if id(node) in annotations_only:
+                continue
+            for target in _imported(node, name, path.name == "__init__.py", known):
+                low, high = layer_of(name), layer_of(target)
+                if low is not None and high is not None and high > low:
+                    found.append(f"{name} ({LAYERS[low][0]}) -> {target} ({LAYERS[high][0]})")
+    return sorted(set(found))
 
 
 def import_graph() -> tuple[dict[str, set[str]], dict[str, set[str]]]:
@@ -136,6 +185,28 @@ def test_no_import_cycle_even_through_lazy_imports():
     assert cycles(both) == []
 
 
+def test_every_module_is_in_a_layer_and_none_imports_upward():
+    unplaced = [name for name in harness_modules() if name != "harness" and layer_of(name) is None]
+    assert unplaced == []
+    assert upward_imports() == []
+
+
+def test_the_layer_check_finds_an_upward_import(tmp_path, monkeypatch):
+    # A statistics module importing the spec is found; one doing so only for annotations is not.
+    package = tmp_path / "harness"
+    for folder in ("statistics", "spec"):
+        (package / folder).mkdir(parents=True)
+        (package / folder / "__init__.py").write_text("", encoding="utf-8")
+    (package / "__init__.py").write_text("", encoding="utf-8")
+    (package / "spec" / "tasks.py").write_text("TASKS = {}\n", encoding="utf-8")
+    (package / "statistics" / "low.py").write_text("from harness.spec.tasks import TASKS\n", encoding="utf-8")
+    (package / "statistics" / "typed.py").write_text(
+        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from harness.spec.tasks import TASKS\n",
+        encoding="utf-8")
+    monkeypatch.setattr(sys.modules[__name__], "HARNESS", package)
+    assert upward_imports() == ["harness.statistics.low (harness.statistics) -> harness.spec.tasks (harness.spec)"]
+
+
 def test_the_cycle_finder_finds_a_cycle():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
     assert cycles({"a": {"b"}, "b": set()}) == []
@@ -161,6 +232,13 @@ def _evidence() -> None:
     print(f"{len(harness_modules())} modules under harness/; {sum(map(len, top.values()))} module-level and "
           f"{sum(map(len, inner.values()))} function-level or type-checking imports among them")
     print(f"cycles: {len(cycles(top))} among module-level imports, {len(cycles(both))} counting the others too")
+    print(f"imports of a higher layer: {len(upward_imports())}")
+    for line in upward_imports():
+        print("  ", line)
+    for packages in LAYERS:
+        counts = ", ".join(f"{p} {sum(1 for m in harness_modules() if m == p or m.startswith(p + '.'))}"
+                           for p in packages)
+        print(f"layer {packages[0]}: modules {counts}")
     for group in cycles(both):
         print("  cycle:", " -> ".join(group))
     repeats = repeated_blocks()

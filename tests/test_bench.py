@@ -10,13 +10,12 @@ from pathlib import Path
 
 import pytest
 
-from harness.aggregate import aggregate_claim
 from harness.bench.loops import LOOPS
 from harness.bench.run import LOOP_NAMES, TARGETS, checks, markdown
-from harness.claims import load_claim
+from harness.spec.claims import load_claim
 from harness.report.render import render_report
-from harness.synthetic import write_synthetic_runs
-from tests.conftest import REPO
+from harness.run.synthetic import write_synthetic_runs
+from tests.conftest import REPO, aggregate_and_draw
 
 
 def test_loop_names_match_the_loops() -> None:
@@ -24,7 +23,7 @@ def test_loop_names_match_the_loops() -> None:
 
 
 def test_process_clock_counts_from_process_start() -> None:
-    code = "import time; time.sleep(0.6); from harness.progress import seconds_since_process_start as s; print(s())"
+    code = "import time; time.sleep(0.6); from harness.run.progress import seconds_since_process_start as s; print(s())"
     seconds = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                                    cwd=REPO).stdout)
     assert 0.6 <= seconds < 5.0
@@ -89,7 +88,7 @@ def test_bench_runs_end_to_end_and_the_report_shows_it(tmp_path: Path) -> None:
 
     claim = load_claim(REPO / "claims" / "sac-reference.yaml")
     write_synthetic_runs(claim, "smoke", tmp_path / "results", lambda c, s: 100.0 + s)
-    aggregate_claim(claim, "smoke", tmp_path / "results")
+    aggregate_and_draw(claim, "smoke", tmp_path / "results")
     html, _ = render_report([claim], "smoke", tmp_path / "results", tmp_path / "report")
     assert "harness bench" in html.read_text() and "sb3-sac" in html.read_text()
 

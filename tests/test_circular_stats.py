@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from harness.circular_stats import heading_statistics, mean_resultant_length, rayleigh_p, sector_entropy
+from harness.statistics.circular import heading_statistics, mean_resultant_length, rayleigh_p, sector_entropy
 
 
 def test_identical_headings_have_unit_resultant_and_zero_entropy() -> None:
@@ -100,7 +100,7 @@ def test_heading_diversity_tells_one_direction_from_many(tmp_path: Path) -> None
 
 
 def test_any_direction_ant_pays_speed_not_forward_progress() -> None:
-    from harness.tasks import make_env
+    from harness.spec.tasks import make_env
 
     env = make_env("AntAnyDirection-v5")
     obs, _ = env.reset(seed=0)

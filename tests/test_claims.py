@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from harness.claims import ClaimError, claim_paths, load_claim
+from harness.spec.claims import ClaimError, claim_paths, load_claim
 from harness.cli import main
-from harness.schema_docs import REFERENCE_BEGIN, REFERENCE_END, claim_markdown_reference
+from harness.report.schema_docs import REFERENCE_BEGIN, REFERENCE_END, claim_markdown_reference
 from tests.conftest import REPO, write_claim
 
 
@@ -221,9 +221,9 @@ def test_claim_error_lists_every_problem(tmp_path: Path, claim_data: dict) -> No
 
 
 def test_every_algorithm_and_task_belongs_to_an_experiment_kind() -> None:
-    from harness.algorithms import ALGORITHMS
-    from harness.experiment_kinds import EXPERIMENT_KINDS
-    from harness.tasks import TASKS
+    from harness.spec.algorithms import ALGORITHMS
+    from harness.spec.kinds import EXPERIMENT_KINDS
+    from harness.spec.tasks import TASKS
 
     assert {a.kind for a in ALGORITHMS.values()} <= set(EXPERIMENT_KINDS)
     assert {t.kind for t in TASKS.values()} <= {k.task_kind for k in EXPERIMENT_KINDS.values()}
@@ -258,10 +258,10 @@ def test_a_tab_in_a_claim_file_is_named_as_such(tmp_path: Path, capsys) -> None:
 
 
 def test_any_gymnasium_task_with_box_spaces_can_be_claimed_and_run(tmp_path: Path, claim_data: dict) -> None:
-    from harness.results import read_run
-    from harness.runner import run_one
-    from harness.runspec import RunSpec
-    from harness.tasks import task_info
+    from harness.spec.run_files import read_run
+    from harness.run.runner import run_one
+    from harness.spec.runs import RunSpec
+    from harness.spec.tasks import task_info
 
     claim_data["experiment"]["tasks"] = ["Pendulum-v1"]
     claim = load_claim(write_claim(tmp_path / "claims", claim_data))

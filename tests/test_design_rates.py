@@ -1,4 +1,4 @@
-"""Design false-verdict rates (harness/design_rates.py): against exact answers where one exists, the mirror-image
+"""Design false-verdict rates (harness/analysis/design_rates.py): against exact answers where one exists, the mirror-image
 property the gate needs, which designs can fire, and the gate itself."""
 
 from __future__ import annotations
@@ -9,14 +9,14 @@ from math import comb
 import numpy as np
 import pytest
 
-from harness import design_rates
-from harness.design_rates import (
-    DESIGN_RATE_CHECK, SHAPES, Design, comparison_fires, design_rate, design_rate_check, seeds_to_decide,
-)
-from harness.distribution_free import median_interval
-from harness.error_rates import Source, rule_rate
-from harness.stats import t_interval
-from harness.verdict import FALSE_VERDICT_AIM, NOT_JUDGED, decide, evaluate_rule, parse_rule
+from harness.analysis import design_rates
+from harness.analysis.design_rates import SHAPES, Design, comparison_fires, design_rate
+from harness.analysis.claim_design import DESIGN_RATE_CHECK, design_rate_check, seeds_to_decide
+from harness.statistics.distribution_free import median_interval
+from harness.analysis.error_rates import Source, rule_rate
+from harness.statistics.intervals import t_interval
+from harness.spec.rules import FALSE_VERDICT_AIM, evaluate_rule, parse_rule
+from harness.analysis.verdict import NOT_JUDGED, decide
 
 MEAN = "mean_t.score.a.task"
 MEDIAN = "median_exact.score.a.task"

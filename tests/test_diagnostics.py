@@ -11,13 +11,13 @@ import pytest
 import torch
 
 from harness.algorithms.sac import SACAgent
-from harness.claims import load_claim
+from harness.spec.claims import load_claim
 from harness.algorithms.update_diagnostics import TrainingDiagnostics
-from harness.diagnostics import DIAGNOSTICS_FILE, diverged, read_diagnostics
-from harness.hyperparameters import SACHyperparameters
-from harness.results import read_run
-from harness.runner import run_one
-from harness.runspec import RunSpec, expand_runs, run_dir
+from harness.run.diagnostics import DIAGNOSTICS_FILE, diverged, read_diagnostics
+from harness.spec.hyperparameters import SACHyperparameters
+from harness.spec.run_files import read_run
+from harness.run.runner import run_one
+from harness.spec.runs import RunSpec, expand_runs, run_dir
 from tests.test_sac_math import _random_buffer
 
 
@@ -96,11 +96,11 @@ def test_a_run_writes_one_diagnostics_row_per_evaluation_counting_its_updates(cl
 
 
 def test_aggregation_pools_each_seeds_diagnostics_and_draws_them(claim_data: dict, tmp_path: Path) -> None:
-    from harness.aggregate import aggregate_claim
+    from harness.analysis.aggregate import aggregate_claim
     from harness.report.figures import read_figure_index
-    from harness.results import table_csv, write_checksums
-    from harness.diagnostics import COLUMNS
-    from harness.synthetic import write_synthetic_runs
+    from harness.spec.run_files import table_csv, write_checksums
+    from harness.run.diagnostics import COLUMNS
+    from harness.run.synthetic import write_synthetic_runs
     from tests.conftest import write_claim
 
     claim = load_claim(write_claim(tmp_path / "claims", claim_data))
@@ -114,7 +114,9 @@ def test_aggregation_pools_each_seeds_diagnostics_and_draws_them(claim_data: dic
         (folder / DIAGNOSTICS_FILE).write_text(table_csv(COLUMNS, [(300, 0, None, None, None, None, None),
                                                                    (600, 20, loss, -2.0, 0.1, 0.5, 3.0)]))
         write_checksums(folder)
-    stats = json.loads(aggregate_claim(claim, "smoke", results).read_text())
+    from tests.conftest import aggregate_and_draw
+
+    stats = json.loads(aggregate_and_draw(claim, "smoke", results).read_text())
     pooled = stats["training_diagnostics"]
     sac = pooled["by_condition"]["sac"]["InvertedPendulum-v5"]
     assert sac["steps"] == [300, 600] and sac["seeds"] == [0, 1]

@@ -1,4 +1,4 @@
-"""The distribution-free intervals (harness/distribution_free.py): ranks by hand, and coverage by simulation beside
+"""The distribution-free intervals (harness/statistics/distribution_free.py): ranks by hand, and coverage by simulation beside
 the Student-t interval on the same normal, skewed, tied and heavy-tailed scores."""
 
 from __future__ import annotations
@@ -9,10 +9,10 @@ from math import comb
 import numpy as np
 import pytest
 
-from harness.distribution_free import (
+from harness.statistics.distribution_free import (
     median_interval, order_statistic_ranks, signed_rank_interval, signed_rank_null, signed_rank_ranks,
 )
-from harness.stats import t_interval
+from harness.statistics.intervals import t_interval
 
 REPLICATIONS = 4000
 

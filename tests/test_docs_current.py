@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from harness.claims import claim_paths, load_claim
+from harness.spec.claims import claim_paths, load_claim
 from harness.report.doc_blocks import blocks_of, doc_paths, load_published, render_doc, stale_docs
 from harness.report.summary import measured_lines
 
@@ -48,8 +48,8 @@ def test_the_lint_catches_what_it_is_for() -> None:
 
 
 def _project(tmp_path: Path, claims_dir: Path, blocks: str) -> Path:
-    from harness.aggregate import aggregate_claim
-    from harness.synthetic import write_synthetic_runs
+    from harness.analysis.aggregate import aggregate_claim
+    from harness.run.synthetic import write_synthetic_runs
 
     root = tmp_path / "project"
     (root / "docs").mkdir(parents=True)
@@ -71,7 +71,7 @@ def _docs(root: Path) -> list[str]:
 
 def test_harness_docs_rewrites_every_block_from_the_claims_and_results(claims_dir: Path, tmp_path: Path) -> None:
     from harness.cli import main
-    from harness.stats_file import read_stats
+    from harness.analysis.stats_file import read_stats
 
     root = _project(tmp_path, claims_dir, "<!-- BEGIN GENERATED VERDICTS (harness docs) -->\nold\n"
                     "<!-- END GENERATED VERDICTS -->\nmiddle\n<!-- BEGIN GENERATED RESULTS tiny (harness docs) -->\n"

@@ -14,8 +14,8 @@ import torch
 from harness.experiments.entropy import (
     STUDIES, TRACE_STEPS, Mixture, paper_gaussian, per_particle_jacobian, run_baseline, run_study,
 )
-from harness.hyperparameters import DLDHyperparameters, SVGDSamplerHyperparameters
-from harness.run_context import StudyContext
+from harness.spec.hyperparameters import DLDHyperparameters, SVGDSamplerHyperparameters
+from harness.run.context import StudyContext
 
 
 def test_paper_gaussian_entropy_is_the_analytic_value() -> None:
@@ -91,7 +91,7 @@ def test_the_drift_caption_names_where_an_estimate_crosses_the_truth_and_moves_o
     from types import SimpleNamespace
 
     from harness.report.figures.entropy import _truth_crossings
-    from harness.stats import Interval
+    from harness.statistics.intervals import Interval
 
     def rows(estimates: list[float]) -> list[dict]:
         return [{"setting": "wide", "step": str(i + 1), "estimate": Interval(e, e, e), "truth": Interval(3.4, 3.4, 3.4)}

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.error_rates import REJECTS_NOTHING, Source, combined_rate, comparison_fires, comparison_rate, rule_rate
-from harness.verdict import parse_rule
+from harness.analysis.error_rates import REJECTS_NOTHING, Source, combined_rate, comparison_fires, comparison_rate, rule_rate
+from harness.spec.rules import parse_rule
 
 
 @pytest.fixture

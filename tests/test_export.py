@@ -11,11 +11,11 @@ import pandas as pd
 import pytest
 from rliable import metrics
 
-from harness.aggregate import aggregate_claim
-from harness.claims import load_claim
+from harness.analysis.aggregate import aggregate_claim
+from harness.spec.claims import load_claim
 from harness.cli import main
-from harness.export import RUN_COLUMNS, runs_frame, score_dict
-from harness.synthetic import write_synthetic_runs
+from harness.analysis.export import RUN_COLUMNS, runs_frame, score_dict
+from harness.run.synthetic import write_synthetic_runs
 
 
 @pytest.fixture

@@ -15,7 +15,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import harness.rank_interval  # noqa: F401  validate imports it (and scipy) lazily: time validation, not imports
+import harness.statistics.rank_interval  # noqa: F401  validate imports it (and scipy) lazily: time validation, not imports
 from harness.cli import main
 from tests.conftest import TINY_CLAIM, write_claim
 
@@ -180,7 +180,7 @@ def test_mutated_claims_are_refused_cleanly_or_accepted(tmp_path: Path, tmp_path
 
 
 def test_yaml_is_never_evaluated() -> None:
-    from harness.claims import parse_yaml
+    from harness.spec.claims import parse_yaml
 
     with pytest.raises(yaml.YAMLError):
         parse_yaml("!!python/object/apply:os.system ['true']")

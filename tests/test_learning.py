@@ -7,8 +7,8 @@ from functools import partial
 import numpy as np
 import pytest
 
-from harness.hyperparameters import SACHyperparameters
-from harness.seeding import configure_torch, seed_everything
+from harness.spec.hyperparameters import SACHyperparameters
+from harness.run.seeding import configure_torch, seed_everything
 from tests.contexts import StopAtTarget, TargetReached, make_context
 
 
@@ -40,7 +40,7 @@ def test_s2ac_learns_to_reach_a_multigoal_goal(tmp_path) -> None:
     # s2ac-multigoal runs the authors' sizes. 8k steps: at 5k, seeds 0 and 1 reached a goal in only 60% and 65%
     # of the episodes on this project's current machine (the policy still improving); at 8k both reach 100%.
     from harness.algorithms.s2ac import train
-    from harness.hyperparameters import S2ACHyperparameters
+    from harness.spec.hyperparameters import S2ACHyperparameters
 
     configure_torch(1)
     seed_everything(0)
@@ -53,7 +53,7 @@ def test_s2ac_learns_to_reach_a_multigoal_goal(tmp_path) -> None:
 
 
 def test_a_random_policy_rarely_reaches_a_multigoal_goal() -> None:
-    from harness.tasks import make_env
+    from harness.spec.tasks import make_env
 
     rng = np.random.default_rng(0)
     assert _reach_fraction(lambda: make_env("MultiGoal-v0"), lambda obs: rng.uniform(-1, 1, 2), episodes=500) < 0.2

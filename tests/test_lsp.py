@@ -11,7 +11,7 @@ from harness.algorithms.lsp import LatentSpaceActor, LSPAgent
 from harness.algorithms.off_policy import Behaviour, train_off_policy
 from harness.algorithms.realnvp import ConditionalRealNVP
 from harness.algorithms.replay_buffer import ReplayBuffer
-from harness.hyperparameters import LSPHyperparameters, StackedLSPHyperparameters
+from harness.spec.hyperparameters import LSPHyperparameters, StackedLSPHyperparameters
 from tests.contexts import make_context
 
 
@@ -90,7 +90,7 @@ def test_identity_initialized_high_level_is_its_prior() -> None:
 
 def test_stacked_identity_high_level_reproduces_the_low_level_actions() -> None:
     from harness.envs.latent_action import LatentActionWrapper
-    from harness.tasks import make_env
+    from harness.spec.tasks import make_env
 
     torch.manual_seed(0)
     low = LatentSpaceActor(11, 3, LSPHyperparameters()).requires_grad_(False)
@@ -177,7 +177,7 @@ class Crash(Exception):
 def test_a_behaviour_run_resumed_from_its_checkpoint_gives_the_uninterrupted_curve(tmp_path) -> None:
     # The Bernoulli draws continue from the checkpointed generator: a resumed run acts, episode by episode, with
     # the same policy as one that was never interrupted.
-    from harness.seeding import seed_everything
+    from harness.run.seeding import seed_everything
 
     hp = LSPHyperparameters(embedding_sizes=(8,), hidden_sizes=(8,), update_after=100, batch_size=16,
                              deterministic_candidates=4)

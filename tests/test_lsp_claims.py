@@ -10,12 +10,12 @@ from typing import Any
 
 import pytest
 
-from harness.claims import ClaimError, load_claim
-from harness.results import read_run
-from harness.run_context import FINAL_STATE_FILE
-from harness.runner import RunError, run_one
-from harness.runspec import RunSpec, config_hash, resolved_config
-from harness.workflow import Pipeline
+from harness.spec.claims import ClaimError, load_claim
+from harness.spec.run_files import read_run
+from harness.run.context import FINAL_STATE_FILE
+from harness.run.runner import RunError, run_one
+from harness.spec.runs import RunSpec, config_hash, resolved_config
+from harness.pipeline.workflow import Pipeline
 from tests.conftest import TINY_CLAIM, write_claim
 
 SMALL = {"embedding_sizes": [16], "hidden_sizes": [16, 16], "update_after": 100}
@@ -126,8 +126,8 @@ def test_lsp_balances_the_inverted_pendulum_within_20k_steps(tmp_path: Path) -> 
     # |A|-unit default is a single tanh unit for this 1-D action, too narrow for the policy's state dependence
     # (seed 0 stays below 100 in 15k steps with it); the claims run on 8-D Ant with the code's widths.
     from harness.algorithms.lsp import train
-    from harness.hyperparameters import LSPHyperparameters
-    from harness.seeding import configure_torch, seed_everything
+    from harness.spec.hyperparameters import LSPHyperparameters
+    from harness.run.seeding import configure_torch, seed_everything
     from tests.contexts import StopAtTarget, TargetReached, make_context
 
     configure_torch(1)

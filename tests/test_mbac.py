@@ -14,10 +14,10 @@ from harness.algorithms.mbac import MBACAgent, glorot_init, mle_coefficient, ray
 from harness.algorithms.replay_buffer import ReplayBuffer, Transitions
 from harness.algorithms.sac import SACAgent
 from harness.envs.known_rewards import KNOWN_REWARDS, known_reward
-from harness.hyperparameters import MBACHyperparameters
-from harness.run_context import RunContext
-from harness.seeding import configure_torch, seed_everything
-from harness.tasks import make_env
+from harness.spec.hyperparameters import MBACHyperparameters
+from harness.run.context import RunContext
+from harness.run.seeding import configure_torch, seed_everything
+from harness.spec.tasks import make_env
 from tests.contexts import make_context
 
 configure_torch(1)

@@ -8,8 +8,8 @@ import time
 
 import pytest
 
-from harness.hyperparameters import MBACHyperparameters
-from harness.seeding import configure_torch, seed_everything
+from harness.spec.hyperparameters import MBACHyperparameters
+from harness.run.seeding import configure_torch, seed_everything
 from tests.contexts import StopAtTarget, TargetReached, make_context
 
 pytestmark = pytest.mark.slow

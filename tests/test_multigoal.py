@@ -9,7 +9,7 @@ import pytest
 
 from harness.algorithms.replay_buffer import ReplayBuffer
 from harness.envs.multigoal import GOALS, goal_coverage, goals_explored
-from harness.tasks import make_env
+from harness.spec.tasks import make_env
 
 
 def test_dynamics_reward_and_termination_by_hand() -> None:

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from harness.aggregate import aggregate_claim
-from harness.claims import ClaimError, load_claim, rules_at, parts_tested
-from harness.synthetic import write_synthetic_runs as fake_runs
-from harness.verdict import decide
+from harness.analysis.aggregate import aggregate_claim
+from harness.spec.claims import ClaimError, load_claim, rules_at, parts_tested
+from harness.run.synthetic import write_synthetic_runs as fake_runs
+from harness.analysis.verdict import decide
 from tests.conftest import write_claim
 
 POI = "probability_of_improvement.sac.sb3"

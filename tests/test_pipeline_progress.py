@@ -7,9 +7,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from harness.pipeline_progress import main, progress_line, running_for, seconds_left, write_plan
-from harness.results import MANIFEST_FILE
-from harness.workflow import FAILED_LOG_LINES, Pipeline, logged
+from harness.pipeline.progress import main, progress_line, running_for, seconds_left, write_plan
+from harness.spec.run_files import MANIFEST_FILE
+from harness.pipeline.workflow import FAILED_LOG_LINES, Pipeline, logged
 
 
 def _finish(folder: Path, wall_seconds: float, startup: float | None = None) -> None:

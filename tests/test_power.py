@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy import stats as scipy_stats
 
-from harness.power import project_rule, seeds_for_bound, welch_power, welch_seeds_needed
-from harness.verdict import interval_thresholds, parse_rule
+from harness.analysis.power import project_rule, seeds_for_bound, welch_power, welch_seeds_needed
+from harness.spec.rules import interval_thresholds, parse_rule
 
 
 def test_welch_seeds_for_a_one_sd_effect_is_the_textbook_seventeen() -> None:

@@ -1,4 +1,4 @@
-"""Amendments that cannot be forgotten (harness/preregistration.py): a rule, control or design changed since the
+"""Amendments that cannot be forgotten (harness/analysis/preregistration.py): a rule, control or design changed since the
 committed aggregate with no new amendment entry is flagged, on the case that prompted it (ant-skill-diversity's
 >= 10 m requirement, added to both rules after the first reduced run, at 8973871, with no amendment)."""
 
@@ -6,12 +6,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from harness.aggregate import STATS_FILE
-from harness.claims import load_claim
+from harness.analysis.aggregate import STATS_FILE
+from harness.spec.claims import load_claim
 from harness.cli import main
-from harness.preregistration import pre_registration, unamended_changes
-from harness.runspec import claim_dir
-from harness.stats_file import write_stats
+from harness.analysis.preregistration import pre_registration, unamended_changes
+from harness.spec.runs import claim_dir
+from harness.analysis.stats_file import write_stats
 from tests.stats_files import minimal_stats
 
 REPO = Path(__file__).parent.parent

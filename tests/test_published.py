@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from harness.aggregate_inputs import analysis_versions
+from harness.analysis.inputs_digest import analysis_versions
 from tests.conftest import REPO
 
 

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from scipy.stats import norm
 
-from harness.rank_interval import (
+from harness.statistics.rank_interval import (
     design_can_reach, hanley_mcneil_variance, probability_of_improvement_interval, score_interval,
     seeds_to_reach, smallest_exact_p,
 )
-from harness.stats import improvement_probability
+from harness.statistics.intervals import improvement_probability
 
 
 @pytest.mark.parametrize("theta", [0.1, 0.5, 0.77, 0.95])

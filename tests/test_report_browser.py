@@ -8,12 +8,11 @@ from pathlib import Path
 
 import pytest
 
-from harness.aggregate import aggregate_claim
-from harness.claims import load_claim
+from harness.spec.claims import load_claim
 from harness.report.figures import read_figure_index
 from harness.report.render import render_report
-from tests.conftest import REPO, write_claim
-from harness.synthetic import write_synthetic_runs as fake_runs
+from tests.conftest import REPO, aggregate_and_draw, write_claim
+from harness.run.synthetic import write_synthetic_runs as fake_runs
 
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
@@ -33,7 +32,7 @@ def test_report_loads_in_chromium(tmp_path: Path, claim_data: dict) -> None:
     for claim_id, title in (("tiny", "<script>window.injected = 1</script> tiny"), ("second", "Second claim")):
         claims.append(load_claim(write_claim(tmp_path / "claims", {**claim_data, "id": claim_id, "title": title})))
         fake_runs(claims[-1], "reduced", tmp_path / "results", lambda c, s: (900 if c == "sac" else 100) + 10 * s)
-        aggregate_claim(claims[-1], "reduced", tmp_path / "results")
+        aggregate_and_draw(claims[-1], "reduced", tmp_path / "results")
     html, _ = render_report(claims, "reduced", tmp_path / "results", tmp_path / "report")
 
     with playwright.sync_playwright() as p:

@@ -12,7 +12,7 @@ import matplotlib.text
 import pytest
 from pypdf import PdfReader
 
-from harness.claims import load_claim
+from harness.spec.claims import load_claim
 from harness.report.figures.common import DPI, MIN_FONT_PT, PRINT_HEIGHT_IN, PRINT_WIDTH_IN, fit_to_print
 from harness.report.render import render_report
 from tests.conftest import REPO

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from harness.report.numbers import interval, number, separating_decimals
-from harness.stats import Interval
+from harness.statistics.intervals import Interval
 
 
 @pytest.mark.parametrize("value, text", [

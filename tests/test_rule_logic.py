@@ -11,11 +11,11 @@ from pathlib import Path
 import pytest
 
 from harness.cli import main
-from harness.rule_logic import (
+from harness.spec.rule_logic import (
     Atom, can_fail, can_hold, can_hold_together, conjunctions, every_branch_tests, nominal_false_verdict_rate,
     satisfiable,
 )
-from harness.verdict import RuleError, parse_rule
+from harness.spec.rules import RuleError, parse_rule
 from tests.conftest import TINY_CLAIM, write_claim
 
 

@@ -12,11 +12,11 @@ from pathlib import Path
 
 import pytest
 
-from harness.checkpoint import load_checkpoint
-from harness.claims import load_claim
-from harness.results import read_run
-from harness.runner import CHECKPOINT_FILE, RunError, run_one
-from harness.runspec import RunSpec, partial_dir, run_dir
+from harness.run.checkpoint import load_checkpoint
+from harness.spec.claims import load_claim
+from harness.spec.run_files import read_run
+from harness.run.runner import CHECKPOINT_FILE, RunError, run_one
+from harness.spec.runs import RunSpec, partial_dir, run_dir
 from tests.conftest import write_claim
 
 RUN_FILES = ("curve.csv", "summary.json", "diagnostics.csv")
@@ -163,7 +163,7 @@ def test_a_study_run_records_its_start_up_as_a_training_run_does(tmp_path: Path)
     # must predict; the manifest records it as a training run's does.
     claim = load_claim(Path(__file__).parent.parent / "claims" / "lsp-tabular-lemma.yaml")
     spec = RunSpec(claim.id, "mc-q-learning", "tabular-time-indexed", 0, "smoke")
-    from harness.progress import seconds_since_process_start
+    from harness.run.progress import seconds_since_process_start
 
     manifest = read_run(run_one(claim, spec, tmp_path, show_progress=False)).manifest
     age = seconds_since_process_start()  # this test process's age now: the run started up inside it

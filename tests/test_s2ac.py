@@ -11,7 +11,7 @@ import torch
 from harness.algorithms.replay_buffer import ReplayBuffer, Transitions
 from harness.algorithms.s2ac import S2ACAgent
 from harness.algorithms.tanh_gaussian import tanh_log_det_jacobian
-from harness.hyperparameters import S2ACHyperparameters
+from harness.spec.hyperparameters import S2ACHyperparameters
 
 SMALL = dict(critic_hidden_sizes=(16, 16), q0_hidden_sizes=(16, 16), amortized_hidden_sizes=(16, 16),
              n_particles=5, svgd_steps=2, batch_size=8)

@@ -13,7 +13,7 @@ from harness.algorithms.replay_buffer import ReplayBuffer
 from harness.algorithms.s2ac_critic_gradient import min_and_action_gradient
 from harness.algorithms.sac import SACAgent
 from harness.algorithms.tanh_gaussian import TanhGaussianActor, gaussian_log_prob, tanh_log_det_jacobian
-from harness.hyperparameters import SACHyperparameters
+from harness.spec.hyperparameters import SACHyperparameters
 
 
 def test_gaussian_log_prob_from_standardized_noise_matches_torch_distributions() -> None:

@@ -1,4 +1,4 @@
-"""Seeds in stages (harness/sequential.py, harness/looks.py): the spending functions, the error across looks by
+"""Seeds in stages (harness/statistics/sequential.py, harness/analysis/looks.py): the spending functions, the error across looks by
 simulation, and the whole design run through Snakemake, where the second stage is scheduled only for the claim
 its first look left undecided."""
 
@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from harness.design_rates import Design, Shape, design_rate
-from harness.sequential import look_confidences, spent
+from harness.analysis.design_rates import Design, Shape, design_rate
+from harness.statistics.sequential import look_confidences, spent
 from tests.conftest import REPO
 from tests.projects import make_project, run_snakemake
 

@@ -1,6 +1,6 @@
 """Each shipped claim's verdict rules at their reduced and paper designs: a budget not declared descriptive must
 decide by both rules (design false-verdict rate within 5% by two Monte Carlo errors, and able to fire), as
-`harness validate` requires; the rates themselves are harness/design_rates.py's (tests/test_design_rates.py checks
+`harness validate` requires; the rates themselves are harness/analysis/design_rates.py's (tests/test_design_rates.py checks
 that machinery against exact answers)."""
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from harness.claims import load_claims
-from harness.design_rates import RULE_NAMES, claim_design_rates
+from harness.spec.claims import load_claims
+from harness.analysis.claim_design import RULE_NAMES, claim_design_rates
 
 CLAIMS = load_claims(Path(__file__).parent.parent / "claims")
 CASES = [(cid, budget) for cid in CLAIMS for budget in ("reduced", "paper")]

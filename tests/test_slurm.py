@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from harness.claims import load_claim
-from harness.runspec import expand_runs
+from harness.spec.claims import load_claim
+from harness.spec.runs import expand_runs
 from tests.conftest import REPO
 from tests.projects import make_project, run_snakemake
 

@@ -9,9 +9,9 @@ import subprocess
 import time
 from pathlib import Path
 
-from harness.claims import load_claim
-from harness.runner import CHECKPOINT_FILE, run_one
-from harness.runspec import RunSpec, partial_dir, run_dir
+from harness.spec.claims import load_claim
+from harness.run.runner import CHECKPOINT_FILE, run_one
+from harness.spec.runs import RunSpec, partial_dir, run_dir
 from tests.projects import make_project, project_env, run_snakemake, snakemake_command
 
 SPEC = RunSpec("tiny", "sac", "InvertedPendulum-v5", 0, "reduced")

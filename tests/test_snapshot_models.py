@@ -12,14 +12,14 @@ import pytest
 import torch
 
 from harness.algorithms.sac import SACAgent
-from harness.claims import ClaimError, load_claim
+from harness.spec.claims import ClaimError, load_claim
 from harness.experiments.snapshot_models import SoftValue, snapshot_paths
-from harness.hyperparameters import SACHyperparameters
-from harness.results import read_run
-from harness.run_context import REPLAY_FILE
-from harness.runner import RunError, run_one
-from harness.runspec import RunSpec, config_hash, resolved_config, run_dir
-from harness.workflow import Pipeline
+from harness.spec.hyperparameters import SACHyperparameters
+from harness.spec.run_files import read_run
+from harness.run.context import REPLAY_FILE
+from harness.run.runner import RunError, run_one
+from harness.spec.runs import RunSpec, config_hash, resolved_config, run_dir
+from harness.pipeline.workflow import Pipeline
 from tests.conftest import TINY_CLAIM, write_claim
 
 FIT = {"max_epochs": 2, "eval_samples": 5, "hidden_sizes": [16, 16]}

@@ -1,13 +1,13 @@
-"""Every statistic declares its range (harness/statistic_ranges.py): each scalar a task or algorithm reports is
+"""Every statistic declares its range (harness/spec/statistic_ranges.py): each scalar a task or algorithm reports is
 bounded or declared unbounded, and the families map the range on as stated."""
 
 from __future__ import annotations
 
 import math
 
-import harness.tasks as tasks
-from harness.algorithms import ALGORITHMS
-from harness.statistic_ranges import SCALAR_RANGES, UNBOUNDED_SCALARS, UNIT, statistic_range
+import harness.spec.tasks as tasks
+from harness.spec.algorithms import ALGORITHMS
+from harness.spec.statistic_ranges import SCALAR_RANGES, UNBOUNDED_SCALARS, UNIT, statistic_range
 
 
 def _reported_scalars() -> set[str]:
@@ -23,7 +23,7 @@ def _reported_scalars() -> set[str]:
 
 def test_every_reported_scalar_declares_its_range() -> None:
     undeclared = sorted(_reported_scalars() - set(SCALAR_RANGES) - UNBOUNDED_SCALARS)
-    assert undeclared == [], f"declare these scalars' ranges in harness/statistic_ranges.py: {undeclared}"
+    assert undeclared == [], f"declare these scalars' ranges in harness/spec/statistic_ranges.py: {undeclared}"
     assert not set(SCALAR_RANGES) & UNBOUNDED_SCALARS
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.stats import (
+from harness.statistics.intervals import (
     aggregate_intervals, improvement_probability, iqm_curve, iqm_difference, normalize, performance_profile,
     scalar_interval,
 )
@@ -103,7 +103,7 @@ def test_scalar_interval_of_per_run_values() -> None:
 def test_fast_estimators_equal_rliables() -> None:
     from rliable import metrics
 
-    from harness.stats import improvement_probability, interquartile_mean
+    from harness.statistics.intervals import improvement_probability, interquartile_mean
 
     rng = np.random.default_rng(3)
     for runs_x, runs_y, tasks in [(5, 5, 1), (10, 7, 5), (3, 4, 2)]:

@@ -8,14 +8,15 @@ from pathlib import Path
 
 import pytest
 
-from harness.aggregate import aggregate_claim, collect_runs, compute_stats
-from harness.claims import Claim, load_claim
+from harness.analysis.aggregate import aggregate_claim, compute_stats
+from harness.analysis.collect import collect_runs
+from harness.spec.claims import Claim, load_claim
 from harness.cli import main
-from harness.stats import Interval
-from harness.stats_file import (STATS_SCHEMA_VERSION, StaleStatsFile, StatsFile, StatsFileError, dumps_stats,
+from harness.statistics.intervals import Interval
+from harness.analysis.stats_file import (STATS_SCHEMA_VERSION, StaleStatsFile, StatsFile, StatsFileError, dumps_stats,
                                 read_stats, write_stats)
-from harness.status import claim_status
-from harness.synthetic import write_synthetic_runs
+from harness.pipeline.status import claim_status
+from harness.run.synthetic import write_synthetic_runs
 from tests.stats_files import minimal_stats
 
 BUDGET = "smoke"

@@ -6,14 +6,14 @@ import json
 import shutil
 from pathlib import Path
 
-from harness.aggregate import aggregate_claim
-from harness.claims import load_claim
+from harness.analysis.aggregate import aggregate_claim
+from harness.spec.claims import load_claim
 from harness.cli import main
-from harness.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_FILE
-from harness.results import table_csv, write_checksums
-from harness.runspec import expand_runs, run_dir
-from harness.status import claim_status, status_table
-from harness.synthetic import write_synthetic_runs
+from harness.run.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_FILE
+from harness.spec.run_files import table_csv, write_checksums
+from harness.spec.runs import expand_runs, run_dir
+from harness.pipeline.status import claim_status, status_table
+from harness.run.synthetic import write_synthetic_runs
 from tests.conftest import write_claim
 
 
@@ -64,7 +64,7 @@ def test_status_follows_runs_and_aggregate(tmp_path: Path, claim_data: dict) -> 
     changed = load_claim(write_claim(folder, claim_data))
     stale = claim_status(changed, "reduced", results)
     assert sum("out of date (config changed)" in m for m in stale.missing) == claim.budget("reduced").seeds - 2
-    # Changed after the aggregate with no amendment entry: flagged as such (harness/preregistration.py)...
+    # Changed after the aggregate with no amendment entry: flagged as such (harness/analysis/preregistration.py)...
     assert stale.aggregate == "changed without an amendment: verdict.supported_if"
     # ...and with one, merely out of date.
     claim_data["amendments"] = [{"date": "2026-12-18", "what": "supported_if at 0.35", "why": "a test"}]

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.stats import t_interval
+from harness.statistics.intervals import t_interval
 
 REPLICATIONS = 3000
 SEEDS = (3, 5, 10)

@@ -11,19 +11,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.claims import load_claim
+from harness.spec.claims import load_claim
 from harness.experiments.tabular_lemma import (
     TABLE, UNDETERMINED, TabularMDP, exact_success, make_mdp, make_random_mdp, make_time_indexed_mdp,
     monte_carlo_q_learning, optimal_policy, path_from, pessimistic_init, reachable_states, run_study, study_mdp,
     union_bound, visit_statistics,
 )
-from harness.hyperparameters import TabularLemmaHyperparameters
+from harness.spec.hyperparameters import TabularLemmaHyperparameters
 from harness.report.figures import FIGURES_BY_KIND, draw_claim_figures
-from harness.results import dumps_json
-from harness.run_context import StudyContext
-from harness.stats import Interval
-from harness.tasks import TABULAR_LEMMA_SCALARS, TABULAR_LEMMA_TABLES, task_info
-from harness.verdict import decide, evaluate_controls
+from harness.spec.run_files import dumps_json
+from harness.run.context import StudyContext
+from harness.statistics.intervals import Interval
+from harness.spec.tasks import TABULAR_LEMMA_SCALARS, TABULAR_LEMMA_TABLES, task_info
+from harness.analysis.verdict import decide, evaluate_controls
 from tests.conftest import REPO
 from tests.stats_files import minimal_stats
 

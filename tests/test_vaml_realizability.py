@@ -12,18 +12,18 @@ import pytest
 import torch
 
 from harness.algorithms.dynamics_model import FIXED_BOUNDS, HALF_SQUARE, score_model
-from harness.claims import load_claim
+from harness.spec.claims import load_claim
 from harness.envs.artificial import (
     ACT_DIM, HORIZON, OBS_DIM, collect, make_artificial_environment, rollout,
 )
 from harness.experiments.vaml_realizability import make_model, run_study, width_of
-from harness.hyperparameters import VAMLRealizabilityHyperparameters
+from harness.spec.hyperparameters import VAMLRealizabilityHyperparameters
 from harness.report.figures import FIGURES_BY_KIND, draw_claim_figures
-from harness.results import dumps_json
-from harness.run_context import StudyContext
-from harness.stats import Interval
-from harness.tasks import VAML_REALIZABILITY_SCALARS, VAML_WIDTHS, task_info
-from harness.verdict import decide, evaluate_controls
+from harness.spec.run_files import dumps_json
+from harness.run.context import StudyContext
+from harness.statistics.intervals import Interval
+from harness.spec.tasks import VAML_REALIZABILITY_SCALARS, VAML_WIDTHS, task_info
+from harness.analysis.verdict import decide, evaluate_controls
 from tests.conftest import REPO
 from tests.stats_files import minimal_stats
 

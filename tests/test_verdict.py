@@ -6,10 +6,9 @@ import math
 
 import pytest
 
-from harness.verdict import (
-    SMOKE_TEXT, BoolOp, Comparison, RuleError, check_rule, decide, evaluate_rule, parse_rule, rule_statistics,
-    statistic_vocabulary,
-)
+from harness.spec.rules import BoolOp, Comparison, RuleError, check_rule, evaluate_rule, parse_rule, rule_statistics
+from harness.spec.statistic_families import statistic_vocabulary
+from harness.analysis.verdict import SMOKE_TEXT, decide
 
 
 def test_a_comparison_parses_to_its_parts() -> None:

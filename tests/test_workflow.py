@@ -15,9 +15,9 @@ from types import SimpleNamespace
 import pytest
 import yaml
 
-from harness.claims import load_claim
-from harness.synthetic import write_synthetic_runs
-from harness.workflow import Pipeline, WorkflowError
+from harness.spec.claims import load_claim
+from harness.run.synthetic import write_synthetic_runs
+from harness.pipeline.workflow import Pipeline, WorkflowError
 from tests.conftest import REPO, write_claim
 from tests.projects import make_project, project_env, run_snakemake
 
@@ -126,16 +126,17 @@ def test_dag_at_the_paper_budget_builds() -> None:
 
 
 def test_one_claim_selected_reads_the_others_stats_as_they_stand(tmp_path: Path) -> None:
-    # The repository's committed reduced results: selecting one claim plans its own aggregate and the report,
-    # and reads every other claim's stats.json without planning anything for it.
+    # The repository's committed reduced results: selecting one claim plans its own aggregate, its figures and the
+    # report, and reads every other claim's stats.json and figures without planning anything for them.
     # --forceall: everything that has a rule is planned whatever the file times, so only the other claims having
     # no rule (their stats.json are plain inputs) keeps them out.
     # --quiet host: the profile's quiet rules would hide the planned jobs' wildcards read here.
     done = _snakemake("-n", "--forceall", "--quiet", "host", "--config", "claims=lsp-tabular-lemma", "budget=reduced")
     assert done.returncode == 0, done.stdout + done.stderr
     planned = re.findall(r"^rule (\w+):\n(?:.*\n)*?    wildcards: (.*)$", done.stdout, flags=re.M)
-    assert {rule for rule, _ in planned} == {"run", "aggregate"}, done.stdout
-    assert all("claim=lsp-tabular-lemma" in wildcards for rule, wildcards in planned if rule in ("run", "aggregate"))
+    assert {rule for rule, _ in planned} == {"run", "aggregate", "figures"}, done.stdout
+    assert all("claim=lsp-tabular-lemma" in wildcards for rule, wildcards in planned
+               if rule in ("run", "aggregate", "figures"))
 
 
 def test_committed_fits_are_not_rerun_when_their_data_runs_look_newer(tmp_path: Path) -> None:
@@ -167,7 +168,7 @@ def test_conda_environment_lists_the_package_dependencies() -> None:
 
 
 def test_the_dag_and_the_report_never_import_torch() -> None:
-    code = ("import sys, harness.workflow, harness.aggregate, harness.report.render, harness.cli; "
+    code = ("import sys, harness.pipeline.workflow, harness.analysis.aggregate, harness.report.render, harness.cli; "
             "print('torch' in sys.modules)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "False"

@@ -26,10 +26,10 @@ from harness.algorithms.off_policy import Behaviour, train_off_policy
 from harness.algorithms.realnvp import ConditionalRealNVP
 from harness.algorithms.sac import SACAgent
 from harness.algorithms.tanh_gaussian import gaussian_log_prob, tanh_log_det_jacobian
-from harness.hyperparameters import LSPHyperparameters, StackedLSPHyperparameters
-from harness.results import RunRecord
-from harness.run_context import FINAL_STATE_FILE, RunContext, RunSettings
-from harness.seeding import derive_seed
+from harness.spec.hyperparameters import LSPHyperparameters, StackedLSPHyperparameters
+from harness.spec.run_files import RunRecord
+from harness.run.context import FINAL_STATE_FILE, RunContext, RunSettings
+from harness.run.seeding import derive_seed
 
 
 class LatentSpaceActor(PolicyNetwork):

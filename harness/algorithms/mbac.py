@@ -3,7 +3,7 @@ clipped soft value over fresh one-step model samples, with the model refit every
 
 Read top to bottom: the reg-VAML schedule, the agent (SAC plus a dynamics model; only the critic target and the
 refit are new), then `train`. SAC's math (actor, twin critics, Polyak, temperature) is SACAgent's, unchanged.
-Hyperparameters and sources: harness/hyperparameters.py::MBACHyperparameters. Model losses and the
+Hyperparameters and sources: harness/spec/hyperparameters/mbac.py::MBACHyperparameters. Model losses and the
 early-stopped fit: harness/algorithms/dynamics_model.py.
 """
 
@@ -16,7 +16,7 @@ from typing import Any, Iterable, Iterator, cast
 import torch
 from torch import nn
 
-from harness.algorithms import MODEL_FITS_TABLE
+from harness.spec.algorithms import MODEL_FITS_TABLE
 from harness.algorithms.dynamics_model import (
     FitConfig, GaussianDynamicsModel, ModelTransitions, fit_model, score_model,
 )
@@ -26,9 +26,9 @@ from harness.algorithms.tanh_gaussian import TanhGaussianActor
 from harness.algorithms.replay_buffer import ReplayBuffer, Transitions
 from harness.algorithms.sac import SACAgent
 from harness.envs.known_rewards import KnownReward, known_reward
-from harness.hyperparameters import MBACHyperparameters
-from harness.run_context import RunContext
-from harness.seeding import derive_seed
+from harness.spec.hyperparameters import MBACHyperparameters
+from harness.run.context import RunContext
+from harness.run.seeding import derive_seed
 
 
 def mle_coefficient(hp: MBACHyperparameters, step: int, total_steps: int) -> float:

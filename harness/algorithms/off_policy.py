@@ -10,9 +10,9 @@ import numpy as np
 
 from harness.algorithms.replay_buffer import ReplayBuffer
 from harness.algorithms.update_diagnostics import TrainingDiagnostics
-from harness.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_TABLE
-from harness.run_context import RunContext, env_rng_state, restore_env_rng
-from harness.seeding import derive_seed
+from harness.run.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_TABLE
+from harness.run.context import RunContext, env_rng_state, restore_env_rng
+from harness.run.seeding import derive_seed
 
 
 StepHook = Callable[[Any, int, ReplayBuffer], None]

@@ -5,7 +5,7 @@ resampling), L SVGD steps towards exp(Q(s, .)) with the log-density tracked in c
 (harness/algorithms/svgd.py), then a = tanh(u_L) with the tanh correction. The critic target uses the sampler's
 entropy estimate; the actor loss differentiates through the unrolled steps (second derivatives of Q). The
 amortized variant also trains f(s, xi) along the Stein direction and acts with it in evaluation.
-Hyperparameters and their sources: harness/hyperparameters.py::S2ACHyperparameters. Everything is vectorized
+Hyperparameters and their sources: harness/spec/hyperparameters/s2ac.py::S2ACHyperparameters. Everything is vectorized
 over (batch, particles): no Python loop over states or particles.
 """
 
@@ -28,8 +28,8 @@ from harness.algorithms.s2ac_critic_gradient import min_and_action_gradient
 from harness.algorithms.temperature import Temperature, make_adam
 from harness.algorithms.svgd import rbf_kernel, svgd_unroll
 from harness.algorithms.tanh_gaussian import gaussian_log_prob, tanh_log_det_jacobian
-from harness.hyperparameters import S2ACHyperparameters
-from harness.run_context import RunContext
+from harness.spec.hyperparameters import S2ACHyperparameters
+from harness.run.context import RunContext
 
 
 @dataclass
@@ -202,7 +202,7 @@ class S2ACAgent:
 
     # -- one update ---------------------------------------------------------------------------------------
     def update(self, batch: Transitions) -> dict[str, torch.Tensor]:
-        """One gradient step of critic, sampler and temperature; returns the diagnostics (harness/diagnostics.py):
+        """One gradient step of critic, sampler and temperature; returns the diagnostics (harness/run/diagnostics.py):
         the entropy is -mean log pi over the particles, the estimate the temperature reads."""
         hp = self.hp
         alpha = self.alpha()

@@ -1,7 +1,7 @@
 """Soft Actor-Critic (Haarnoja et al. 2018b, arXiv:1812.05905): twin clipped critics, automatic temperature.
 
 Read top to bottom: the agent (networks, one update), then `train`, the whole loop. Hyperparameters and their
-sources: harness/hyperparameters.py::SACHyperparameters. Speed without changing the math: twin critics as one
+sources: harness/spec/hyperparameters/sac.py::SACHyperparameters. Speed without changing the math: twin critics as one
 batched ensemble, fused Adam, foreach Polyak, a preallocated replay buffer, inference-mode acting, and no
 critic-weight gradients in the actor loss.
 """
@@ -20,8 +20,8 @@ from harness.algorithms.off_policy import train_off_policy
 from harness.algorithms.replay_buffer import Transitions
 from harness.algorithms.tanh_gaussian import TanhGaussianActor
 from harness.algorithms.temperature import Temperature, make_adam
-from harness.hyperparameters import SACHyperparameters
-from harness.run_context import RunContext
+from harness.spec.hyperparameters import SACHyperparameters
+from harness.run.context import RunContext
 
 
 class SACAgent:
@@ -67,7 +67,7 @@ class SACAgent:
         return batch
 
     def update(self, batch: Transitions) -> dict[str, torch.Tensor]:
-        """One gradient step of critic, actor and temperature; returns the diagnostics (harness/diagnostics.py)."""
+        """One gradient step of critic, actor and temperature; returns the diagnostics (harness/run/diagnostics.py)."""
         hp = self.hp
         alpha = self.alpha()
 

@@ -12,10 +12,10 @@ from typing import TYPE_CHECKING, Any, TypedDict
 import numpy as np
 
 from harness.algorithms.layers import ACTIVATION_MODULES
-from harness.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_TABLE, VALUES as DIAGNOSTICS_VALUES
-from harness.hyperparameters import SB3SACHyperparameters
-from harness.run_context import RunContext
-from harness.seeding import derive_seed
+from harness.run.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_TABLE, VALUES as DIAGNOSTICS_VALUES
+from harness.spec.hyperparameters import SB3SACHyperparameters
+from harness.run.context import RunContext
+from harness.run.seeding import derive_seed
 
 if TYPE_CHECKING:  # imported when a run trains, not with the registry
     from stable_baselines3 import SAC

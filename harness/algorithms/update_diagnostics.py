@@ -1,4 +1,4 @@
-"""The running means behind diagnostics.csv (harness/diagnostics.py): an agent's `update` returns its values as
+"""The running means behind diagnostics.csv (harness/run/diagnostics.py): an agent's `update` returns its values as
 0-d tensors; they are summed as tensors and read out only at an evaluation, so an update pays no device sync.
 Nothing here draws a random number or changes a computation the training makes, so a run's curve is what it was
 without them."""
@@ -9,7 +9,7 @@ from typing import Any, Mapping
 
 import torch
 
-from harness.diagnostics import VALUES
+from harness.run.diagnostics import VALUES
 
 
 class TrainingDiagnostics:

@@ -21,8 +21,8 @@ from torch.utils.flop_counter import FlopCounterMode
 from harness.algorithms.replay_buffer import ReplayBuffer
 from harness.algorithms.s2ac import S2ACAgent
 from harness.algorithms.sac import SACAgent
-from harness.hyperparameters import S2ACHyperparameters, SACHyperparameters, SB3SACHyperparameters
-from harness.tasks import make_env
+from harness.spec.hyperparameters import S2ACHyperparameters, SACHyperparameters, SB3SACHyperparameters
+from harness.spec.tasks import make_env
 
 BENCH_TASK = "Hopper-v5"
 
@@ -238,8 +238,8 @@ def update_costs(repeats: int, seed: int, compile_networks: bool = False) -> dic
     """Milliseconds per update of SAC and of S2AC (the s2ac-vs-sac-mujoco claim's conditions, Hopper sizes), the
     floor of a SAC update (its network passes, forward and backward, each timed on its own), and each update's
     arithmetic: its matmul GFLOP and this machine's matmul speed, which bound any implementation from below."""
-    from harness.claims import load_claim
-    from harness.tasks import TaskInfo, task_info
+    from harness.spec.claims import load_claim
+    from harness.spec.tasks import TaskInfo, task_info
 
     info = task_info(BENCH_TASK)
     assert isinstance(info, TaskInfo)  # an rl task

@@ -13,7 +13,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any, Callable
 
-from harness.results import dumps_json, write_text_atomic
+from harness.spec.run_files import dumps_json, write_text_atomic
 
 PRECISIONS = ("highest", "medium")
 TARGET = 950.0
@@ -27,9 +27,9 @@ def train_one(precision: str, seed: int, steps: int, threads: int = 1) -> dict[s
     import time
 
     from harness.algorithms.sac import train
-    from harness.hyperparameters import SACHyperparameters
-    from harness.run_context import RunContext, RunSettings
-    from harness.seeding import configure_torch, seed_everything
+    from harness.spec.hyperparameters import SACHyperparameters
+    from harness.run.context import RunContext, RunSettings
+    from harness.run.seeding import configure_torch, seed_everything
 
     configure_torch(threads, "cpu", precision)
     seed_everything(seed)

@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-from harness.results import dumps_json, write_text_atomic
+from harness.spec.run_files import dumps_json, write_text_atomic
 
 LOOP_NAMES = ("harness-sac", "sb3-sac", "cleanrl-style-sac")  # harness/bench/loops.py::LOOPS
 BENCH_FILE = "bench.json"

@@ -8,7 +8,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from harness.seeding import MATMUL_PRECISIONS
+from harness.run.seeding import MATMUL_PRECISIONS
 
 AGGREGATE_CLAIM = "claims/s2ac-vs-sac-mujoco.yaml"  # the largest claim: 5 tasks x 4 conditions, up to 2000 evaluations
 AGGREGATE_REPS = 2000
@@ -16,9 +16,9 @@ AGGREGATE_REPS = 2000
 
 def measure_aggregation() -> dict[str, object]:
     """Aggregate synthetic runs with the largest claim's real shape at its paper budget, 2000 replications."""
-    from harness.aggregate import aggregate_claim
-    from harness.claims import parse_yaml, validate_claim_data
-    from harness.synthetic import write_synthetic_runs
+    from harness.analysis.aggregate import aggregate_claim
+    from harness.spec.claims import parse_yaml, validate_claim_data
+    from harness.run.synthetic import write_synthetic_runs
 
     data = parse_yaml(Path(AGGREGATE_CLAIM).read_text())
     data["budgets"]["paper"]["bootstrap_reps"] = AGGREGATE_REPS

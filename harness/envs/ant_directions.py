@@ -14,10 +14,10 @@ from typing import Any, Callable, cast
 import gymnasium as gym
 import numpy as np
 
-from harness.circular_stats import heading_statistics
-from harness.results import table_csv
-from harness.seeding import derive_seed
-from harness.tasks import HEADING_MODES, HEADING_STATISTICS
+from harness.statistics.circular import heading_statistics
+from harness.spec.run_files import table_csv
+from harness.run.seeding import derive_seed
+from harness.spec.tasks import HEADING_MODES, HEADING_STATISTICS
 
 ANT_ANY_DIRECTION_KWARGS = {
     "forward_reward_weight": 0.0, "healthy_reward": 0.05, "ctrl_cost_weight": 0.005, "contact_cost_weight": 5e-4,

@@ -15,7 +15,7 @@ import torch
 from torch import nn
 
 from harness.algorithms.dynamics_model import GaussianDynamicsModel, ModelTransitions
-from harness.seeding import derive_seed
+from harness.run.seeding import derive_seed
 
 OBS_DIM = 11  # Hopper-v3's observation size (App. C)
 ACT_DIM = 3  # Hopper-v3's action size (App. C)

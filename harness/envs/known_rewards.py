@@ -2,7 +2,7 @@
 assumes known (Sec. 4.1), so the critic target can score model-sampled next states.
 
 Each function reproduces gymnasium's v5 `step` exactly (gymnasium/envs/mujoco/<task>_v5.py); the actions are
-the agent's, in [-1, 1] (harness/tasks.py::make_env rescales them), and `action_scale` maps them back.
+the agent's, in [-1, 1] (harness/spec/tasks.py::make_env rescales them), and `action_scale` maps them back.
 """
 
 from __future__ import annotations

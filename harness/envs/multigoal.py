@@ -15,7 +15,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from harness.results import table_csv
+from harness.spec.run_files import table_csv
 
 GOALS = {
     "symmetric": np.array([(5.0, 0.0), (-5.0, 0.0), (0.0, 5.0), (0.0, -5.0)]),

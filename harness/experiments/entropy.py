@@ -22,19 +22,19 @@ import torch
 
 from harness.algorithms.svgd import rbf_kernel, stein_direction, stein_divergence, stein_jacobian
 from harness.algorithms.tanh_gaussian import gaussian_log_prob
-from harness.hyperparameters import (
+from harness.spec.hyperparameters import (
     DLDHyperparameters, HMCHyperparameters, SamplerHyperparameters, SGLDHyperparameters, SVGDSamplerHyperparameters,
 )
-from harness.run_context import StudyContext
-from harness.seeding import derive_seed
-from harness.tasks import TASKS
+from harness.run.context import StudyContext
+from harness.run.seeding import derive_seed
+from harness.spec.tasks import TASKS
 
 TABLE = "entropy"
 COLUMNS = ("setting", "estimator", "estimate", "truth", "error", "headline")
 TRACE_TABLE = "entropy_steps"
 TRACE_COLUMNS = ("setting", "step", "estimate", "truth", "movement")
 TRACE_STEPS = 300
-"""Studies whose task declares the `entropy_steps` table (harness/tasks.py) continue each trajectory to this many
+"""Studies whose task declares the `entropy_steps` table (harness/spec/tasks.py) continue each trajectory to this many
 steps, recording the headline estimate and how far the particles moved at every step: an estimate that keeps
 changing after the particles have stopped is not tracking their distribution."""
 StepHook = Callable[[dict[str, torch.Tensor], torch.Tensor, torch.Tensor], None]

@@ -19,9 +19,9 @@ from harness.algorithms.dynamics_model import (
     FitConfig, GaussianDynamicsModel, ModelTransitions, fit_model, score_model, split,
 )
 from harness.algorithms.sac import SACAgent
-from harness.hyperparameters import SACHyperparameters, SnapshotFitHyperparameters
-from harness.run_context import REPLAY_FILE, StudyContext
-from harness.seeding import derive_seed
+from harness.spec.hyperparameters import SACHyperparameters, SnapshotFitHyperparameters
+from harness.run.context import REPLAY_FILE, StudyContext
+from harness.run.seeding import derive_seed
 
 TABLE = "snapshot_fit"
 COLUMNS = ("step", "value_aware_error", "nll", "mean_std", "epochs", "converged")

@@ -23,10 +23,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from harness.hyperparameters import TabularLemmaHyperparameters
-from harness.run_context import StudyContext
-from harness.seeding import derive_seed
-from harness.tasks import TABULAR_LEMMA_TABLES
+from harness.spec.hyperparameters import TabularLemmaHyperparameters
+from harness.run.context import StudyContext
+from harness.run.seeding import derive_seed
+from harness.spec.tasks import TABULAR_LEMMA_TABLES
 
 TASKS = ("tabular-random-mdp", "tabular-time-indexed")
 TABLE = TABULAR_LEMMA_TABLES[0].name

@@ -21,9 +21,9 @@ from harness.algorithms.dynamics_model import (
     FitConfig, GaussianDynamicsModel, ModelScores, ModelTransitions, fit_model, score_model, split,
 )
 from harness.envs.artificial import ACT_DIM, OBS_DIM, collect, make_artificial_environment, true_hidden_sizes
-from harness.hyperparameters import VAMLRealizabilityHyperparameters
-from harness.run_context import StudyContext
-from harness.seeding import derive_seed
+from harness.spec.hyperparameters import VAMLRealizabilityHyperparameters
+from harness.run.context import StudyContext
+from harness.run.seeding import derive_seed
 
 TASK_PREFIX = "vaml-artificial-h"
 MODELS = ("realizable", "unrealizable")

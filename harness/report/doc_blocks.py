@@ -17,12 +17,12 @@ import re
 from pathlib import Path
 from typing import Any, Callable
 
-from harness.aggregate import PROVENANCE_FILE, STATS_FILE
+from harness.analysis.aggregate import PROVENANCE_FILE, STATS_FILE
 from harness.bench.run import BENCH_FILE
-from harness.claims import claim_paths, load_claim
+from harness.spec.claims import claim_paths, load_claim
 from harness.report import glance
-from harness.runspec import claim_dir
-from harness.stats_file import read_stats
+from harness.spec.runs import claim_dir
+from harness.analysis.stats_file import read_stats
 
 BLOCK = re.compile(r"<!-- BEGIN GENERATED (?P<kind>[A-Z]+)(?P<args>(?: [a-z0-9-]+)*) \(harness docs\) -->\n"
                    r"(?P<body>.*?)<!-- END GENERATED (?P=kind) -->", re.S)

@@ -9,10 +9,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from harness.claims import Claim
+from harness.spec.claims import Claim
 from harness.report.numbers import number
 from harness.report.summary import budget_summary, measured_lines, settled_by, verdict_reason
-from harness.stats_file import StatsFile
+from harness.analysis.stats_file import StatsFile
 
 
 @dataclass(frozen=True)

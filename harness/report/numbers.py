@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from harness.stats import Interval
+from harness.statistics.intervals import Interval
 
 SIGNIFICANT = 3
 """Digits of a number shown without an interval (or with one of zero width)."""

@@ -13,16 +13,17 @@ from typing import Any
 
 from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescape
 
-from harness.aggregate import FIGURES_DIR, PROVENANCE_FILE, STATS_FILE
-from harness.claims import Claim
-from harness.report.figures import read_figure_index
+from harness.analysis.aggregate import PROVENANCE_FILE, STATS_FILE
+from harness.spec.claims import Claim
+from harness.report.figure_stage import FIGURES_DIR
+from harness.report.figures import INDEX_FILE, read_figure_index
 from harness.report.numbers import interval, number
 from harness.report.summary import (budget_summary, found_text, measured_lines, rule_thresholds, settled_by,
                                     statistic_interval)
-from harness.results import RunOutputError
-from harness.runspec import claim_dir
-from harness.stats_file import StatsFile, read_stats
-from harness.tasks import task_info
+from harness.spec.run_files import RunOutputError
+from harness.spec.runs import claim_dir
+from harness.analysis.stats_file import StatsFile, read_stats
+from harness.spec.tasks import task_info
 
 log = logging.getLogger("harness.report")
 HTML_FILE, PDF_FILE = "index.html", "report.pdf"
@@ -90,6 +91,9 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
     if stats.claim != claim.id or stats.budget != budget:
         raise RunOutputError(f"{folder / STATS_FILE}: is for {stats.claim!r} at {stats.budget!r}")
     source_figures = folder / FIGURES_DIR
+    if not (source_figures / INDEX_FILE).is_file():
+        raise RunOutputError(f"{source_figures}: no figures drawn from {STATS_FILE} (harness figures --claim "
+                             f"{claim.id} --budget {budget})")
     target = output / "figures" / claim.id
     target.mkdir(parents=True, exist_ok=True)
     figures = []

@@ -5,12 +5,12 @@ would settle a verdict the rules did not reach. The report's scoreboard and the 
 
 from __future__ import annotations
 
-from harness.design_rates import DESIGN_RATE_CHECK
+from harness.analysis.claim_design import DESIGN_RATE_CHECK
 from harness.report.numbers import interval, number, separating_decimals, significant_places
-from harness.rule_logic import leaves
-from harness.stats import Interval
-from harness.stats_file import StatsFile
-from harness.verdict import INTERVAL_FIELDS, evaluate_rule, oriented, parse_rule, rule_statistics
+from harness.spec.rule_logic import leaves
+from harness.statistics.intervals import Interval
+from harness.analysis.stats_file import StatsFile
+from harness.spec.rules import INTERVAL_FIELDS, evaluate_rule, oriented, parse_rule, rule_statistics
 
 BUILT_IN_CHECKS = (DESIGN_RATE_CHECK,)
 DESIGN_CHECK_PREFIX = "design-can-reach-"

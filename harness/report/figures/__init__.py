@@ -16,7 +16,7 @@ from .model_learning import (data_run_curves, model_diagnostics, nll_gap_by_widt
 from .rl import (goal_shares, goal_trajectories, heading_polar, interval_estimates, learning_curves,
                  performance_profile, pretrained_then_arms, probability_of_improvement, sample_efficiency)
 from .tabular import tabular_bounds
-from harness.stats_file import StatsFile
+from harness.analysis.stats_file import StatsFile
 
 FIGURES_BY_KIND: dict[str, list[FigureFunction]] = {
     "rl": [learning_curves, sample_efficiency, interval_estimates, probability_of_improvement, performance_profile,

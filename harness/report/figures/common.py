@@ -16,8 +16,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import seaborn as sns  # noqa: E402
 
-from harness.stats import Interval  # noqa: E402
-from harness.stats_file import StatsFile, TableRow  # noqa: E402
+from harness.statistics.intervals import Interval  # noqa: E402
+from harness.analysis.stats_file import StatsFile, TableRow  # noqa: E402
 
 INDEX_FILE = "index.json"
 # Fixed metadata keeps a figure's bytes a function of its data (no software version, no date).

@@ -8,8 +8,8 @@ from pathlib import Path
 from .common import Figure, _palette, _save, _steps_axis
 import matplotlib.pyplot as plt
 
-from harness.diagnostics import VALUES
-from harness.stats_file import StatsFile
+from harness.run.diagnostics import VALUES
+from harness.analysis.stats_file import StatsFile
 
 TITLES = {"critic_loss": "critic loss", "actor_loss": "actor loss", "alpha": "temperature α",
           "entropy": "policy entropy (nats)", "mean_q": "mean Q(s, a)"}

@@ -13,7 +13,7 @@ import matplotlib.ticker
 import numpy as np
 import seaborn as sns
 
-from harness.stats_file import StatsFile, TableRow
+from harness.analysis.stats_file import StatsFile, TableRow
 
 
 # -- entropy estimation --------------------------------------------------------------------------------------

@@ -12,9 +12,9 @@ from .common import (Figure, _band, _cell_int, _cell_interval, _ci_percent, _lab
 import matplotlib.pyplot as plt
 import numpy as np
 
-from harness.stats import Interval
-from harness.stats_file import StatsFile
-from harness.tasks import task_slug
+from harness.statistics.intervals import Interval
+from harness.analysis.stats_file import StatsFile
+from harness.spec.tasks import task_slug
 
 
 # -- model learning (VAML) --------------------------------------------------------------------------------

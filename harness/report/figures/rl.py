@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from harness.report.numbers import interval
-from harness.stats_file import DataCondition, StatsFile
+from harness.analysis.stats_file import DataCondition, StatsFile
 
 
 def _return_curves(stats: StatsFile, folder: Path, name: str, caption: str,
@@ -224,7 +224,7 @@ def heading_polar(stats: StatsFile, folder: Path) -> Figure | None:
         return None
     task = next(iter(tables))
     condition = next(iter(tables[task]))
-    from harness.circular_stats import mean_resultant_length
+    from harness.statistics.circular import mean_resultant_length
     from harness.envs.ant_directions import MIN_DISTANCE
 
     rows = tables[task][condition]

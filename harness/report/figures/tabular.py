@@ -9,7 +9,7 @@ from .common import Figure, _cell_int, _cell_interval, _ci_percent, _save
 import matplotlib.pyplot as plt
 import numpy as np
 
-from harness.stats_file import StatsFile
+from harness.analysis.stats_file import StatsFile
 
 
 # -- The tabular lemma (LSP report Sec. 3.5) ------------------------------------------------------------------

@@ -1,0 +1,64 @@
+"""Which harness source files a stage can run, read from the import statements, not from what one process happens
+to have loaded: the closure of the stage's entry module under its imports (at module level and inside
+functions), with each module's parent packages. A stage's digest covers these files by name, so editing a file
+outside a stage's closure never makes its outputs stale. `module:function` entry points (the algorithm registry's)
+are strings, not imports, and are not followed: the runner calls them, no analysis stage does."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+PACKAGE_ROOT = Path(__file__).resolve().parents[1]
+"""harness/: module names are read relative to its parent."""
+
+
+def harness_modules(root: Path = PACKAGE_ROOT) -> dict[str, Path]:
+    """{dotted module name: its source file} for every module of the package at `root`."""
+    modules = {}
+    for path in sorted(root.rglob("*.py")):
+        parts = (root.name, *path.relative_to(root).with_suffix("").parts)
+        modules[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    return modules
+
+
+def imported_modules(node: ast.AST, importer: str, is_package: bool, known: set[str]) -> list[str]:
+    """The known modules an import statement loads (a `from package import submodule` loads the submodule)."""
+    if isinstance(node, ast.Import):
+        return [alias.name for alias in node.names if alias.name in known]
+    if not isinstance(node, ast.ImportFrom):
+        return []
+    base = node.module or ""
+    if node.level:  # relative to the importer's package (a package's __init__ is its own package)
+        parts = importer.split(".")
+        package = parts[: len(parts) - node.level + is_package]
+        base = ".".join([*package, base] if base else package)
+    found = [base] if base in known else []
+    return found + [f"{base}.{alias.name}" for alias in node.names if f"{base}.{alias.name}" in known]
+
+
+def _imports(name: str, path: Path, known: set[str]) -> set[str]:
+    is_package = path.name == "__init__.py"
+    return {target for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+            for target in imported_modules(node, name, is_package, known)}
+
+
+def code_closure(roots: tuple[str, ...]) -> list[Path]:
+    """The source files of every harness module the `roots` can import, sorted."""
+    modules = harness_modules()
+    known = set(modules)
+    seen: set[str] = set()
+    todo = list(roots)
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        parents = {".".join(name.split(".")[:n]) for n in range(1, name.count(".") + 1)}
+        todo += sorted((_imports(name, modules[name], known) | parents) - seen)
+    return sorted(modules[name] for name in seen)
+
+
+def code_names(files: list[Path]) -> list[str]:
+    """The files as the digests and provenance records name them: relative to harness/, POSIX."""
+    return [path.relative_to(PACKAGE_ROOT).as_posix() for path in files]

@@ -1,0 +1,108 @@
+"""The figures stage: one claim's figures drawn from its stats.json, skipped where nothing it reads has changed.
+
+Aggregation writes numbers only (stats.json); this stage reads them, and from the claim only the order it lists
+its conditions, tasks, scalars and pairs in (stats.json's keys are sorted; a figure draws its arms and panels in
+the claim's order). Its digest covers stats.json's bytes, that order, the source of every module the figures can
+import (CODE_ROOTS's closure, harness/analysis/code_closure.py) and matplotlib's version. Editing a figure re-draws that kind's figures and
+re-aggregates nothing. The digest and the code files it covers, by name, are written last, to
+figures/provenance.json: a folder without it is unfinished.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.metadata
+import json
+import logging
+import os
+from pathlib import Path
+
+from harness.analysis.aggregate import STATS_FILE
+from harness.analysis.code_closure import code_closure, code_names
+from harness.analysis.stats_file import read_stats
+from harness.analysis.stats_file import StatsFile
+from harness.spec.claims import Claim
+from harness.spec.run_files import dumps_json, write_text_atomic
+from harness.spec.runs import claim_dir
+from harness.spec.tasks import task_slug
+
+log = logging.getLogger("harness.report.figures")
+CODE_ROOTS = ("harness.report.figures",)
+FIGURES_DIR = "figures"
+FIGURES_PROVENANCE = "provenance.json"
+
+
+def claim_order(claim: Claim, budget: str) -> list[str]:
+    """The names stats.json keys its sections by, in the order the claim gives them."""
+    tasks = claim.tasks_for(budget)
+    conditions = list(claim.experiment.conditions)
+    scalars = [s for c in conditions for t in tasks for s in claim.scalars_of(c, t)]
+    tables = [spec.name for c in conditions for t in tasks for spec in claim.tables_of(c, t)]
+    pairs = [f"{x}.{y}" for x, y in claim.pairs()]
+    return list(dict.fromkeys([*conditions, *tasks, *map(task_slug, tasks), *scalars, *tables, *pairs]))
+
+
+def in_claim_order(stats: StatsFile, order: list[str]) -> StatsFile:
+    """The stats with every mapping whose keys the claim orders (conditions, tasks, ...) in that order; other
+    mappings keep stats.json's sorted order."""
+    rank = {name: i for i, name in enumerate(order)}
+
+    def reorder(value: object) -> object:
+        if isinstance(value, dict):
+            items = [(key, reorder(item)) for key, item in value.items()]
+            if items and all(key in rank for key, _ in items):
+                items.sort(key=lambda pair: rank[pair[0]])
+            return dict(items)
+        if isinstance(value, list):
+            return [reorder(item) for item in value]
+        return value
+
+    return StatsFile.model_validate(reorder(stats.model_dump(mode="python")))
+
+
+def figures_digest(stats_path: Path, order: list[str]) -> tuple[str, list[str]]:
+    """(sha256 over the stage's inputs, the code files it covers by name)."""
+    h = hashlib.sha256()
+
+    def part(label: str, data: bytes) -> None:
+        h.update(f"{label}\0{len(data)}\0".encode())
+        h.update(data)
+
+    part("stats", stats_path.read_bytes())
+    part("order", json.dumps(order).encode())
+    files = code_closure(CODE_ROOTS)
+    names = code_names(files)
+    for path, name in zip(files, names):
+        part(f"source {name}", path.read_bytes())
+    part("package matplotlib", importlib.metadata.version("matplotlib").encode())
+    return h.hexdigest(), names
+
+
+def _recorded_digest(folder: Path) -> str | None:
+    try:
+        return json.loads((folder / FIGURES_PROVENANCE).read_text(encoding="utf-8")).get("inputs_digest")
+    except (OSError, ValueError):
+        return None
+
+
+def draw_figures(claim: Claim, budget: str, results: Path | str, force: bool = False) -> Path:
+    """Draw the claim's figures into results/<budget>/claims/<id>/figures/; kept (their times renewed) where the
+    last drawing recorded the same inputs digest."""
+    from harness.report.figures import draw_claim_figures  # lazily: matplotlib only where figures are drawn
+
+    claim_id = claim.id
+    out = claim_dir(results, budget, claim_id)
+    folder = out / FIGURES_DIR
+    order = claim_order(claim, budget)
+    digest, names = figures_digest(out / STATS_FILE, order)
+    if not force and _recorded_digest(folder) == digest:
+        for path in folder.iterdir():
+            os.utime(path)  # Snakemake judges by times: the kept figures are as new as a redraw's
+        os.utime(folder)
+        log.info("claim %s (%s): figures' inputs unchanged (digest %s), figures kept", claim_id, budget, digest[:12])
+        return folder
+    (folder / FIGURES_PROVENANCE).unlink(missing_ok=True)  # none while the figures change
+    figures = draw_claim_figures(in_claim_order(read_stats(out / STATS_FILE), order), folder)
+    write_text_atomic(folder / FIGURES_PROVENANCE, dumps_json({"inputs_digest": digest, "code_files": names}))
+    log.info("claim %s (%s): %d figure(s) drawn", claim_id, budget, len(figures))
+    return folder
