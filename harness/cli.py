@@ -68,7 +68,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def design_and_amendment_problems(claim: Claim, results: str) -> tuple[list[tuple[str, str]], list[str]]:
-    """(errors, notes): designs that cannot decide at a budget not declared descriptive (harness/analysis/design_plan.py),
+    """(errors, notes): designs that cannot decide at a budget not declared descriptive
+    (harness/analysis/design_plan.py),
     and rules, controls or designs changed since a committed aggregate without an amendment entry."""
     from harness.analysis.design_plan import design_problems
     from harness.analysis.preregistration import committed_changes
@@ -155,8 +156,8 @@ def _count(n: int, noun: str) -> str:
 def cmd_docs(args: argparse.Namespace) -> int:
     from harness.report.doc_blocks import DocBlockError, load_published, write_docs
 
-    published = load_published(args.claims, args.results, args.budget)
     try:
+        published = load_published(args.claims, args.results, args.budget)
         changed = write_docs(Path(args.root), published)
     except DocBlockError as error:
         print(error, file=sys.stderr)
@@ -224,15 +225,15 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 def cmd_random_score(args: argparse.Namespace) -> int:
     from harness.run.evaluation import random_policy_score
-    from harness.spec.tasks import UnknownTask, task_info
+    from harness.spec.tasks import TaskInfo, UnknownTask, task_info
 
     try:
-        kind = task_info(args.task).kind
+        info = task_info(args.task)
     except UnknownTask as error:
         print(f"task: {error}", file=sys.stderr)
         return BAD_INPUT
-    if kind != "rl":
-        print(f"task: {args.task!r} is a {kind} study, not an environment", file=sys.stderr)
+    if not isinstance(info, TaskInfo):
+        print(f"task: {args.task!r} is a {info.kind} study, not an environment", file=sys.stderr)
         return BAD_INPUT
     mean, std = random_policy_score(args.task, args.episodes, args.seed)
     print(json.dumps({"task": args.task, "episodes": args.episodes, "seed": args.seed, "mean": mean, "std": std}))

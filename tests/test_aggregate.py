@@ -531,7 +531,8 @@ def test_an_aggregation_loads_no_harness_module_outside_the_code_its_digest_read
     # The command line and the report's renderer import far more; the digest is the same (it was not, when it
     # hashed whatever sys.modules held), and editing them keeps every aggregate.
     after_cli = _aggregate_in_a_fresh_process(claims_dir, tmp_path,
-                                              first="import harness.cli, harness.report.render, harness.pipeline.workflow")
+                                              first="import harness.cli, harness.report.render, "
+                                                    "harness.pipeline.workflow")
     assert set(after_cli["loaded"]) > set(alone["loaded"]) and after_cli["digest"] == alone["digest"]
     assert not {"harness.cli", "harness.pipeline.workflow", "harness.report.render", "harness.report.glance",
                 "harness.run.runner", "harness.algorithms.sac"} & inputs

@@ -12,6 +12,10 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
+from harness.analysis import code_closure
+from harness.analysis.code_closure import imported_modules
+from harness.layers import LAYERS, OUTSIDE_LAYERS, layer_of
+
 HARNESS = Path(__file__).resolve().parent.parent / "harness"
 BLOCK_LINES = 6
 
@@ -22,43 +26,7 @@ def module_name(path: Path) -> str:
 
 
 def harness_modules() -> dict[str, Path]:
-    return {module_name(path): path for path in sorted(HARNESS.rglob("*.py"))}
-
-
-def _imported(node: ast.AST, importer: str, is_package: bool, known: set[str]) -> list[str]:
-    """The harness modules an import statement loads (a `from package import submodule` loads the submodule)."""
-    if isinstance(node, ast.Import):
-        return [alias.name for alias in node.names if alias.name in known]
-    if not isinstance(node, ast.ImportFrom):
-        return []
-    base = node.module or ""
-    if node.level:  # relative to the importer's package (a package's __init__ is its own package)
-        parts = importer.split(".")
-        package = parts[: len(parts) - node.level + is_package]
-        base = ".".join([*package, base] if base else package)
-    found = [base] if base in known else []
-    return found + [f"{base}.{alias.name}" for alias in node.names if f"{base}.{alias.name}" in known]
-
-
-LAYERS: tuple[tuple[str, ...], ...] = (
-    ("harness.statistics",),  # intervals and tests that know nothing of claims
-    ("harness.spec",),  # what a claim says: its file, tasks, algorithms, hyperparameters, rules, runs
-    ("harness.run", "harness.algorithms", "harness.envs", "harness.experiments"),  # making one seeded run
-    ("harness.analysis",),  # a claim's numbers and verdict from its runs
-    ("harness.bench",),  # timing the stages
-    ("harness.report",),  # pictures and pages from the numbers
-    ("harness.pipeline",),  # the DAG around the stages
-    ("harness.cli", "harness.__main__"),  # the command line
-)
-"""Bottom first. A module may import its own layer and the layers below, never one above (harness/__init__.py,
-the package root, is in none)."""
-
-
-def layer_of(module: str) -> int | None:
-    for level, packages in enumerate(LAYERS):
-        if any(module == p or module.startswith(p + ".") for p in packages):
-            return level
-    return None
+    return code_closure.harness_modules(HARNESS)
 
 
 def _type_checking_only(tree: ast.Module) -> set[int]:
@@ -81,7 +49,7 @@ def upward_imports() -> list[str]:
         for node in ast.walk(tree):
             if id(node) in annotations_only:
                 continue
-            for target in _imported(node, name, path.name == "__init__.py", known):
+            for target in imported_modules(node, name, path.name == "__init__.py", known):
                 low, high = layer_of(name), layer_of(target)
                 if low is not None and high is not None and high > low:
                     found.append(f"{name} ({LAYERS[low][0]}) -> {target} ({LAYERS[high][0]})")
@@ -98,7 +66,7 @@ def import_graph() -> tuple[dict[str, set[str]], dict[str, set[str]]]:
         tree = ast.parse(path.read_text(encoding="utf-8"))
         top_level = {id(node) for node in tree.body if isinstance(node, (ast.Import, ast.ImportFrom))}
         for node in ast.walk(tree):
-            for target in _imported(node, name, path.name == "__init__.py", known):
+            for target in imported_modules(node, name, path.name == "__init__.py", known):
                 if target != name:
                     (top if id(node) in top_level else inner)[name].add(target)
     return top, inner
@@ -186,7 +154,7 @@ def test_no_import_cycle_even_through_lazy_imports():
 
 
 def test_every_module_is_in_a_layer_and_none_imports_upward():
-    unplaced = [name for name in harness_modules() if name != "harness" and layer_of(name) is None]
+    unplaced = [name for name in harness_modules() if name not in OUTSIDE_LAYERS and layer_of(name) is None]
     assert unplaced == []
     assert upward_imports() == []
 

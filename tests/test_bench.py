@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from harness.bench.loops import LOOPS
-from harness.bench.run import LOOP_NAMES, TARGETS, checks, markdown
+from harness.report.bench_text import LOOP_NAMES, TARGETS, checks, markdown
 from harness.spec.claims import load_claim
 from harness.report.render import render_report
 from harness.run.synthetic import write_synthetic_runs

@@ -1,4 +1,5 @@
-"""Design false-verdict rates (harness/analysis/design_rates.py): against exact answers where one exists, the mirror-image
+"""Design false-verdict rates (harness/analysis/design_rates.py): against exact answers where one exists, the
+mirror-image
 property the gate needs, which designs can fire, and the gate itself."""
 
 from __future__ import annotations

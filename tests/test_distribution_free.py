@@ -1,4 +1,5 @@
-"""The distribution-free intervals (harness/statistics/distribution_free.py): ranks by hand, and coverage by simulation beside
+"""The distribution-free intervals (harness/statistics/distribution_free.py): ranks by hand, and coverage by
+simulation beside
 the Student-t interval on the same normal, skewed, tied and heavy-tailed scores."""
 
 from __future__ import annotations

@@ -108,3 +108,16 @@ def test_a_bad_block_gets_one_line_exit_2_and_no_doc_is_written(claims_dir: Path
     error = capsys.readouterr().err.strip()
     assert error.startswith("docs/claims.md: ") and message in error and "\n" not in error
     assert {doc: (root / doc).read_text() for doc in before} == before  # the stale README was not rewritten either
+
+
+def test_an_unreadable_committed_file_gets_one_line_exit_2(claims_dir: Path, tmp_path: Path, capsys) -> None:
+    from harness.cli import main
+
+    root = _project(tmp_path, claims_dir, "")
+    provenance = root / "results/smoke/claims/tiny/provenance.json"
+    provenance.write_text("{not json")
+    before = (root / "README.md").read_text()
+    assert main(_docs(root)) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.startswith(f"{provenance}: cannot be read as JSON") and "\n" not in error
+    assert (root / "README.md").read_text() == before

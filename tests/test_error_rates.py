@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.analysis.error_rates import REJECTS_NOTHING, Source, combined_rate, comparison_fires, comparison_rate, rule_rate
+from harness.analysis.error_rates import (
+    REJECTS_NOTHING, Source, combined_rate, comparison_fires, comparison_rate, rule_rate,
+)
 from harness.spec.rules import parse_rule
 
 

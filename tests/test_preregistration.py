@@ -1,4 +1,5 @@
-"""Amendments that cannot be forgotten (harness/analysis/preregistration.py): a rule, control or design changed since the
+"""Amendments that cannot be forgotten (harness/analysis/preregistration.py): a rule, control or design changed since
+the
 committed aggregate with no new amendment entry is flagged, on the case that prompted it (ant-skill-diversity's
 >= 10 m requirement, added to both rules after the first reduced run, at 8973871, with no amendment)."""
 

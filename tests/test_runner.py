@@ -168,3 +168,20 @@ def test_a_study_run_records_its_start_up_as_a_training_run_does(tmp_path: Path)
     manifest = read_run(run_one(claim, spec, tmp_path, show_progress=False)).manifest
     age = seconds_since_process_start()  # this test process's age now: the run started up inside it
     assert manifest.startup_seconds is not None and age is not None and 0 < manifest.startup_seconds <= age
+
+
+def test_a_table_is_written_as_its_spec_declares_and_a_row_out_of_step_is_refused(tmp_path: Path) -> None:
+    import logging
+
+    from harness.run.context import StudyContext
+    from harness.spec.run_files import read_table
+    from harness.spec.tasks import TableSpec
+
+    spec = TableSpec("fits", keys=("step",), values=("error", "nll"))
+    ctx = StudyContext(0, "t", tmp_path, logging.getLogger("test"))
+    ctx.write_table(spec, [(100, 0.5, 1.25), (200, 0.25, 1.0)])
+    assert (tmp_path / "fits.csv").read_text().splitlines()[0] == "step,error,nll"
+    assert read_table(tmp_path, spec) == [{"step": "100", "error": 0.5, "nll": 1.25},
+                                          {"step": "200", "error": 0.25, "nll": 1.0}]
+    with pytest.raises(ValueError, match=r"table 'fits': row 1 has 2 cells, but the table declares 3 columns"):
+        ctx.write_table(spec, [(300, 0.1, 0.9), (400, 0.2)])

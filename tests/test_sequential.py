@@ -1,4 +1,5 @@
-"""Seeds in stages (harness/statistics/sequential.py, harness/analysis/looks.py): the spending functions, the error across looks by
+"""Seeds in stages (harness/statistics/sequential.py, harness/analysis/looks.py): the spending functions, the error
+across looks by
 simulation, and the whole design run through Snakemake, where the second stage is scheduled only for the claim
 its first look left undecided."""
 

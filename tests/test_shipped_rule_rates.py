@@ -1,6 +1,7 @@
 """Each shipped claim's verdict rules at their reduced and paper designs: a budget not declared descriptive must
 decide by both rules (design false-verdict rate within 5% by two Monte Carlo errors, and able to fire), as
-`harness validate` requires; the rates themselves are harness/analysis/design_rates.py's (tests/test_design_rates.py checks
+`harness validate` requires; the rates themselves are harness/analysis/design_rates.py's (tests/test_design_rates.py
+checks
 that machinery against exact answers)."""
 
 from __future__ import annotations

@@ -7,7 +7,8 @@ import math
 
 import harness.spec.tasks as tasks
 from harness.spec.algorithms import ALGORITHMS
-from harness.spec.statistic_ranges import SCALAR_RANGES, UNBOUNDED_SCALARS, UNIT, statistic_range
+from harness.spec.statistic_ranges import SCALAR_RANGES, UNBOUNDED_SCALARS, UNIT
+from harness.spec.statistic_families import statistic_range
 
 
 def _reported_scalars() -> set[str]:

@@ -18,7 +18,7 @@ from harness.experiments.tabular_lemma import (
     union_bound, visit_statistics,
 )
 from harness.spec.hyperparameters import TabularLemmaHyperparameters
-from harness.report.figures import FIGURES_BY_KIND, draw_claim_figures
+from harness.report.figures import KIND_FIGURES, draw_claim_figures
 from harness.spec.run_files import dumps_json
 from harness.run.context import StudyContext
 from harness.statistics.intervals import Interval
@@ -134,7 +134,7 @@ def test_a_run_reports_every_scalar_and_its_table(tmp_path: Path) -> None:
     assert set(scalars) == set(TABULAR_LEMMA_SCALARS)
     assert scalars["corrected_bound_violation_rate"] == 0.0
     assert scalars["visit_count_above_one_share"] > 0  # random maps make cycles
-    header = (tmp_path / f"{TABLE}.csv").read_text().splitlines()[0].split(",")
+    header = (tmp_path / TABLE.file_name).read_text().splitlines()[0].split(",")
     assert header == ["episodes", *TABULAR_LEMMA_TABLES[0].values]
     assert all(task_info(t).kind == "tabular" for t in ("tabular-random-mdp", "tabular-time-indexed"))
 
@@ -142,7 +142,7 @@ def test_a_run_reports_every_scalar_and_its_table(tmp_path: Path) -> None:
 def test_same_seed_same_bytes_other_seed_other_numbers(tmp_path: Path) -> None:
     first, second = _run(tmp_path / "a"), _run(tmp_path / "b")
     assert dumps_json(first) == dumps_json(second)
-    assert (tmp_path / "a" / f"{TABLE}.csv").read_bytes() == (tmp_path / "b" / f"{TABLE}.csv").read_bytes()
+    assert (tmp_path / "a" / TABLE.file_name).read_bytes() == (tmp_path / "b" / TABLE.file_name).read_bytes()
     assert _run(tmp_path / "c", seed=1)["exact_success"] != first["exact_success"]
 
 
@@ -191,8 +191,8 @@ def test_the_tabular_figure_is_drawn_from_stats_alone(tmp_path: Path) -> None:
     stats = minimal_stats(kind="tabular", metric="stated_bound_violation_rate",
                           conditions={"mc-q-learning": {"label": "MC", "algorithm": "mc_q_learning",
                                                         "runs_per_task": 3}},
-                          tables={TABLE: {t: {"mc-q-learning": rows} for t in _TASKS}})
+                          tables={TABLE.name: {t: {"mc-q-learning": rows} for t in _TASKS}})
     figures = draw_claim_figures(stats, tmp_path)
-    assert [f.name for f in figures] == ["tabular_bounds"] and len(FIGURES_BY_KIND["tabular"]) == 1
+    assert [f.name for f in figures] == ["tabular_bounds"] and len(KIND_FIGURES["tabular"].figures) == 1
     assert "outside [0, 1]" in figures[0].caption
     assert (tmp_path / "tabular_bounds.png").stat().st_size > 1000

@@ -18,7 +18,7 @@ from harness.envs.artificial import (
 )
 from harness.experiments.vaml_realizability import make_model, run_study, width_of
 from harness.spec.hyperparameters import VAMLRealizabilityHyperparameters
-from harness.report.figures import FIGURES_BY_KIND, draw_claim_figures
+from harness.report.figures import KIND_FIGURES, draw_claim_figures
 from harness.spec.run_files import dumps_json
 from harness.run.context import StudyContext
 from harness.statistics.intervals import Interval
@@ -203,5 +203,5 @@ def test_model_learning_figures_are_drawn_from_stats_alone(tmp_path: Path) -> No
     figures = draw_claim_figures(stats, tmp_path)
     assert [f.name for f in figures] == ["value_aware_error_by_width", "paired_differences_by_width",
                                          "nll_gap_by_width", "predicted_std_by_width"]
-    assert len(FIGURES_BY_KIND["model_learning"]) == 4
+    assert len(KIND_FIGURES["model_learning"].figures) == 4
     assert all((tmp_path / f"{f.name}.png").stat().st_size > 1000 for f in figures)

@@ -168,7 +168,8 @@ def test_conda_environment_lists_the_package_dependencies() -> None:
 
 
 def test_the_dag_and_the_report_never_import_torch() -> None:
-    code = ("import sys, harness.pipeline.workflow, harness.analysis.aggregate, harness.report.render, harness.cli; "
+    code = ("import sys, harness.pipeline.workflow, harness.analysis.aggregate, harness.report.figure_stage, "
+            "harness.report.figures, harness.report.render, harness.pipeline.status, harness.cli; "
             "print('torch' in sys.modules)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "False"

@@ -107,7 +107,6 @@ def frozen(module: nn.Module) -> Iterator[None]:
             p.requires_grad_(flag)
 
 
-MODEL_FITS_COLUMNS = MODEL_FITS_TABLE.keys + MODEL_FITS_TABLE.values
 
 
 class MBACAgent(SACAgent):
@@ -210,5 +209,5 @@ def train(ctx: RunContext, hp: MBACHyperparameters) -> MBACAgent:
                                            ctx.seed),
         "mbac", on_step=lambda agent, step, buffer: agent.on_step(step, buffer),
     )
-    ctx.write_table(MODEL_FITS_TABLE.name, MODEL_FITS_COLUMNS, agent.model_fits)
+    ctx.write_table(MODEL_FITS_TABLE, agent.model_fits)
     return agent

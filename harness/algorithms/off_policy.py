@@ -10,7 +10,7 @@ import numpy as np
 
 from harness.algorithms.replay_buffer import ReplayBuffer
 from harness.algorithms.update_diagnostics import TrainingDiagnostics
-from harness.run.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_TABLE
+from harness.run.diagnostics import DIAGNOSTICS_TABLE
 from harness.run.context import RunContext, env_rng_state, restore_env_rng
 from harness.run.seeding import derive_seed
 
@@ -112,7 +112,7 @@ def train_off_policy(ctx: RunContext, hp: Any, make_agent: Callable[[int, int], 
             obs, _ = env.reset()
             obs = np.asarray(obs, dtype=np.float32)
             by_behaviour = behaviour_episode(step)
-    ctx.write_table(DIAGNOSTICS_TABLE, DIAGNOSTICS_COLUMNS, diagnostics.rows)
+    ctx.write_table(DIAGNOSTICS_TABLE, diagnostics.rows)
     ctx.save_replay(buffer.state_dict)
     ctx.replay = buffer
     ctx.save_final_state(lambda: {"agent": agent.state_dict(), "buffer": buffer.state_dict()})

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any, TypedDict
 import numpy as np
 
 from harness.algorithms.layers import ACTIVATION_MODULES
-from harness.run.diagnostics import COLUMNS as DIAGNOSTICS_COLUMNS, DIAGNOSTICS_TABLE, VALUES as DIAGNOSTICS_VALUES
+from harness.run.diagnostics import DIAGNOSTICS_TABLE, VALUES as DIAGNOSTICS_VALUES
 from harness.spec.hyperparameters import SB3SACHyperparameters
 from harness.run.context import RunContext
 from harness.run.seeding import derive_seed
@@ -103,7 +103,7 @@ def train(ctx: RunContext, hp: SB3SACHyperparameters) -> SB3Policy:
     model.learn(total_timesteps=ctx.settings.total_steps, callback=HarnessEvaluation(),
                 log_interval=None,  # type: ignore[arg-type]
                 progress_bar=False)
-    ctx.write_table(DIAGNOSTICS_TABLE, DIAGNOSTICS_COLUMNS, rows)
+    ctx.write_table(DIAGNOSTICS_TABLE, rows)
     env.close()
     return policy
 

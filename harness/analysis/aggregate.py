@@ -124,7 +124,8 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
         rationales[check.name] = RANK_DESIGN_RATIONALE
     rules = rules_at(claim, budget)  # a claim in parts: the parts this budget tests, joined
     untested = [name for name in claim.verdict.parts if name not in parts_tested(claim, budget)]
-    # The resampled rates are a diagnostic of the runs' own spread; the design's rates gate (harness/analysis/design_rates.py).
+    # The resampled rates are a diagnostic of the runs' own spread; the design's rates gate
+    # (harness/analysis/design_rates.py).
     error_rates = verdict_error_rates(rules, sources, seed=zlib.crc32(f"{label}/error_rates".encode()))
     held = {name: text for name, text in rules.items() if evaluate_rule(parse_rule(text), statistics)}
     design_rates = claim_design_rates(claim, budget) if budget != "smoke" else {}
@@ -332,7 +333,7 @@ def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool
     return out / STATS_FILE
 
 
-# -- a budget in stages (harness/statistics/sequential.py): the looks the runs made allow ---------------------------------
+# -- a budget in stages (harness/statistics/sequential.py): the looks the runs made allow --------------------
 
 DECIDED = ("supported", "contradicted")
 

@@ -83,7 +83,7 @@ def run_tables(claim: Claim, runs: dict[tuple[str, str], list[RunRecord]], condi
         for c in conditions:
             for spec in claim.tables_of(c, t):
                 records = sorted(runs[(c, t)], key=lambda r: r.summary.seed)
-                tables = [read_table(r.path / f"{spec.name}.csv", spec.keys, spec.values) for r in records]
+                tables = [read_table(r.path, spec) for r in records]
                 if spec.summary == "first_seed":
                     rows = tables[0]
                 elif spec.summary == "per_seed":

@@ -1,7 +1,8 @@
 """Before anything runs: can each verdict rule decide at each budget's design, and what deciding would cost.
 
 A rule decides at a design where it can fire and its design false-verdict rate is within the aim
-(harness/analysis/design_rates.py). Where it cannot, the plan says so ("descriptive: cannot decide") and names the fewest
+(harness/analysis/design_rates.py). Where it cannot, the plan says so ("descriptive: cannot decide") and names the
+fewest
 seeds per arm that would, with their compute: the per-run CPU time measured in the claim's committed manifests
 (scaled by env steps where the budgets differ in steps), never a guessed constant. No torch.
 """

@@ -52,9 +52,9 @@ from harness.statistics.distribution_free import order_statistic_ranks, signed_r
 from harness.statistics.rank_interval import design_can_reach, score_interval
 from harness.statistics.sequential import Spending, look_confidences
 from harness.spec.rule_logic import evaluate, leaves, rejects_a_hypothesis
-from harness.spec.statistic_ranges import statistic_range
+from harness.spec.statistic_families import family_of, statistic_range
 from harness.spec.rules import (
-    AREA_POI, COMPARATORS, FALSE_VERDICT_AIM, TASK_POI, Comparison, Rule, oriented, parse_rule,
+    COMPARATORS, FALSE_VERDICT_AIM, TASK_POI, Comparison, Rule, oriented, parse_rule,
 )
 
 SIMULATIONS = 20_000
@@ -118,7 +118,8 @@ its mirror image meet exactly the same data sets, and the gate cannot tell them 
 @dataclass(frozen=True)
 class Design:
     """What a rule's false-verdict rate depends on: seeds per arm, tasks pooled by P(improvement), the
-    confidence of the intervals it reads (with the declared ranges of its statistics, harness/spec/statistic_ranges.py)
+    confidence of the intervals it reads (with the declared ranges of its statistics,
+    harness/spec/statistic_families.py)
     and, for seeds in stages, the seeds at each look and the spending function that sets each look's confidence."""
 
     seeds: int
@@ -163,17 +164,14 @@ def _design_rate_of(rate: float, mc_error: float, worst_shape: str, shapes: int,
 
 # -- one statistic's bounds on simulated data sets -----------------------------------------------------------
 
-def family_of(statistic: str) -> str:
-    """The simulation model of a statistic (`<family>.….<field>`): 'poi', 't', 'paired_t', 'median',
-    'signed_rank' or 'mean' (a point estimate of any other family)."""
-    head = statistic.split(".")[0]
-    return {"probability_of_improvement": "poi", TASK_POI: "poi", AREA_POI: "poi", "mean_t": "t",
-            "paired_difference": "paired_t", "paired_log_ratio": "paired_t", "median_exact": "median",
-            "paired_signed_rank": "signed_rank"}.get(head, "mean")
+def simulation_of(statistic: str) -> str:
+    """The simulation model of a statistic (`<family>.….<field>`): its family's (StatisticFamily.simulation)."""
+    return family_of(statistic).simulation
 
 
 def t_bounds(values: np.ndarray, confidence: float) -> dict[str, np.ndarray]:
-    """The Student-t interval of each row of (draws, n) values, as harness/statistics/intervals.py's t_interval computes it."""
+    """The Student-t interval of each row of (draws, n) values, as harness/statistics/intervals.py's t_interval
+    computes it."""
     n = values.shape[1]
     mean = values.mean(axis=1)
     half = scipy_stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(axis=1, ddof=1) / math.sqrt(n)
@@ -250,7 +248,7 @@ def statistic_bounds(statistic: str, shape: Shape, boundary: float, design: Desi
     """The statistic's point and bounds, (looks, simulations) each, on data sets drawn under `shape` with its
     truth (the family's estimand) at `boundary`: every look reads the first seeds of the same draws, at its own
     confidence (one look without stages)."""
-    family, n = family_of(statistic), design.seeds
+    family, n = simulation_of(statistic), design.seeds
     looks = design.looks()
     if family == "poi":
         tasks = 1 if statistic.startswith(TASK_POI) else design.tasks  # one task's P, or the pooled one
@@ -340,7 +338,7 @@ def _can_fire(rule: Rule, design: Design, seed: int) -> bool:
             outcomes.append(np.ones((looks, 1000), dtype=bool))
             continue
         statistic, comparator, boundary = found
-        family = family_of(statistic)
+        family = simulation_of(statistic)
         far = (0.999 if comparator in (">", ">=") else 0.001) if family == "poi" else \
             boundary + (10.0 if comparator in (">", ">=") else -10.0)
         bounds = statistic_bounds(statistic, Shape("normal"), far, design, rng, 1000)

@@ -118,7 +118,8 @@ class Sequential(_Strict):
 
 
 class PreRegistration(_Strict):
-    """Digests of what the claim fixed before its runs, as aggregated (harness/analysis/preregistration.py): a later change
+    """Digests of what the claim fixed before its runs, as aggregated (harness/analysis/preregistration.py): a later
+    change
     to any of them without a new amendment entry is flagged by `harness status` and `harness validate`."""
 
     digests: dict[str, str]

@@ -15,8 +15,10 @@ AGGREGATE_REPS = 2000
 
 
 def measure_aggregation() -> dict[str, object]:
-    """Aggregate synthetic runs with the largest claim's real shape at its paper budget, 2000 replications."""
+    """Aggregate synthetic runs with the largest claim's real shape at its paper budget, 2000 replications, then
+    draw its figures (each stage timed on its own)."""
     from harness.analysis.aggregate import aggregate_claim
+    from harness.report.figure_stage import draw_figures
     from harness.spec.claims import parse_yaml, validate_claim_data
     from harness.run.synthetic import write_synthetic_runs
 
@@ -28,13 +30,16 @@ def measure_aggregation() -> dict[str, object]:
         started = time.perf_counter()
         aggregate_claim(claim, "paper", Path(results))
         seconds = time.perf_counter() - started
+        started = time.perf_counter()
+        draw_figures(claim, "paper", Path(results))
+        figure_seconds = time.perf_counter() - started
     budget = claim.budget("paper")
     assert budget.eval_every is not None  # an rl claim's budget
     tasks = budget.tasks or claim.experiment.tasks
     longest = max(budget.steps_for(t) for t in tasks) // budget.eval_every
     shape = (f"{claim.id} (paper budget: {len(tasks)} tasks × {len(claim.experiment.conditions)} conditions × "
              f"{budget.seeds} seeds, up to {longest} evaluations, {AGGREGATE_REPS} replications)")
-    return {"aggregate_s": seconds, "aggregate_shape": shape}
+    return {"aggregate_s": seconds, "figures_s": figure_seconds, "aggregate_shape": shape}
 
 
 def main(argv: list[str]) -> int:

@@ -27,12 +27,8 @@ from harness.spec.hyperparameters import (
 )
 from harness.run.context import StudyContext
 from harness.run.seeding import derive_seed
-from harness.spec.tasks import TASKS
+from harness.spec.tasks import ENTROPY_TABLE, ENTROPY_TRACE_TABLE, TASKS
 
-TABLE = "entropy"
-COLUMNS = ("setting", "estimator", "estimate", "truth", "error", "headline")
-TRACE_TABLE = "entropy_steps"
-TRACE_COLUMNS = ("setting", "step", "estimate", "truth", "movement")
 TRACE_STEPS = 300
 """Studies whose task declares the `entropy_steps` table (harness/spec/tasks.py) continue each trajectory to this many
 steps, recording the headline estimate and how far the particles moved at every step: an estimate that keeps
@@ -251,7 +247,7 @@ def run_study(ctx: StudyContext, hp: SamplerHyperparameters) -> dict[str, float]
     settings = STUDIES[ctx.task]
     headline = hp.headline_estimator if isinstance(hp, SVGDSamplerHyperparameters) else "trace"
     rows, headline_errors, truths, trace_rows = [], [], {}, []
-    traced = any(table.name == TRACE_TABLE for table in TASKS[ctx.task].tables)
+    traced = ENTROPY_TRACE_TABLE in TASKS[ctx.task].tables
     first: tuple[float, float] | None = None
     for index, setting in enumerate(settings):
         target = setting.target()
@@ -281,9 +277,9 @@ def run_study(ctx: StudyContext, hp: SamplerHyperparameters) -> dict[str, float]
         if first is None:
             first = (estimate, truth)
         ctx.log.info("%s | %s: %s estimate %.3f, truth %.3f", ctx.task, setting.name, headline, estimate, truth)
-    ctx.write_table(TABLE, COLUMNS, rows)
+    ctx.write_table(ENTROPY_TABLE, rows)
     if traced:
-        ctx.write_table(TRACE_TABLE, TRACE_COLUMNS, trace_rows)
+        ctx.write_table(ENTROPY_TRACE_TABLE, trace_rows)
     finite = [e for e in headline_errors if math.isfinite(e)]
     assert first is not None  # every study has settings
     estimate, truth = first

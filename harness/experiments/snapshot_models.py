@@ -22,9 +22,8 @@ from harness.algorithms.sac import SACAgent
 from harness.spec.hyperparameters import SACHyperparameters, SnapshotFitHyperparameters
 from harness.run.context import REPLAY_FILE, StudyContext
 from harness.run.seeding import derive_seed
+from harness.spec.tasks import SNAPSHOT_FIT_TABLE
 
-TABLE = "snapshot_fit"
-COLUMNS = ("step", "value_aware_error", "nll", "mean_std", "epochs", "converged")
 
 
 class SoftValue:
@@ -97,7 +96,7 @@ def run_study(ctx: StudyContext, hp: SnapshotFitHyperparameters) -> dict[str, fl
     for path in paths:
         snapshot = torch.load(path, weights_only=True)
         rows.append((int(snapshot["step"]), *fit_snapshot(ctx, hp, replay, snapshot, hyperparameters)))
-    ctx.write_table(TABLE, COLUMNS, rows)
+    ctx.write_table(SNAPSHOT_FIT_TABLE, rows)
     errors = [row[1] for row in rows]
     return {
         "value_aware_error_first": errors[0],

@@ -29,8 +29,7 @@ from harness.run.seeding import derive_seed
 from harness.spec.tasks import TABULAR_LEMMA_TABLES
 
 TASKS = ("tabular-random-mdp", "tabular-time-indexed")
-TABLE = TABULAR_LEMMA_TABLES[0].name
-COLUMNS = (*TABULAR_LEMMA_TABLES[0].keys, *TABULAR_LEMMA_TABLES[0].values)
+TABLE = TABULAR_LEMMA_TABLES[0]
 UNDETERMINED = -1
 MAX_REACHABLE = 20  # 2^20 subsets: the inclusion-exclusion stays exact and fast below this
 TOLERANCE = 1e-9  # a bound "violated" by less than float rounding of the alternating sum is not violated
@@ -281,7 +280,7 @@ def run_study(ctx: StudyContext, hp: TabularLemmaHyperparameters) -> dict[str, f
         # changes the MDPs.
         mdp = make_mdp(ctx.task, np.random.default_rng(derive_seed(ctx.seed, "tabular-mdp", task_index, m)), hp)
         results.append(study_mdp(mdp, hp, np.random.default_rng(derive_seed(ctx.seed, "tabular-trials", task_index, m))))
-    ctx.write_table(TABLE, COLUMNS, table_rows(results, hp.episodes))
+    ctx.write_table(TABLE, table_rows(results, hp.episodes))
     scalars = summarize(results, hp.trials)
     ctx.log.info("%s: %d MDPs x %d D values, %d trials each: stated-bound violations %.3f, corrected %.3f, "
                  "max |empirical - exact| %.3g", ctx.task, hp.mdps, len(hp.episodes), hp.trials,

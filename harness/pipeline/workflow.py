@@ -106,7 +106,8 @@ class Pipeline:
             seeds = stages[0]
             for look in range(1, len(stages)):
                 output = checkpoints.look.get(budget=self.budget, claim=claim.id, look=str(look)).output[0]
-                if json.loads(Path(output).read_text(encoding="utf-8"))["decided"]:  # harness/analysis/looks.py wrote it
+                # harness/analysis/looks.py wrote it
+                if json.loads(Path(output).read_text(encoding="utf-8"))["decided"]:
                     break
                 seeds = stages[look]
         return [str(run_dir(self.results, spec)) for spec in self.runs(claim.id) if spec.seed < seeds]

@@ -18,9 +18,10 @@ from pathlib import Path
 from typing import Any, Callable
 
 from harness.analysis.aggregate import PROVENANCE_FILE, STATS_FILE
-from harness.bench.run import BENCH_FILE
+from harness.report.bench_text import BENCH_FILE
 from harness.spec.claims import claim_paths, load_claim
 from harness.report import glance
+from harness.report.code_layout import layout_table
 from harness.spec.runs import claim_dir
 from harness.analysis.stats_file import read_stats
 
@@ -34,7 +35,7 @@ class DocBlockError(ValueError):
 
 
 def _bench_block(published: glance.Published, doc: Path) -> str:
-    from harness.bench.run import markdown
+    from harness.report.bench_text import markdown
 
     if published.bench is None:
         return "No `harness bench` measurement is committed (`results/bench/bench.json`)."
@@ -51,11 +52,15 @@ RENDERERS: dict[str, tuple[Callable[..., str], bool]] = {
     "COSTS": (glance.costs_table, False),
     "TOTALCOST": (glance.total_cost_sentence, False),
     "BENCH": (_bench_block, False),
+    "LAYOUT": (layout_table, False),
 }
 
 
 def _read_json(path: Path) -> dict[str, Any]:
-    return json.loads(path.read_text(encoding="utf-8"))
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as error:
+        raise DocBlockError(f"{path}: cannot be read as JSON ({error})") from None
 
 
 def load_published(claims: Path | str, results: Path | str, budget: str) -> glance.Published:

@@ -3,7 +3,8 @@
 Aggregation writes numbers only (stats.json); this stage reads them, and from the claim only the order it lists
 its conditions, tasks, scalars and pairs in (stats.json's keys are sorted; a figure draws its arms and panels in
 the claim's order). Its digest covers stats.json's bytes, that order, the source of every module the figures can
-import (CODE_ROOTS's closure, harness/analysis/code_closure.py) and matplotlib's version. Editing a figure re-draws that kind's figures and
+import (CODE_ROOTS's closure, harness/analysis/code_closure.py) and matplotlib's version. Editing a figure re-draws
+that kind's figures and
 re-aggregates nothing. The digest and the code files it covers, by name, are written last, to
 figures/provenance.json: a folder without it is unfinished.
 """
@@ -19,8 +20,7 @@ from pathlib import Path
 
 from harness.analysis.aggregate import STATS_FILE
 from harness.analysis.code_closure import code_closure, code_names
-from harness.analysis.stats_file import read_stats
-from harness.analysis.stats_file import StatsFile
+from harness.analysis.stats_file import StatsFile, read_stats
 from harness.spec.claims import Claim
 from harness.spec.run_files import dumps_json, write_text_atomic
 from harness.spec.runs import claim_dir

@@ -16,10 +16,10 @@ from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescap
 from harness.analysis.aggregate import PROVENANCE_FILE, STATS_FILE
 from harness.spec.claims import Claim
 from harness.report.figure_stage import FIGURES_DIR
-from harness.report.figures import INDEX_FILE, read_figure_index
+from harness.report.figures import INDEX_FILE, figures_of, read_figure_index
+from harness.report.study_tables import study_table
 from harness.report.numbers import interval, number
-from harness.report.summary import (budget_summary, found_text, measured_lines, rule_thresholds, settled_by,
-                                    statistic_interval)
+from harness.report.summary import (budget_summary, found_text, measured_lines, rule_thresholds, settled_by)
 from harness.spec.run_files import RunOutputError
 from harness.spec.runs import claim_dir
 from harness.analysis.stats_file import StatsFile, read_stats
@@ -69,19 +69,14 @@ def _first_sentence(text: str) -> str:
     return text[:match.start()] + ("." if text[match.start()] == "." else " …")
 
 
-# The figures a claim section shows first (a report choice, kept out of the figures package, whose code is
-# an input of every aggregation), at most HEADLINE_COUNT of them, in this order of preference: a kind's
-# own analysis before the generic curves. The HTML report folds the others with the detailed tables.
-HEADLINE_FIGURES = ("goal_trajectories", "heading_polar", "learning_curves", "entropy_estimates", "entropy_by_step",
-                    "value_aware_error_by_width", "paired_differences_by_width", "snapshot_fits", "data_run_curves",
-                    "tabular_bounds", "probability_of_improvement")
 HEADLINE_COUNT = 2
+"""At most this many figures open a claim's section, its kind's preferred ones (KindFigures.headline)."""
 
 
-def headline_figures(names: list[str]) -> set[str]:
+def headline_figures(kind: str, names: list[str]) -> set[str]:
     """Which of a claim's figures (by name) its section shows before the details."""
-    preferred = sorted((n for n in names if n in HEADLINE_FIGURES), key=HEADLINE_FIGURES.index)
-    return set(preferred[:HEADLINE_COUNT])
+    preference = figures_of(kind).headline
+    return set(sorted((n for n in names if n in preference), key=preference.index)[:HEADLINE_COUNT])
 
 
 def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> dict[str, Any]:
@@ -102,7 +97,7 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
             shutil.copyfile(source_figures / f"{figure.name}.{extension}", target / f"{figure.name}.{extension}")
         figures.append({"png": f"figures/{claim.id}/{figure.name}.png", "svg": f"figures/{claim.id}/{figure.name}.svg",
                         "caption": figure.caption, "name": figure.name})
-    headline = headline_figures([f["name"] for f in figures])
+    headline = headline_figures(stats.kind, [f["name"] for f in figures])
     used = claim.budget(budget)
     deviations = list(claim.deviations) + [f"{t}: {task_info(t).version_notes} (paper: {task_info(t).paper_versions})"
                                            for t in claim.tasks_for(budget)]
@@ -123,42 +118,9 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
         "deviations": deviations, "per_task": per_task, "budget": used, "paper_budget": claim.budgets.paper,
         "steps_used": {t: used.steps_for(t) for t in claim.tasks_for(budget)},
         "hyperparameters": hyperparameters,
-        "study_table": _model_learning_table(stats),
+        "study_table": study_table(claim, stats, budget),
         "command": f"snakemake --cores 2 --config budget={budget} claims={claim.id}",
     }
-
-
-def _t_mean(stats: StatsFile, scalar: str, condition: str, task: str) -> str:
-    """`mean_t.<scalar>.<condition>.<task>` as 'point [low, high]', or an en dash where it was not computed."""
-    value = statistic_interval(stats, f"mean_t.{scalar}.{condition}.{task}")
-    return "–" if value is None else interval(value)
-
-
-def _model_learning_table(stats: StatsFile) -> dict[str, Any] | None:
-    """Per width h: the true dynamics' value-aware error and each arm's (the authors' K-sample estimator), per realizability; the
-    unrealizable - realizable NLL gap of the MLE fits; the rollouts' mean |s| after steps 1, 20 and 200. Means over
-    seeds with Student-t 95% intervals. The environment depends on (seed, h) only, so its columns are read once."""
-    if stats.kind != "model_learning" or not stats.conditions:
-        return None
-    conditions = list(stats.conditions)
-    first = conditions[0]
-    columns = ["h"]
-    for realizability in ("realizable", "unrealizable"):
-        columns += [f"{realizability}: true"] + [f"{realizability}: {stats.conditions[c].label}"
-                                                         for c in conditions]
-    columns += ["NLL gap (MLE fits)" if "mle" in conditions else f"NLL gap ({first})",
-                "mean |s| step 1", "mean |s| step 20", "mean |s| step 200"]
-    rows = []
-    for task in sorted(stats.tasks, key=lambda t: int(t.rsplit("h", 1)[-1])):
-        row = [task.rsplit("h", 1)[-1]]
-        for realizability in ("realizable", "unrealizable"):
-            row.append(_t_mean(stats, "value_aware_error_true", first, task))
-            row += [_t_mean(stats, f"value_aware_error_{realizability}", c, task) for c in conditions]
-        row.append(_t_mean(stats, "nll_gap", "mle" if "mle" in conditions else first, task))
-        row += [_t_mean(stats, name, first, task) for name in
-                ("mean_abs_state_step_1", "mean_abs_state_step_20", "mean_abs_state_last_step")]
-        rows.append(row)
-    return {"columns": columns, "rows": rows}
 
 
 def _mean_sd(values: list[float]) -> str:

@@ -12,7 +12,7 @@ import shutil
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping, Protocol
+from typing import Any, Callable, Mapping, Protocol, Sequence
 
 import numpy as np
 import torch
@@ -22,7 +22,7 @@ from harness.run.evaluation import ActFunction, run_episodes
 from harness.run.progress import Progress, seconds_since_process_start
 from harness.spec.run_files import CurvePoint, table_csv
 from harness.run.seeding import derive_seed
-from harness.spec.tasks import make_env
+from harness.spec.tasks import TableSpec, make_env
 
 
 REPLAY_FILE = "replay.pt"
@@ -95,11 +95,13 @@ class StudyContext:
         self.show_progress = show_progress
         self.data = data
 
-    def write_table(self, name: str, columns: tuple[str, ...], rows: list[tuple[Any, ...]]) -> Path:
-        """`<name>.csv` in the run's folder (harness/spec/run_files.py::table_csv). Rows a training loop logs must be in
-        its checkpointed state, so that a resumed run writes them all."""
-        path = self.folder / f"{name}.csv"
-        path.write_text(table_csv(columns, rows), encoding="utf-8")
+    def write_table(self, spec: TableSpec, rows: Sequence[tuple[Any, ...]]) -> Path:
+        """The table `spec` declares, as `<name>.csv` in the run's folder (harness/spec/run_files.py::table_csv), its
+        rows checked against the declared columns. Rows a training loop logs must be in its checkpointed state, so
+        that a resumed run writes them all."""
+        spec.check_rows(rows)
+        path = self.folder / spec.file_name
+        path.write_text(table_csv(spec.columns, rows), encoding="utf-8")
         return path
 
 

@@ -14,14 +14,17 @@ from pathlib import Path
 from typing import Any
 
 from harness.spec.run_files import RunOutputError, RunRecord
+from harness.spec.tasks import TableSpec
 
-DIAGNOSTICS_TABLE = "diagnostics"
-DIAGNOSTICS_FILE = f"{DIAGNOSTICS_TABLE}.csv"
 VALUES = ("critic_loss", "actor_loss", "alpha", "entropy", "mean_q")
 """Means over the updates since the previous evaluation: the critic's and actor's losses as optimized, the
 temperature, the policy entropy estimate -E[log pi(a|s)] on the batch's states, and the critics' mean Q(s, a)
 on the batch. An algorithm without one of them leaves it empty."""
-COLUMNS = ("step", "updates", *VALUES)
+DIAGNOSTICS_TABLE = TableSpec("diagnostics", keys=("step",), values=("updates", *VALUES))
+"""Written by every off-policy learner; read by its own reader (read_diagnostics: empty and NaN cells are kept),
+not as one of a claim's tables."""
+DIAGNOSTICS_FILE = DIAGNOSTICS_TABLE.file_name
+COLUMNS = DIAGNOSTICS_TABLE.columns
 
 
 def read_diagnostics(path: Path) -> list[dict[str, float | None]]:

@@ -41,6 +41,13 @@ class Algorithm:
     """Whether its training loop leaves its replay buffer on the context (RunContext.replay) for an analysis of
     what training saw (Analysis.reads_replay): the loops of harness/algorithms/off_policy.py do."""
 
+    pretrains_for_others: bool = False
+    """Whether its runs may be an rl claim's data condition, the trained policy other conditions continue or build
+    on (a fresh run of it: its hyperparameters must not themselves read a pretrained policy)."""
+    snapshots_for_fits: bool = False
+    """Whether its runs may be a model_fit_on_runs claim's data condition: its snapshots hold the soft
+    actor-critic networks the fits are scored under (harness/experiments/snapshot_models.py)."""
+
     env_wrapper: str | None = None
     """`module:function` with signature `f(settings: RunSettings, data: RunRecord | None) -> wrap(env) -> env`:
     what wraps the run's training and evaluation envs alike (the stacked LSP's frozen lower level)."""
@@ -81,7 +88,7 @@ ALGORITHMS: dict[str, Algorithm] = {
             name="sac", kind="rl", hyperparameters=SACHyperparameters, entry_point="harness.algorithms.sac:train",
             resumable=True, steps_per_second=60.0,
             description="Soft Actor-Critic (Haarnoja et al. 2018b), the harness's own implementation.",
-            keeps_replay=True,
+            keeps_replay=True, snapshots_for_fits=True,
         ),
         Algorithm(
             name="sb3_sac", kind="rl", hyperparameters=SB3SACHyperparameters,
@@ -97,28 +104,30 @@ ALGORITHMS: dict[str, Algorithm] = {
         Algorithm(
             name="mbac", kind="rl", hyperparameters=MBACHyperparameters, entry_point="harness.algorithms.mbac:train",
             resumable=True, steps_per_second=10.0,
-            description="Value-aware model-based actor-critic (VAML report, Algorithm 1): SAC with model-sampled critic "
-            "targets and an MLE / VAML dynamics model.",
+            description="Value-aware model-based actor-critic (VAML report, Algorithm 1): SAC with model-sampled "
+                        "critic targets and an MLE / VAML dynamics model.",
             tables=(MODEL_FITS_TABLE,), keeps_replay=True,
         ),
         Algorithm(
             name="lsp", kind="rl", hyperparameters=LSPHyperparameters, entry_point="harness.algorithms.lsp:train",
             resumable=True, steps_per_second=60.0,
-            description="Latent space policy (Haarnoja et al. 2018a): a = tanh(RealNVP(h; s)), h ~ N(0, I), trained with SAC; "
-            "fresh, continued from the claim's pretrained run, or with that run as behaviour policy.",
-            scalars=LSP_SCALARS, keeps_replay=True,
+            description="Latent space policy (Haarnoja et al. 2018a): a = tanh(RealNVP(h; s)), h ~ N(0, I), trained "
+                        "with SAC; fresh, continued from the claim's pretrained run, or with that run as behaviour "
+                        "policy.",
+            scalars=LSP_SCALARS, keeps_replay=True, pretrains_for_others=True,
         ),
         Algorithm(
             name="lsp_stacked", kind="rl", hyperparameters=StackedLSPHyperparameters,
             entry_point="harness.algorithms.lsp:train_stacked", resumable=True, steps_per_second=50.0,
-            description="A new LSP level on the env with the claim's pretrained LSP frozen inside it (its latent is the "
-            "action): the LSP report's stacked two-level policy.",
+            description="A new LSP level on the env with the claim's pretrained LSP frozen inside it (its latent is "
+                        "the action): the LSP report's stacked two-level policy.",
             scalars=LSP_SCALARS, keeps_replay=True, env_wrapper="harness.algorithms.lsp:pretrained_lower_level",
         ),
         Algorithm(
             name="vaml_snapshot_fit", kind="model_fit_on_runs", hyperparameters=SnapshotFitHyperparameters,
             entry_point="harness.experiments.snapshot_models:run_study", resumable=False, steps_per_second=0.0,
-            description="Dynamics models (MLE / VAML / mixed, Eq. 10) fit on the snapshots of a SAC run, scored under its soft value.",
+            description="Dynamics models (MLE / VAML / mixed, Eq. 10) fit on the snapshots of a SAC run, scored under "
+                        "its soft value.",
         ),
         *(
             Algorithm(name=name, kind="entropy_estimation", hyperparameters=model,
@@ -129,15 +138,16 @@ ALGORITHMS: dict[str, Algorithm] = {
         Algorithm(
             name="vaml_model_fit", kind="model_learning", hyperparameters=VAMLRealizabilityHyperparameters,
             entry_point="harness.experiments.vaml_realizability:run_study", resumable=False, steps_per_second=0.0,
-            description="Fit a realizable and an unrealizable Gaussian dynamics model by Eq. 10 (alpha x MLE + (1 - alpha) x VAML) "
-            "on the VAML report's artificial environment and score their test value-aware error (Sec. 5.1).",
+            description="Fit a realizable and an unrealizable Gaussian dynamics model by Eq. 10 (alpha x MLE + (1 - "
+                        "alpha) x VAML) on the VAML report's artificial environment and score their test value-aware "
+                        "error (Sec. 5.1).",
         ),
         Algorithm(
             name="mc_q_learning", kind="tabular", hyperparameters=TabularLemmaHyperparameters,
             entry_point="harness.experiments.tabular_lemma:run_study", resumable=False, steps_per_second=0.0,
-            description="First-visit Monte-Carlo Q-learning with pessimistic init from D episodes of the optimal policy, on random "
-            "deterministic tabular MDPs, against the exact success probability and Lemma 1's bound (LSP report "
-            "Sec. 3.5).",
+            description="First-visit Monte-Carlo Q-learning with pessimistic init from D episodes of the optimal "
+                        "policy, on random deterministic tabular MDPs, against the exact success probability and Lemma"
+                        " 1's bound (LSP report Sec. 3.5).",
         ),
     ]
 }

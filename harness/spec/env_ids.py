@@ -21,3 +21,11 @@ def register_harness_envs() -> None:
     if "AntAnyDirection-v5" not in registry:
         # Ant-v5 inside keeps its own 1000-step time limit (harness/envs/ant_directions.py).
         register(id="AntAnyDirection-v5", entry_point="harness.envs.ant_directions:make_ant_any_direction")
+
+
+def env_kwargs(task: str) -> dict[str, object]:
+    """The keyword arguments a harness env id is registered with, found by its id or its slug (lower case)."""
+    for env_id, (_, kwargs) in _ENVIRONMENTS.items():
+        if task in (env_id, env_id.lower()):
+            return dict(kwargs)
+    raise KeyError(f"{task!r} is not one of the harness's own environment ids ({', '.join(_ENVIRONMENTS)})")

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ExperimentKind:
     name: str
     task_kind: str
@@ -23,9 +23,11 @@ class ExperimentKind:
 
 
 EXPERIMENT_KINDS: dict[str, ExperimentKind] = {kind.name: kind for kind in (
-    ExperimentKind("rl", "rl", trains_agents=True, fits_on_runs=False),
-    ExperimentKind("entropy_estimation", "entropy_estimation", trains_agents=False, fits_on_runs=False),
-    ExperimentKind("model_learning", "model_learning", trains_agents=False, fits_on_runs=False),
-    ExperimentKind("model_fit_on_runs", "rl", trains_agents=False, fits_on_runs=True),  # the data runs' tasks
-    ExperimentKind("tabular", "tabular", trains_agents=False, fits_on_runs=False),
+    ExperimentKind(name="rl", task_kind="rl", trains_agents=True, fits_on_runs=False),
+    ExperimentKind(name="entropy_estimation", task_kind="entropy_estimation", trains_agents=False,
+                   fits_on_runs=False),
+    ExperimentKind(name="model_learning", task_kind="model_learning", trains_agents=False, fits_on_runs=False),
+    # its tasks are the data runs' environments
+    ExperimentKind(name="model_fit_on_runs", task_kind="rl", trains_agents=False, fits_on_runs=True),
+    ExperimentKind(name="tabular", task_kind="tabular", trains_agents=False, fits_on_runs=False),
 )}

@@ -8,7 +8,8 @@ verdict would be ambiguous)?
 Every atom is an order constraint between two terms (statistics or constants), so a conjunction of atoms is
 satisfiable over the reals exactly when the graph of its constraints, with the constants chained in their own
 order and the interval orderings added, has no cycle through a strict edge. Each statistic also lies in its declared range
-(P(improvement) in [0, 1], a count at least 0: harness/spec/statistic_ranges.py), added as constraints on it, so a
+(P(improvement) in [0, 1], a count at least 0: harness/spec/statistic_families.py::statistic_range), added as
+constraints on it, so a
 comparison true or false for every value of its range is seen too. A rule is put in disjunctive normal form and
 each conjunction tested that way; no grid, no sampling.
 """
@@ -21,7 +22,7 @@ from dataclasses import dataclass
 from itertools import product
 from typing import Any, Callable, Iterator, Sequence, Union
 
-from harness.spec.statistic_ranges import statistic_range
+from harness.spec.statistic_families import statistic_range
 from harness.spec.rules import INTERVAL_FIELDS, BoolOp, Comparison, Rule, RuleError
 
 Term = Union[str, float]
@@ -96,7 +97,8 @@ def _range_atoms(terms: set[Term]) -> list[Atom]:
 
 
 def satisfiable(atoms: tuple[Atom, ...]) -> bool:
-    """Whether values exist for the statistics, each within its declared range (harness/spec/statistic_ranges.py),
+    """Whether values exist for the statistics, each within its declared range
+    (harness/spec/statistic_families.py::statistic_range),
     that make every atom (and every interval ordering) true."""
     terms = {t for a in atoms for t in (a.left, a.right)}
     edges = list(atoms) + _interval_atoms(terms)

@@ -47,20 +47,11 @@ and data."""
 T_MEAN = "mean_t"
 """A per-run scalar's mean over seeds with a Student-t interval (the plain `<scalar>.<c>.<task>` uses the bootstrap)."""
 MEDIAN_EXACT = "median_exact"
-"""A per-run scalar's median over seeds with the exact order-statistic interval (harness/statistics/distribution_free.py):
+"""A per-run scalar's median over seeds with the exact order-statistic interval
+(harness/statistics/distribution_free.py):
 calibrated whatever the shape of the per-seed values; absent where the seeds cannot reach the confidence."""
 PAIRED_SIGNED_RANK = "paired_signed_rank"
 """The Hodges-Lehmann centre of the per-seed differences x - y with the exact Wilcoxon signed-rank interval."""
-CALIBRATED_FAMILIES = ("probability_of_improvement", TASK_POI, AREA_POI, T_MEAN, MEDIAN_EXACT, "paired_difference",
-                       "paired_log_ratio", PAIRED_SIGNED_RANK)
-"""The families whose CI bounds a rule may read: their coverage at 3-10 seeds is simulated in the suite
-(tests/test_rank_interval.py, tests/test_t_intervals.py, tests/test_distribution_free.py): 93% or more on normal,
-skewed and tied scores, except the one-sample `mean_t` on skewed values (~83%; exact on normal ones), where
-`median_exact` is exact whatever the shape. Whether a rule reading them may print a verdict is decided by its
-false-verdict rate at the claim's design over a family of score shapes (harness/analysis/design_rates.py), computed before
-anything runs. The rest are percentile-bootstrap CIs (rliable's), which cover ~77% at n = 3 even on normal scores,
-or the mean relative difference, whose t interval covers ~72% on skewed scores: descriptive only."""
-
 _TOKEN = re.compile(
     r"\s*(?:(?P<number>-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
     r"|(?P<comparator><=|>=|<|>)"
@@ -68,7 +59,8 @@ _TOKEN = re.compile(
     r"|(?P<name>[A-Za-z_][A-Za-z0-9_.\-]*))"
 )
 class Comparator(Protocol):
-    """A rule's comparison: on numbers, and elementwise on arrays (harness/analysis/error_rates.py simulates with it)."""
+    """A rule's comparison: on numbers, and elementwise on arrays (harness/analysis/error_rates.py simulates with
+    it)."""
 
     @overload
     def __call__(self, a: float, b: float, /) -> bool: ...
@@ -217,12 +209,6 @@ def interval_thresholds(rule: Rule) -> list[tuple[str, str, float]]:
         return [item for term in rule.terms for item in interval_thresholds(term)]
     found = oriented(rule)
     return [found] if found is not None and found[0].endswith((".ci_low", ".ci_high")) else []
-
-
-def uncalibrated_bounds(rule: Rule) -> list[str]:
-    """The CI bounds a rule reads from a family outside CALIBRATED_FAMILIES (point estimates are fine)."""
-    return sorted(name for name in rule_statistics(rule)
-                  if name.endswith((".ci_low", ".ci_high")) and name.split(".")[0] not in CALIBRATED_FAMILIES)
 
 
 def check_rule(text: str, vocabulary: set[str]) -> Rule:

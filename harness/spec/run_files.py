@@ -300,8 +300,8 @@ def with_table_scalars(record: RunRecord, scalars: Sequence[TableScalar], tables
     added = dict(record.summary.scalars)
     for scalar in scalars:
         spec = specs[scalar.table]
-        path = record.path / f"{spec.name}.csv"
-        rows = read_table(path, spec.keys, spec.values)
+        path = record.path / spec.file_name
+        rows = read_table(record.path, spec)
         if not rows:
             raise RunOutputError(f"{path}: no rows (the scalar {scalar.name} reads its {scalar.row} row)")
         value = rows[0 if scalar.row == "first" else -1][scalar.column]
@@ -310,8 +310,10 @@ def with_table_scalars(record: RunRecord, scalars: Sequence[TableScalar], tables
     return replace(record, summary=record.summary.model_copy(update={"scalars": added}))
 
 
-def read_table(path: Path, keys: tuple[str, ...], values: tuple[str, ...]) -> list[dict[str, object]]:
-    """A per-run table: key columns kept as text, value columns as finite floats; names the file in errors."""
+def read_table(folder: Path, spec: TableSpec) -> list[dict[str, object]]:
+    """A run's table as `spec` declares it: key columns kept as text, value columns as finite floats; names the
+    file in errors."""
+    path, keys, values = folder / spec.file_name, spec.keys, spec.values
     try:
         rows = list(csv.DictReader(io.StringIO(path.read_text(encoding="utf-8"))))
     except FileNotFoundError:

@@ -2,9 +2,10 @@
 whole range is refused as a tautology, and a comparison at the range's end is known to be exact.
 
 A run scalar's range is declared here by its name, bounded in SCALAR_RANGES or unbounded in UNBOUNDED_SCALARS
-(tests/test_statistic_ranges.py checks that every scalar a task or algorithm reports is in one of them); a family
-maps it on: the mean, median or bootstrap mean of a scalar keeps its range, a paired difference spans
-[low - high, high - low], a log ratio is unbounded, and a probability of improvement lies in [0, 1].
+(tests/test_statistic_ranges.py checks that every scalar a task or algorithm reports is in one of them); each
+statistic family says how it maps it on (StatisticFamily.scaling, harness/spec/statistic_families.py): the mean,
+median or bootstrap mean of a scalar keeps its range, a paired difference spans [low - high, high - low], a log
+ratio is unbounded, and a probability of improvement lies in [0, 1].
 """
 
 from __future__ import annotations
@@ -56,27 +57,5 @@ UNBOUNDED_SCALARS = frozenset({
     *(f"mean_heading_{mode}" for mode in ("resampled", "fixed", "deterministic")),
 })
 
-_KEEPS_RANGE = ("mean_t", "median_exact")
-_DIFFERENCES = ("paired_difference", "paired_signed_rank")
-_UNBOUNDED_FAMILIES = ("paired_log_ratio", "paired_relative_difference", "iqm", "mean", "median",
-                       "optimality_gap", "iqm_difference")
-
-
 def scalar_range(name: str) -> Range:
     return SCALAR_RANGES.get(name, UNBOUNDED)
-
-
-def statistic_range(statistic: str) -> Range:
-    """The range of `<family>.….<field>` (any of point, ci_low, ci_high: the bounds lie in the range too)."""
-    parts = statistic.split(".")
-    head = parts[0]
-    if head in ("probability_of_improvement", "task_probability_of_improvement", "area_probability_of_improvement"):
-        return UNIT
-    if head in _UNBOUNDED_FAMILIES or len(parts) < 3:
-        return UNBOUNDED
-    if head in _KEEPS_RANGE:
-        return scalar_range(parts[1])
-    if head in _DIFFERENCES:
-        inner = scalar_range(parts[1])
-        return Range(inner.low - inner.high, inner.high - inner.low)
-    return scalar_range(head)  # `<scalar>.<condition>.<task>.<field>`: the bootstrap mean of a run scalar

@@ -6,7 +6,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import TYPE_CHECKING, Any, Union, cast
+from typing import TYPE_CHECKING, Any, Sequence, Union, cast
 
 from harness.spec.env_ids import register_harness_envs
 
@@ -38,6 +38,22 @@ class TableSpec:
     keys: tuple[str, ...]
     values: tuple[str, ...]
     summary: str = "grouped"
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The CSV header: the keys, then the values."""
+        return self.keys + self.values
+
+    @property
+    def file_name(self) -> str:
+        return f"{self.name}.csv"
+
+    def check_rows(self, rows: Sequence[Sequence[Any]]) -> None:
+        """Refuse a row whose cells do not match the columns (a writer out of step with its declared table)."""
+        for number, row in enumerate(rows):
+            if len(row) != len(self.columns):
+                raise ValueError(f"table {self.name!r}: row {number} has {len(row)} cells, but the table declares "
+                                 f"{len(self.columns)} columns ({', '.join(self.columns)})")
 
 
 @dataclass(frozen=True)
@@ -97,6 +113,9 @@ class StudyInfo:
     version_notes: str = "no environment"
     minutes: int = 10
     """A cautious one-core runtime for Snakemake's `runtime` resource (the slowest sampler measured x 5)."""
+    width: int | None = None
+    """The setting a study sweeps, where its tasks are one setting each (model learning: the true dynamics'
+    hidden width, the x axis of its figures and the rows of its table)."""
 
     @property
     def slug(self) -> str:
@@ -186,17 +205,15 @@ _ANT_TASKS = [
     ),
 ]
 
-_ENTROPY_TABLE = (
-    TableSpec("entropy", keys=("setting", "estimator"), values=("estimate", "truth", "error", "headline")),
-)
+ENTROPY_TABLE = TableSpec("entropy", keys=("setting", "estimator"), values=("estimate", "truth", "error", "headline"))
 _ENTROPY_SCALARS = ("abs_error", "abs_error_last", "estimate", "truth", "mean_abs_error")
 """The first setting's headline error (with its estimate and truth), the last setting's, and their mean over settings."""
-_ENTROPY_TRACE = TableSpec("entropy_steps", keys=("setting", "step"), values=("estimate", "truth", "movement"))
+ENTROPY_TRACE_TABLE = TableSpec("entropy_steps", keys=("setting", "step"), values=("estimate", "truth", "movement"))
 """Declared by the paper's Gaussian study only: its runs trace the estimate and the particles' movement per step
 (harness/experiments/entropy.py::TRACE_STEPS)."""
 _STUDIES = [
     StudyInfo(f"entropy-{name}", "entropy_estimation", description, _ENTROPY_SCALARS,
-              _ENTROPY_TABLE + ((_ENTROPY_TRACE,) if name == "gaussian" else ()))
+              (ENTROPY_TABLE,) + ((ENTROPY_TRACE_TABLE,) if name == "gaussian" else ()))
     for name, description in [
         ("gaussian", "the paper's 2-D Gaussian target from its two initial distributions (S2AC Sec. 4.1, Fig. 4a)"),
         ("kernel-sigma", "kernel sigma in {0.1, 1, 3, 5, 7, 10, 100} on the 2-D Gaussian (Fig. 4c)"),
@@ -214,9 +231,9 @@ SNAPSHOT_FIT_SCALARS = (
 value-aware error at the first and last snapshot, its mean and max over snapshots, ln(last / first), the
 last snapshot's test NLL and mean predicted std, and the share of snapshot fits that early stopping ended (the
 others ran into the epoch limit: not converged)."""
-SNAPSHOT_FIT_TABLES = (
-    TableSpec("snapshot_fit", keys=("step",), values=("value_aware_error", "nll", "mean_std", "epochs", "converged")),
-)
+SNAPSHOT_FIT_TABLE = TableSpec("snapshot_fit", keys=("step",),
+                               values=("value_aware_error", "nll", "mean_std", "epochs", "converged"))
+SNAPSHOT_FIT_TABLES = (SNAPSHOT_FIT_TABLE,)
 
 
 @dataclass(frozen=True)
@@ -258,7 +275,7 @@ _VAML_STUDIES = [
         f"vaml-artificial-h{h}", "model_learning",
         f"the VAML report's artificial environment with true dynamics of two hidden layers of {h} (Sec. 5.1)",
         VAML_REALIZABILITY_SCALARS, paper_versions="the VAML report's artificial environment (Sec. 5.1, App. C)",
-        version_notes="harness/envs/artificial.py", minutes=_VAML_MINUTES[h],
+        version_notes="harness/envs/artificial.py", minutes=_VAML_MINUTES[h], width=h,
     )
     for h in VAML_WIDTHS
 ]
@@ -321,6 +338,14 @@ def task_info(env_id: str) -> Union[TaskInfo, StudyInfo]:
     if env_id in TASKS:
         return TASKS[env_id]
     return registered_task(env_id)
+
+
+def study_width(task: str) -> int:
+    """A study task's swept width (StudyInfo.width), by its id or its slug."""
+    info = TASKS.get(task) or next((i for i in TASKS.values() if i.slug == task), None)
+    if not isinstance(info, StudyInfo) or info.width is None:
+        raise ValueError(f"task {task!r} is not a study task with a width")
+    return info.width
 
 
 def is_task(env_id: str) -> bool:

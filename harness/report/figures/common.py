@@ -7,17 +7,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-import matplotlib
+import matplotlib.pyplot as plt
 import matplotlib.text
 import matplotlib.ticker
+import numpy as np
+import seaborn as sns
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import seaborn as sns  # noqa: E402
+from harness.analysis.stats_file import StatsFile, TableRow
+from harness.statistics.intervals import Interval
 
-from harness.statistics.intervals import Interval  # noqa: E402
-from harness.analysis.stats_file import StatsFile, TableRow  # noqa: E402
+plt.switch_backend("Agg")  # figures are files: no display is needed or used, whatever the machine's default
 
 INDEX_FILE = "index.json"
 # Fixed metadata keeps a figure's bytes a function of its data (no software version, no date).
@@ -41,11 +40,11 @@ class Figure:
 FigureFunction = Callable[[StatsFile, Path], Figure | None]
 
 
-def _palette(conditions: list[str]) -> dict[str, Any]:
+def palette(conditions: list[str]) -> dict[str, Any]:
     return dict(zip(conditions, sns.color_palette("colorblind", len(conditions))))
 
 
-def _label(stats: StatsFile, condition: str) -> str:
+def condition_label(stats: StatsFile, condition: str) -> str:
     return stats.conditions[condition].label
 
 
@@ -65,7 +64,7 @@ def fit_to_print(fig: plt.Figure) -> None:
             text.set_fontsize(MIN_FONT_PT)
 
 
-def _save(fig: plt.Figure, folder: Path, name: str, caption: str) -> Figure:
+def save_figure(fig: plt.Figure, folder: Path, name: str, caption: str) -> Figure:
     fit_to_print(fig)
     for extension in ("png", "svg"):
         fig.savefig(folder / f"{name}.{extension}", dpi=DPI, metadata=_METADATA[extension])
@@ -73,7 +72,7 @@ def _save(fig: plt.Figure, folder: Path, name: str, caption: str) -> Figure:
     return Figure(name, caption)
 
 
-def _steps_axis(ax: plt.Axes) -> None:
+def steps_axis(ax: plt.Axes) -> None:
     """Environment steps as 20k, 1.5M: full numbers collide on narrow panels."""
     ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda value, _position: _steps_text(value)))
     ax.set_xlabel("environment steps")
@@ -99,7 +98,7 @@ def paper_lines(ax: plt.Axes, stats: StatsFile, task: str, colors: dict[str, Any
     for v in values:
         color = paper_color(colors, v.condition)
         ax.axhline(v.value, color=color, ls="--", lw=1.0)
-        who = f" ({_label(stats, v.condition)})" if v.condition in stats.conditions else ""
+        who = f" ({condition_label(stats, v.condition)})" if v.condition in stats.conditions else ""
         at = f" at {_steps_text(v.steps)} steps" if v.steps is not None else ""
         # Below the line: above it, a value at the top of the axis (a task's maximum) would run into the frame.
         ax.annotate(f"paper{who}: {v.value:g}{at}", (0.02, v.value), xycoords=("axes fraction", "data"),
@@ -107,7 +106,7 @@ def paper_lines(ax: plt.Axes, stats: StatsFile, task: str, colors: dict[str, Any
     return bool(values)
 
 
-def _cell_interval(row: TableRow, column: str) -> Interval:
+def cell_interval(row: TableRow, column: str) -> Interval:
     """A value column of a table pooled over seeds (`summary: grouped`): its mean with a CI."""
     value = row[column]
     if not isinstance(value, Interval):
@@ -115,7 +114,7 @@ def _cell_interval(row: TableRow, column: str) -> Interval:
     return value
 
 
-def _cell_int(row: TableRow, column: str) -> int:
+def cell_int(row: TableRow, column: str) -> int:
     """A key column holding a whole number: text as the run's CSV wrote it, or the `seed` a per-seed table adds."""
     value = row[column]
     if isinstance(value, Interval):
@@ -123,23 +122,23 @@ def _cell_int(row: TableRow, column: str) -> int:
     return int(value)
 
 
-def _band(ax: plt.Axes, x: list[Any], point: list[float], low: list[float], high: list[float], color: Any,
+def band(ax: plt.Axes, x: list[Any], point: list[float], low: list[float], high: list[float], color: Any,
           label: str, marker: str | None = None) -> None:
     """A point estimate as a line over its confidence band."""
     ax.plot(x, point, color=color, label=label, lw=1.8, marker=marker)
     ax.fill_between(x, low, high, color=color, alpha=0.2, lw=0)
 
 
-def _ci_percent(stats: StatsFile) -> int:
+def ci_percent(stats: StatsFile) -> int:
     return int(round(stats.confidence * 100))
 
 
-def _verdict_ci_percent(stats: StatsFile) -> str:
+def verdict_ci_percent(stats: StatsFile) -> str:
     """The confidence of the intervals rules read (Student-t, P(improvement)), e.g. "95" or "98.3"."""
     return f"{100 * stats.verdict_confidence:.3g}"
 
 
-def _score_axis(stats: StatsFile) -> str:
+def score_axis(stats: StatsFile) -> str:
     return "normalized score" if stats.normalized else stats.metric.replace("_", " ")
 
 
@@ -152,7 +151,7 @@ def scalar_intervals(stats: StatsFile, folder: Path) -> Figure | None:
     if not scalar:
         return None
     conditions = list(stats.conditions)
-    colors = _palette(conditions)
+    colors = palette(conditions)
     tasks = [task for task in next(iter(scalar.values()))]
     fig, ax = plt.subplots(figsize=(1.6 * len(tasks) * len(conditions) / 2 + 3, 3.4), layout="constrained")
     for offset, c in enumerate(conditions):
@@ -160,13 +159,13 @@ def scalar_intervals(stats: StatsFile, folder: Path) -> Figure | None:
         x = np.arange(len(tasks)) + (offset - (len(conditions) - 1) / 2) * 0.15
         point = np.array([v.point for v in values])
         ax.errorbar(x, point, yerr=[point - [v.ci_low for v in values], [v.ci_high for v in values] - point],
-                    fmt="o", color=colors[c], label=_label(stats, c), capsize=3)
+                    fmt="o", color=colors[c], label=condition_label(stats, c), capsize=3)
     ax.set_xticks(np.arange(len(tasks)))
     ax.set_xticklabels(tasks, fontsize=8)
     ax.set_ylabel(stats.metric.replace("_", " "))
     ax.set_yscale("symlog", linthresh=1)
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
-    return _save(fig, folder, "metric_by_task",
+    return save_figure(fig, folder, "metric_by_task",
                  f"{stats.metric.replace('_', ' ')} per condition and task: mean over seeds with "
-                 f"{_ci_percent(stats)}% bootstrap CIs (symmetric-log axis).")
+                 f"{ci_percent(stats)}% bootstrap CIs (symmetric-log axis).")

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-# .common first: it selects the Agg backend before pyplot is imported.
-from .common import Figure, _palette, _save, _steps_axis
+from .common import Figure, palette, save_figure, steps_axis
 import matplotlib.pyplot as plt
 
 from harness.run.diagnostics import VALUES
@@ -32,7 +31,7 @@ def training_diagnostics(stats: StatsFile, folder: Path) -> Figure | None:
     tasks = sorted({task for by_task in by_condition.values() for task in by_task})
     names = [n for n in VALUES if any(getattr(entry, n) is not None for by_task in by_condition.values()
                                       for entry in by_task.values())]
-    colors = _palette(conditions)
+    colors = palette(conditions)
     fig, axes = plt.subplots(len(tasks), len(names), figsize=(2.5 * len(names), 1.9 * len(tasks) + 0.6),
                              squeeze=False, layout="constrained")
     for row, task in zip(axes, tasks):
@@ -50,7 +49,7 @@ def training_diagnostics(stats: StatsFile, folder: Path) -> Figure | None:
                 ax.set_yscale("log")
             ax.set_title(f"{TITLES[name]}" + (f" · {task}" if len(tasks) > 1 else ""), fontsize=8)
             ax.tick_params(labelsize=7)
-            _steps_axis(ax)
+            steps_axis(ax)
             ax.xaxis.label.set_size(7)
             ax.grid(alpha=0.3)
     handles, labels = axes[0][0].get_legend_handles_labels()
@@ -60,4 +59,4 @@ def training_diagnostics(stats: StatsFile, folder: Path) -> Figure | None:
                "Q, and its losses are its last update phase's.")
     if pooled.diverged:
         caption += " Diverged: " + "; ".join(pooled.diverged) + "."
-    return _save(fig, folder, "training_diagnostics", caption)
+    return save_figure(fig, folder, "training_diagnostics", caption)

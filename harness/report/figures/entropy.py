@@ -6,8 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-# .common first: it selects the Agg backend before pyplot is imported.
-from .common import Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save
+from .common import Figure, band, cell_int, cell_interval, ci_percent, condition_label, palette, save_figure
 import matplotlib.pyplot as plt
 import matplotlib.ticker
 import numpy as np
@@ -21,12 +20,12 @@ from harness.analysis.stats_file import StatsFile, TableRow
 
 def _headline_rows(rows: list[TableRow]) -> list[TableRow]:
     """The rows of each run's headline estimator (the one behind its scalars)."""
-    return [r for r in rows if _cell_interval(r, "headline").point > 0.5]
+    return [r for r in rows if cell_interval(r, "headline").point > 0.5]
 
 
 def _points(rows: list[TableRow], column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(point, ci_low, ci_high) of a pooled table's value column, row by row."""
-    cells = [_cell_interval(r, column) for r in rows]
+    cells = [cell_interval(r, column) for r in rows]
     return (np.array([c.point for c in cells]), np.array([c.ci_low for c in cells]),
             np.array([c.ci_high for c in cells]))
 
@@ -36,7 +35,7 @@ def entropy_estimates(stats: StatsFile, folder: Path) -> Figure | None:
     if not tables:
         return None
     conditions = list(stats.conditions)
-    colors = _palette(conditions)
+    colors = palette(conditions)
     studies = list(tables)
     fig, axes = plt.subplots(len(studies), 1, figsize=(11, 3.1 * len(studies)), squeeze=False, layout="constrained")
     for ax, study in zip(axes[:, 0], studies):
@@ -47,7 +46,7 @@ def entropy_estimates(stats: StatsFile, folder: Path) -> Figure | None:
             x = np.arange(len(rows)) + (offset - (len(conditions) - 1) / 2) * 0.12
             point, low, high = _points(rows, "estimate")
             ax.errorbar(x, point, yerr=[point - low, high - point], fmt="o", ms=4, color=colors[c],
-                        label=_label(stats, c), capsize=2)
+                        label=condition_label(stats, c), capsize=2)
         truth_rows = _headline_rows(tables[study][conditions[0]])
         ax.scatter(np.arange(len(truth_rows)), _points(truth_rows, "truth")[0], marker="_", s=600,
                    color="black", label="ground truth", zorder=3)
@@ -61,10 +60,10 @@ def entropy_estimates(stats: StatsFile, folder: Path) -> Figure | None:
         ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
         ax.grid(alpha=0.3)
     axes[0][0].legend(loc="best", fontsize=8)
-    return _save(fig, folder, "entropy_estimates",
+    return save_figure(fig, folder, "entropy_estimates",
                  "Each sampler's entropy estimate (its headline estimator: the authors' closed form for SVGD, the "
                  "first-order change of variables for the others), mean over seeds with "
-                 f"{_ci_percent(stats)}% bootstrap CIs, against the "
+                 f"{ci_percent(stats)}% bootstrap CIs, against the "
                  "ground truth (black); symmetric-log axis.")
 
 
@@ -75,7 +74,7 @@ def entropy_by_step(stats: StatsFile, folder: Path) -> Figure | None:
     if not tables:
         return None
     conditions = list(stats.conditions)
-    colors = _palette(conditions)
+    colors = palette(conditions)
     study = next(iter(tables))
     settings = list(dict.fromkeys(r["setting"] for r in tables[study][conditions[0]]))
     fig, axes = plt.subplots(2, len(settings), figsize=(5.5 * len(settings), 6.4), squeeze=False, sharex=True,
@@ -84,11 +83,11 @@ def entropy_by_step(stats: StatsFile, folder: Path) -> Figure | None:
         top, bottom = axes[0, column], axes[1, column]
         for c in conditions:
             rows = [r for r in tables[study][c] if r["setting"] == setting]
-            steps = [_cell_int(r, "step") for r in rows]
+            steps = [cell_int(r, "step") for r in rows]
             for ax, value in ((top, "estimate"), (bottom, "movement")):
                 point, low, high = _points(rows, value)
-                _band(ax, steps, point.tolist(), low.tolist(), high.tolist(), colors[c], _label(stats, c))
-        truth = _cell_interval(rows[0], "truth").point
+                band(ax, steps, point.tolist(), low.tolist(), high.tolist(), colors[c], condition_label(stats, c))
+        truth = cell_interval(rows[0], "truth").point
         top.axhline(truth, color="black", linestyle="--", linewidth=1, label="ground truth")
         top.set_title(f"{study}: {setting}")
         top.set_ylabel("entropy estimate (nats)")
@@ -101,12 +100,12 @@ def entropy_by_step(stats: StatsFile, folder: Path) -> Figure | None:
             ax.grid(alpha=0.3)
     axes[0][0].legend(loc="best", fontsize=8)
     crossings = _truth_crossings(stats, tables[study], conditions, settings)
-    return _save(fig, folder, "entropy_by_step",
+    return save_figure(fig, folder, "entropy_by_step",
                  "Each sampler's headline entropy estimate along a trajectory continued to "
                  f"{len(steps)} steps from each start of the paper's Gaussian (top, a symmetric-log axis, linear "
                  "within ±10 nats, hence the bend at -10; dashed: the truth), and the "
                  "mean distance its particles moved in each step (bottom, log scale); means over seeds with "
-                 f"{_ci_percent(stats)}% CIs. The judged estimates are read at each sampler's own step count "
+                 f"{ci_percent(stats)}% CIs. The judged estimates are read at each sampler's own step count "
                  "(SVGD 30 from the wide start, 100 from the far one). An estimate that keeps changing once the "
                  "particles have stopped moving is no longer tracking their distribution." + crossings)
 
@@ -119,13 +118,13 @@ def _truth_crossings(stats: StatsFile, rows_of: dict[str, list[TableRow]], condi
     for c in conditions:
         for setting in settings:
             rows = [r for r in rows_of[c] if r["setting"] == setting]
-            truth = _cell_interval(rows[0], "truth").point
-            errors = [_cell_interval(r, "estimate").point - truth for r in rows]
+            truth = cell_interval(rows[0], "truth").point
+            errors = [cell_interval(r, "estimate").point - truth for r in rows]
             crossing = next((i for i in range(1, len(errors)) if (errors[i - 1] > 0) != (errors[i] > 0)), None)
             if crossing is not None:
-                parts.append(f"{_label(stats, c)} from {setting} at step {_cell_int(rows[crossing], 'step')} "
-                             f"(ending at {_cell_interval(rows[-1], 'estimate').point:.1f} nats, step "
-                             f"{_cell_int(rows[-1], 'step')})")
+                parts.append(f"{condition_label(stats, c)} from {setting} at step {cell_int(rows[crossing], 'step')} "
+                             f"(ending at {cell_interval(rows[-1], 'estimate').point:.1f} nats, step "
+                             f"{cell_int(rows[-1], 'step')})")
     if not parts:
         return ""
     return (" Mean estimates that cross the truth and move on: " + "; ".join(parts) + ". A match near a "
@@ -133,13 +132,15 @@ def _truth_crossings(stats: StatsFile, rows_of: dict[str, list[TableRow]], condi
 
 
 def svgd_estimators(stats: StatsFile, folder: Path) -> Figure | None:
-    tables = stats.tables.get("entropy")
-    svgd = [c for c, info in stats.conditions.items() if info.algorithm == "svgd_sampler"]
-    if not tables or not svgd:
+    tables = stats.tables.get("entropy") or {}
+    estimators = ["authors", "mean_field", "jacobian", "exact"]
+    studies = [s for s in ("entropy-gaussian", "entropy-particles-steps", "entropy-dimension") if s in tables]
+    # The sampler with a closed-form density (SVGD) is the one whose rows carry all four estimators.
+    svgd = [c for c in stats.conditions if studies and c in tables[studies[0]]
+            and set(estimators) <= {r["estimator"] for r in tables[studies[0]][c]}]
+    if not svgd:
         return None
     condition = svgd[0]
-    studies = [s for s in ("entropy-gaussian", "entropy-particles-steps", "entropy-dimension") if s in tables]
-    estimators = ["authors", "mean_field", "jacobian", "exact"]
     colors = dict(zip(estimators, sns.color_palette("colorblind", len(estimators))))
     fig, axes = plt.subplots(1, len(studies), figsize=(4.6 * len(studies), 3.6), squeeze=False, layout="constrained")
     for ax, study in zip(axes[0], studies):
@@ -151,7 +152,7 @@ def svgd_estimators(stats: StatsFile, folder: Path) -> Figure | None:
             point, low, high = _points(chosen, "estimate")
             ax.errorbar(x, point, yerr=[point - low, high - point], fmt="o", ms=4, color=colors[estimator],
                         label=estimator, capsize=2)
-        truth = [_cell_interval(next(r for r in rows if r["setting"] == s), "truth").point for s in settings]
+        truth = [cell_interval(next(r for r in rows if r["setting"] == s), "truth").point for s in settings]
         ax.scatter(np.arange(len(settings)), truth, marker="_", s=600, color="black", label="ground truth", zorder=3)
         assert settings is not None  # conditions[0] exists (just above): the loop set it
         ax.set_xticks(np.arange(len(settings)))
@@ -162,7 +163,7 @@ def svgd_estimators(stats: StatsFile, folder: Path) -> Figure | None:
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("entropy (nats)")
     axes[0][0].legend(loc="best", fontsize=7)
-    fig.suptitle(_label(stats, condition), fontsize=9)
-    return _save(fig, folder, "svgd_estimators",
+    fig.suptitle(condition_label(stats, condition), fontsize=9)
+    return save_figure(fig, folder, "svgd_estimators",
                  "SVGD's four estimates on the same trajectories: the authors' closed form (j != i over m - 1), the "
                  "mean-field form, the finite-particle Jacobian trace, and the exact per-particle log-determinant.")

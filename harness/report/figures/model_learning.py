@@ -6,29 +6,24 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-# .common first: it selects the Agg backend before pyplot is imported.
-from .common import (Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save, _steps_axis,
-                     _verdict_ci_percent, paper_color)
+from .common import (Figure, band, cell_int, cell_interval, ci_percent, condition_label, palette, save_figure,
+                     steps_axis,
+                     verdict_ci_percent, paper_color)
 import matplotlib.pyplot as plt
 import numpy as np
 
 from harness.statistics.intervals import Interval
 from harness.analysis.stats_file import StatsFile
-from harness.spec.tasks import task_slug
+from harness.spec.tasks import study_width, task_slug
 
 
 # -- model learning (VAML) --------------------------------------------------------------------------------
 
 
-def _width_of_slug(slug: str) -> int:
-    """`vaml-artificial-h512` -> 512 (the x axis of the model-learning figures)."""
-    return int(slug.rsplit("-h", 1)[1])
-
-
 def _by_width(values: dict[str, Interval]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(widths, point, ci_low, ci_high) of one condition's per-task intervals, sorted by width."""
-    slugs = sorted(values, key=_width_of_slug)
-    return (np.array([_width_of_slug(s) for s in slugs]), np.array([values[s].point for s in slugs]),
+    slugs = sorted(values, key=study_width)
+    return (np.array([study_width(s) for s in slugs]), np.array([values[s].point for s in slugs]),
             np.array([values[s].ci_low for s in slugs]), np.array([values[s].ci_high for s in slugs]))
 
 
@@ -49,7 +44,7 @@ def _width_axis(ax: plt.Axes) -> None:
 def _width_lines(ax: plt.Axes, stats: StatsFile, scalar: str, colors: dict[str, Any]) -> None:
     for offset, c in enumerate(stats.conditions):
         # Conditions side by side at each width, so overlapping bars stay readable.
-        _width_errorbars(ax, stats.scalars[scalar][c], colors[c], _label(stats, c),
+        _width_errorbars(ax, stats.scalars[scalar][c], colors[c], condition_label(stats, c),
                          shift=(offset - (len(stats.conditions) - 1) / 2) * 0.06)
     _width_axis(ax)
 
@@ -57,7 +52,7 @@ def _width_lines(ax: plt.Axes, stats: StatsFile, scalar: str, colors: dict[str, 
 def _paper_marks(ax: plt.Axes, stats: StatsFile, colors: dict[str, Any]) -> bool:
     """The source's values of the claim's metric as stars at their widths, in their conditions' colours."""
     for v in stats.paper_values:
-        ax.plot([_width_of_slug(task_slug(v.task))], [v.value], marker="*", ms=9, ls="none",
+        ax.plot([study_width(task_slug(v.task))], [v.value], marker="*", ms=9, ls="none",
                 color=paper_color(colors, v.condition),
                 markeredgecolor="black", markeredgewidth=0.5)
     if stats.paper_values:
@@ -70,7 +65,7 @@ def value_aware_error_by_width(stats: StatsFile, folder: Path) -> Figure | None:
     names = ["value_aware_error_realizable", "value_aware_error_unrealizable"]
     if not all(n in scalars for n in names):
         return None
-    colors = _palette(list(stats.conditions))
+    colors = palette(list(stats.conditions))
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.6), sharey=True, squeeze=False, layout="constrained")
     drew_paper = False
     for ax, name, title in zip(axes[0], names, ("realizable", "unrealizable")):
@@ -85,9 +80,9 @@ def value_aware_error_by_width(stats: StatsFile, folder: Path) -> Figure | None:
         ax.set_yscale("log")
     axes[0][0].set_ylabel("test value-aware error (Eq. 8)")
     axes[0][1].legend(loc="best", fontsize=8)
-    return _save(fig, folder, "value_aware_error_by_width",
+    return save_figure(fig, folder, "value_aware_error_by_width",
                  f"Test value-aware error against the true dynamics' width, one panel per realizability (the "
-                 f"report's Fig. 1): mean over seeds with {_ci_percent(stats)}% bootstrap CIs (bars), log axis. "
+                 f"report's Fig. 1): mean over seeds with {ci_percent(stats)}% bootstrap CIs (bars), log axis. "
                  "Look for a VAML line below MLE's with bands apart at every width (a clear, consistent advantage) "
                  "versus overlapping bands. The dotted line is the true dynamics' error under the same K-sample "
                  "estimator, which is not a floor: the estimator adds each model's own predicted variance over K, so "
@@ -101,7 +96,7 @@ def nll_gap_by_width(stats: StatsFile, folder: Path) -> Figure | None:
     if not all(n in scalars for n in ("nll_realizable", "nll_unrealizable")):
         return None
     conditions = list(stats.conditions)
-    colors = _palette(conditions)
+    colors = palette(conditions)
     fig, axes = plt.subplots(1, len(conditions), figsize=(3.6 * len(conditions), 3.4), sharey=True, squeeze=False,
                              layout="constrained")
     for ax, c in zip(axes[0], conditions):
@@ -112,12 +107,12 @@ def nll_gap_by_width(stats: StatsFile, folder: Path) -> Figure | None:
             ax.plot(widths, point, color="black", ls=":", marker="x", lw=1.2, label="true dynamics")
         _width_axis(ax)
         ax.set_yscale("symlog", linthresh=10)
-        ax.set_title(_label(stats, c), fontsize=9)
+        ax.set_title(condition_label(stats, c), fontsize=9)
     axes[0][0].set_ylabel("test NLL (nats per transition)")
     axes[0][0].legend(loc="best", fontsize=8)
-    return _save(fig, folder, "nll_gap_by_width",
+    return save_figure(fig, folder, "nll_gap_by_width",
                  f"Test NLL of the realizable (solid) and unrealizable (dashed) model per condition, mean over seeds "
-                 f"with {_ci_percent(stats)}% CIs, symmetric-log axis. The realizable/unrealizable split is real only "
+                 f"with {ci_percent(stats)}% CIs, symmetric-log axis. The realizable/unrealizable split is real only "
                  "where the dashed line sits above the solid one (nll_gap > 0); the dotted line is the true "
                  "dynamics' NLL.")
 
@@ -127,7 +122,7 @@ def predicted_std_by_width(stats: StatsFile, folder: Path) -> Figure | None:
     names = ["mean_std_realizable", "mean_std_unrealizable"]
     if not all(n in scalars for n in names):
         return None
-    colors = _palette(list(stats.conditions))
+    colors = palette(list(stats.conditions))
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.4), sharey=True, squeeze=False, layout="constrained")
     for ax, name, title in zip(axes[0], names, ("realizable", "unrealizable")):
         _width_lines(ax, stats, name, colors)
@@ -138,9 +133,9 @@ def predicted_std_by_width(stats: StatsFile, folder: Path) -> Figure | None:
         ax.set_title(title)
     axes[0][0].set_ylabel("mean predicted std on test")
     axes[0][1].legend(loc="best", fontsize=8)
-    return _save(fig, folder, "predicted_std_by_width",
+    return save_figure(fig, folder, "predicted_std_by_width",
                  f"The fitted models' mean predicted standard deviation on the test transitions, mean over seeds "
-                 f"with {_ci_percent(stats)}% CIs, log axis; the dotted line is the true dynamics' std. The report's "
+                 f"with {ci_percent(stats)}% CIs, log axis; the dotted line is the true dynamics' std. The report's "
                  "sub-claim is that VAML's variance collapses toward zero: look for the VAML line far below the "
                  "true std. The K-sample VAML loss rewards that: its expectation exceeds Eq. 9 by "
                  "c sum w^2 sigma^2 / K for a locally linear value function.")
@@ -154,12 +149,13 @@ def paired_differences_by_width(stats: StatsFile, folder: Path) -> Figure | None
     if not all(n in family for n in names):
         return None
     pairs = sorted(family[names[0]])
-    colors = _palette(list(stats.conditions))
+    colors = palette(list(stats.conditions))
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.4), sharey=True, squeeze=False, layout="constrained")
     for ax, name, title in zip(axes[0], names, ("realizable", "unrealizable")):
         for offset, pair in enumerate(pairs):
             x, y = pair.split(".")
-            _width_errorbars(ax, family[name][pair], colors[x], f"{_label(stats, x)} vs {_label(stats, y)}",
+            label = f"{condition_label(stats, x)} vs {condition_label(stats, y)}"
+            _width_errorbars(ax, family[name][pair], colors[x], label,
                              shift=(offset - (len(pairs) - 1) / 2) * 0.06)
         ax.axhline(0.0, color="black", lw=0.8)
         ax.axhline(np.log(0.9), color="grey", lw=0.8, ls="--", label="ln 0.9: a clear (10%) advantage")
@@ -167,9 +163,9 @@ def paired_differences_by_width(stats: StatsFile, folder: Path) -> Figure | None
         ax.set_title(title)
     axes[0][0].set_ylabel("ln(arm / MLE), same seed")
     axes[0][1].legend(loc="best", fontsize=8)
-    return _save(fig, folder, "paired_differences_by_width",
+    return save_figure(fig, folder, "paired_differences_by_width",
                  "Log ratio of each arm's test value-aware error to MLE's at the same seed (same environment, data and "
-                 f"initial model), mean over seeds with paired Student-t {_verdict_ci_percent(stats)}% intervals. "
+                 f"initial model), mean over seeds with paired Student-t {verdict_ci_percent(stats)}% intervals. "
                  "Below 0: the arm's error is "
                  "lower than MLE's. The verdict reads the VAML intervals against the dashed line, ln 0.9 (an error "
                  "10% below MLE's).")
@@ -186,7 +182,7 @@ def _per_step_table(stats: StatsFile, folder: Path, table: str, panels: tuple[tu
     if not tables:
         return None
     tasks, conditions = list(tables), list(stats.conditions)
-    colors = _palette(conditions)
+    colors = palette(conditions)
     fig, axes = plt.subplots(len(panels), len(tasks), figsize=(4.4 * len(tasks), 2.8 * len(panels)),
                              squeeze=False, layout="constrained", sharex="col")
     for col, task in enumerate(tasks):
@@ -195,11 +191,11 @@ def _per_step_table(stats: StatsFile, folder: Path, table: str, panels: tuple[tu
             for c in conditions:
                 rows = tables[task].get(c)
                 if rows:
-                    steps = [_cell_int(r, "step") for r in rows]
-                    cells = [_cell_interval(r, value) for r in rows]
+                    steps = [cell_int(r, "step") for r in rows]
+                    cells = [cell_interval(r, value) for r in rows]
                     point, low, high = ([c.point for c in cells], [c.ci_low for c in cells],
                                         [c.ci_high for c in cells])
-                    _band(ax, steps, point, low, high, colors[c], _label(stats, c),
+                    band(ax, steps, point, low, high, colors[c], condition_label(stats, c),
                           marker="o" if len(rows) < 10 else None)
             if scale == "symlog":
                 ax.set_yscale("symlog", linthresh=1e-2)  # errors can grow by orders of magnitude (Fig. 2)
@@ -210,9 +206,9 @@ def _per_step_table(stats: StatsFile, folder: Path, table: str, panels: tuple[tu
                 ax.set_ylabel(ylabel)
             if row == 0:
                 ax.set_title(task)
-        _steps_axis(axes[-1][col])
+        steps_axis(axes[-1][col])
     axes[0][-1].legend(loc="best", fontsize=8)
-    return _save(fig, folder, name, caption)
+    return save_figure(fig, folder, name, caption)
 
 
 def snapshot_fits(stats: StatsFile, folder: Path) -> Figure | None:
@@ -223,7 +219,7 @@ def snapshot_fits(stats: StatsFile, folder: Path) -> Figure | None:
         "snapshot_fits",
         "Models fit on each snapshot of the SAC runs (x: the snapshot's step; the data are the replay up to it), "
         "scored on held-out transitions under that snapshot's soft value: value-aware error (Eq. 8; the report's "
-        f"Fig. 2), NLL and mean predicted std. Mean over seeds with {_ci_percent(stats)}% bootstrap CIs.",
+        f"Fig. 2), NLL and mean predicted std. Mean over seeds with {ci_percent(stats)}% bootstrap CIs.",
     )
 
 
@@ -235,14 +231,14 @@ def data_run_curves(stats: StatsFile, folder: Path) -> Figure | None:
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.2), squeeze=False, layout="constrained")
     for ax, task in zip(axes[0], tasks):
         curve = data.curves[task]
-        _band(ax, curve.steps, curve.iqm, curve.ci_low, curve.ci_high, "#444444", data.label)
+        band(ax, curve.steps, curve.iqm, curve.ci_low, curve.ci_high, "#444444", data.label)
         ax.set_title(task)
-        _steps_axis(ax)
+        steps_axis(ax)
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("evaluation return")
-    return _save(fig, folder, "data_run_curves",
+    return save_figure(fig, folder, "data_run_curves",
                  f"The training runs whose snapshots the models are fit on ({data.label}): evaluation return, "
-                 f"IQM over seeds with {_ci_percent(stats)}% CIs (the report's Fig. 4).")
+                 f"IQM over seeds with {ci_percent(stats)}% CIs (the report's Fig. 4).")
 
 
 # -- Model-based actor-critic -------------------------------------------------------------------------------
@@ -255,5 +251,5 @@ def model_diagnostics(stats: StatsFile, folder: Path) -> Figure | None:
         (("value_aware_error", "value-aware error (Eq. 8)", "symlog"), ("nll", "NLL (nats / transition)", "linear")),
         "model_diagnostics",
         "Dynamics model at each refit, on the refit's 20% holdout: value-aware error under the agent's current "
-        f"soft value (top) and NLL (bottom); mean over seeds with {_ci_percent(stats)}% CIs.",
+        f"soft value (top) and NLL (bottom); mean over seeds with {ci_percent(stats)}% CIs.",
     )

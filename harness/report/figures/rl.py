@@ -5,13 +5,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-# .common first: it selects the Agg backend before pyplot is imported.
-from .common import (PAPER_CAPTION, Figure, _band, _cell_int, _cell_interval, _ci_percent, _label, _palette, _save,
-                     _score_axis, _steps_axis, _verdict_ci_percent, paper_lines)
+from .common import (PAPER_CAPTION, Figure, band, cell_int, cell_interval, ci_percent, condition_label, palette,
+                     save_figure,
+                     score_axis, steps_axis, verdict_ci_percent, paper_lines)
 import matplotlib.pyplot as plt
 import numpy as np
 
 from harness.report.numbers import interval
+from harness.spec.env_ids import env_kwargs
 from harness.analysis.stats_file import DataCondition, StatsFile
 
 
@@ -21,33 +22,33 @@ def _return_curves(stats: StatsFile, folder: Path, name: str, caption: str,
     and every arm that builds on it shifted to start where it ended (an unaided arm starts at 0)."""
     tasks, conditions = stats.tasks, list(stats.conditions)
     assert stats.curves is not None  # the callers draw only claims whose agents train
-    colors = _palette(conditions)
+    colors = palette(conditions)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.4 * len(tasks), 3.4), squeeze=False, layout="constrained")
     drew_paper = False
     for ax, task in zip(axes[0], tasks):
         offset = 0
         if pretraining is not None:
             pre = pretraining.curves[task]
-            _band(ax, pre.steps, pre.iqm, pre.ci_low, pre.ci_high, "#444444", pretraining.label)
+            band(ax, pre.steps, pre.iqm, pre.ci_low, pre.ci_high, "#444444", pretraining.label)
             offset = pre.steps[-1]
             ax.axvline(offset, color="#444444", lw=0.8, ls=":")
         for c in conditions:
             curve = stats.curves[c][task]
             shift = offset if pretraining is None or c in pretraining.readers else 0
-            _band(ax, [shift + s for s in curve.steps], curve.iqm, curve.ci_low, curve.ci_high,
-                  colors[c], _label(stats, c))
+            band(ax, [shift + s for s in curve.steps], curve.iqm, curve.ci_low, curve.ci_high,
+                  colors[c], condition_label(stats, c))
         drew_paper |= paper_lines(ax, stats, task, colors)
         ax.set_title(task)
-        _steps_axis(ax)
+        steps_axis(ax)
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("evaluation return")
     axes[0][-1].legend(loc="best", fontsize=8)
-    return _save(fig, folder, name, f"{caption} {PAPER_CAPTION}" if drew_paper else caption)
+    return save_figure(fig, folder, name, f"{caption} {PAPER_CAPTION}" if drew_paper else caption)
 
 
 def learning_curves(stats: StatsFile, folder: Path) -> Figure:
     return _return_curves(stats, folder, "learning_curves", "Evaluation return per task: IQM over seeds with "
-                          f"{_ci_percent(stats)}% stratified bootstrap CIs.")
+                          f"{ci_percent(stats)}% stratified bootstrap CIs.")
 
 
 def sample_efficiency(stats: StatsFile, folder: Path) -> Figure | None:
@@ -55,22 +56,22 @@ def sample_efficiency(stats: StatsFile, folder: Path) -> Figure | None:
     if not curves or len(stats.tasks) < 2:
         return None
     conditions = list(stats.conditions)
-    colors = _palette(conditions)
+    colors = palette(conditions)
     fig, ax = plt.subplots(figsize=(5.2, 3.4), layout="constrained")
     for c in conditions:
         curve = curves[c]
-        _band(ax, curve.steps, curve.iqm, curve.ci_low, curve.ci_high, colors[c], _label(stats, c))
-    _steps_axis(ax)
-    ax.set_ylabel(f"IQM {_score_axis(stats)}")
+        band(ax, curve.steps, curve.iqm, curve.ci_low, curve.ci_high, colors[c], condition_label(stats, c))
+    steps_axis(ax)
+    ax.set_ylabel(f"IQM {score_axis(stats)}")
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
-    return _save(fig, folder, "sample_efficiency",
-                 f"Sample efficiency: IQM over all runs and tasks at each evaluation, {_ci_percent(stats)}% CIs.")
+    return save_figure(fig, folder, "sample_efficiency",
+                 f"Sample efficiency: IQM over all runs and tasks at each evaluation, {ci_percent(stats)}% CIs.")
 
 
 def interval_estimates(stats: StatsFile, folder: Path) -> Figure:
     conditions = list(stats.conditions)
-    colors = _palette(conditions)
+    colors = palette(conditions)
     names = [n for n in ("iqm", "mean", "median", "optimality_gap") if n in stats.aggregates[conditions[0]]]
     titles = {"iqm": "IQM", "mean": "Mean", "median": "Median", "optimality_gap": "Optimality gap"}
     fig, axes = plt.subplots(1, len(names), figsize=(3.2 * len(names), 0.45 * len(conditions) + 1.5),
@@ -83,12 +84,13 @@ def interval_estimates(stats: StatsFile, folder: Path) -> Figure:
             ax.plot([estimate.point], [row], marker="|", color="black", ms=14)
         ax.set_yticks(range(len(conditions)))
         ax.set_ylim(-0.6, len(conditions) - 0.4)
-        ax.set_yticklabels([_label(stats, c) for c in conditions] if name == names[0] else [""] * len(conditions))
+        labels = [condition_label(stats, c) for c in conditions]
+        ax.set_yticklabels(labels if name == names[0] else [""] * len(conditions))
         ax.set_title(titles[name])
-        ax.set_xlabel(_score_axis(stats))
+        ax.set_xlabel(score_axis(stats))
         ax.grid(axis="x", alpha=0.3)
-    return _save(fig, folder, "interval_estimates",
-                 f"Aggregate {_score_axis(stats)} per condition: point estimate (black) and {_ci_percent(stats)}% "
+    return save_figure(fig, folder, "interval_estimates",
+                 f"Aggregate {score_axis(stats)} per condition: point estimate (black) and {ci_percent(stats)}% "
                  "stratified bootstrap CI (bar).")
 
 
@@ -108,31 +110,31 @@ def probability_of_improvement(stats: StatsFile, folder: Path) -> Figure | None:
     ax.set_xlim(-0.02, 1.02)
     ax.set_ylim(-0.6, len(comparisons) - 0.4)
     ax.set_yticks(range(len(comparisons)))
-    ax.set_yticklabels([f"P({_label(stats, p.x)} > {_label(stats, p.y)})" for p in comparisons])
+    ax.set_yticklabels([f"P({condition_label(stats, p.x)} > {condition_label(stats, p.y)})" for p in comparisons])
     ax.set_xlabel("probability of improvement")
     ax.grid(axis="x", alpha=0.3)
-    return _save(fig, folder, "probability_of_improvement",
+    return save_figure(fig, folder, "probability_of_improvement",
                  f"Probability that a run of X beats a run of Y on the same task, averaged over tasks, with "
-                 f"{_verdict_ci_percent(stats)}% CIs; 0.5 (dashed) means no difference.")
+                 f"{verdict_ci_percent(stats)}% CIs; 0.5 (dashed) means no difference.")
 
 
 def performance_profile(stats: StatsFile, folder: Path) -> Figure:
     profile = stats.performance_profile
     assert profile is not None  # drawn only for claims whose agents train
     conditions = list(stats.conditions)
-    colors = _palette(conditions)
+    colors = palette(conditions)
     fig, ax = plt.subplots(figsize=(5.2, 3.4), layout="constrained")
     for c in conditions:
         curve = profile.conditions[c]
-        ax.plot(profile.taus, curve.fraction, color=colors[c], label=_label(stats, c), lw=1.8)
+        ax.plot(profile.taus, curve.fraction, color=colors[c], label=condition_label(stats, c), lw=1.8)
         ax.fill_between(profile.taus, curve.ci_low, curve.ci_high, color=colors[c], alpha=0.2, lw=0)
-    ax.set_xlabel(f"{_score_axis(stats)} τ")
+    ax.set_xlabel(f"{score_axis(stats)} τ")
     ax.set_ylabel("fraction of runs with score > τ")
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
-    return _save(fig, folder, "performance_profile",
-                 f"Performance profile (score distribution over all runs and tasks) with {_ci_percent(stats)}% CIs.")
+    return save_figure(fig, folder, "performance_profile",
+                 f"Performance profile (score distribution over all runs and tasks) with {ci_percent(stats)}% CIs.")
 
 
 # -- Multi-goal ------------------------------------------------------------------------------------------
@@ -145,7 +147,7 @@ def goal_trajectories(stats: StatsFile, folder: Path) -> Figure | None:
     from harness.envs.multigoal import BOUND, GOALS
 
     tasks, conditions = list(tables), list(stats.conditions)
-    goals_by_task = {t: GOALS["asymmetric" if "asymmetric" in t else "symmetric"] for t in tasks}
+    goals_by_task = {t: GOALS[str(env_kwargs(t)["goals"])] for t in tasks}
     fig, axes = plt.subplots(len(tasks), len(conditions), figsize=(3.4 * len(conditions), 3.4 * len(tasks)),
                              squeeze=False, layout="constrained")
     grid = np.linspace(-BOUND, BOUND, 141)
@@ -164,8 +166,8 @@ def goal_trajectories(stats: StatsFile, folder: Path) -> Figure | None:
             ax.set_xlim(-BOUND, BOUND)
             ax.set_ylim(-BOUND, BOUND)
             ax.set_aspect("equal")
-            ax.set_title(f"{_label(stats, c)}\n{task}", fontsize=8)
-    return _save(fig, folder, "goal_trajectories",
+            ax.set_title(f"{condition_label(stats, c)}\n{task}", fontsize=8)
+    return save_figure(fig, folder, "goal_trajectories",
                  "Rollouts of the stochastic policy (seed 0, the first 30 analysis episodes) over the cost "
                  "landscape (contours: squared distance to the nearest goal; red: goals).")
 
@@ -175,17 +177,17 @@ def goal_shares(stats: StatsFile, folder: Path) -> Figure | None:
     if not tables:
         return None
     tasks, conditions = list(tables), list(stats.conditions)
-    colors = _palette(conditions)
+    colors = palette(conditions)
     fig, axes = plt.subplots(1, len(tasks), figsize=(4.4 * len(tasks), 3.2), squeeze=False, layout="constrained")
     for ax, task in zip(axes[0], tasks):
         for offset, c in enumerate(conditions):
             rows = tables[task][c]
             x = np.arange(len(rows)) + (offset - (len(conditions) - 1) / 2) * 0.25
-            shares = [_cell_interval(r, "share") for r in rows]
+            shares = [cell_interval(r, "share") for r in rows]
             point = np.array([s.point for s in shares])
             low = np.array([s.ci_low for s in shares])
             high = np.array([s.ci_high for s in shares])
-            ax.bar(x, point, width=0.24, color=colors[c], label=_label(stats, c))
+            ax.bar(x, point, width=0.24, color=colors[c], label=condition_label(stats, c))
             ax.errorbar(x, point, yerr=[point - low, high - point], fmt="none", color="black", capsize=2)
         ax.set_xticks(np.arange(len(tables[task][conditions[0]])))
         ax.set_xticklabels([f"goal {r['goal']}" for r in tables[task][conditions[0]]])
@@ -193,8 +195,8 @@ def goal_shares(stats: StatsFile, folder: Path) -> Figure | None:
         ax.set_title(task)
         ax.grid(axis="y", alpha=0.3)
     axes[0][-1].legend(loc="best", fontsize=8)
-    return _save(fig, folder, "goal_shares",
-                 f"Share of analysis episodes ending at each goal, mean over seeds with {_ci_percent(stats)}% CIs.")
+    return save_figure(fig, folder, "goal_shares",
+                 f"Share of analysis episodes ending at each goal, mean over seeds with {ci_percent(stats)}% CIs.")
 
 
 # -- Latent space policies ----------------------------------------------------------------------------------
@@ -209,7 +211,7 @@ def pretrained_then_arms(stats: StatsFile, folder: Path) -> Figure | None:
         stats, folder, "pretrained_then_arms",
         f"The pretraining run ({data.label}, grey), then each arm that builds on it from the step it ended "
         f"(dotted): those arms' total budgets are equal; an unaided arm starts at 0. IQM over seeds with "
-        f"{_ci_percent(stats)}% CIs (the report's Fig. 8).", data)
+        f"{ci_percent(stats)}% CIs (the report's Fig. 8).", data)
 
 
 HEADING_MODE_TITLES = {"resampled": "h redrawn every step", "fixed": "h fixed per episode",
@@ -228,7 +230,7 @@ def heading_polar(stats: StatsFile, folder: Path) -> Figure | None:
     from harness.envs.ant_directions import MIN_DISTANCE
 
     rows = tables[task][condition]
-    seeds = sorted({_cell_int(r, "seed") for r in rows})
+    seeds = sorted({cell_int(r, "seed") for r in rows})
     modes = [m for m in HEADING_MODE_TITLES if any(r["mode"] == m for r in rows)]
     fig = plt.figure(figsize=(1.44 * len(seeds), 1.9 * len(modes)), layout="constrained")
     # A row per sampling mode, titled once, instead of the mode repeated over every narrow panel.
@@ -238,7 +240,7 @@ def heading_polar(stats: StatsFile, folder: Path) -> Figure | None:
         row_figure.suptitle(HEADING_MODE_TITLES[mode], fontsize=8, fontweight="bold")
         axes = row_figure.subplots(1, len(seeds), subplot_kw={"projection": "polar"}, squeeze=False)[0]
         for j, (ax, seed) in enumerate(zip(axes, seeds)):
-            points = [r for r in rows if r["mode"] == mode and _cell_int(r, "seed") == seed]
+            points = [r for r in rows if r["mode"] == mode and cell_int(r, "seed") == seed]
             dx, dy = np.array([p["dx"] for p in points]), np.array([p["dy"] for p in points])
             heading, distance = np.arctan2(dy, dx), np.hypot(dx, dy)
             ax.scatter(heading, distance, s=5, color="#1f77b4", alpha=0.7)
@@ -251,7 +253,7 @@ def heading_polar(stats: StatsFile, folder: Path) -> Figure | None:
             ax.set_title(f"{seed_line}R-bar {r:.2f}, {moved.mean():.0%} moved\nrim {reach:.1f} m", fontsize=7)
     r_bar = stats.scalars.get("mean_resultant_length_fixed", {}).get(condition, {}).get(task)
     note = f" Mean R-bar (h fixed) over seeds: {r_bar.point:.2f}." if r_bar else ""
-    return _save(fig, folder, "heading_polar",
+    return save_figure(fig, folder, "heading_polar",
                  "Headings of final - initial torso position, one dot per rollout (radius: distance travelled, the "
                  "rim the farthest; angles counter-clockwise from +x), per training seed (columns) and latent "
                  "sampling mode (rows); R-bar over the rollouts that moved 1 m."

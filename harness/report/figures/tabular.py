@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-# .common first: it selects the Agg backend before pyplot is imported.
-from .common import Figure, _cell_int, _cell_interval, _ci_percent, _save
+from .common import Figure, cell_int, cell_interval, ci_percent, save_figure
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -38,9 +37,9 @@ def tabular_bounds(stats: StatsFile, folder: Path) -> Figure | None:
     clipped_any = False
     for ax, task in zip(axes[0], tasks):
         rows = tables[task][condition]
-        episodes = [_cell_int(r, "episodes") for r in rows]
+        episodes = [cell_int(r, "episodes") for r in rows]
         for column, label, color, style in _TABULAR_LINES:
-            cells = [_cell_interval(r, column) for r in rows]
+            cells = [cell_interval(r, column) for r in rows]
             point = np.array([c.point for c in cells])
             if style == "o":
                 low, high = np.array([c.ci_low for c in cells]), np.array([c.ci_high for c in cells])
@@ -64,10 +63,10 @@ def tabular_bounds(stats: StatsFile, folder: Path) -> Figure | None:
     axes[0][-1].legend(loc="lower right", fontsize=7)
     note = (" Triangles: a stated bound outside [0, 1], drawn at the axis edge (up: above 1, not a probability; "
             "down: below 0, vacuous)." if clipped_any else "")
-    return _save(fig, folder, "tabular_bounds",
+    return save_figure(fig, folder, "tabular_bounds",
                  "Lemma 1 (LSP report Sec. 3.5): the exact probability that Monte-Carlo Q-learning from D episodes "
                  "of pi* derives pi* on every reachable state (black), the measured success rate of the "
-                 f"implementation ({_ci_percent(stats)}% CIs over seeds), and the bound: corrected (visit "
+                 f"implementation ({ci_percent(stats)}% CIs over seeds), and the bound: corrected (visit "
                  "probabilities over reachable states) and as stated (Eq. 13's expected visit counts, over the "
                  "reachable states and over all N states; success on all N states is 0 unless pi* reaches every "
                  "state). Means over each run's random MDPs, then over seeds; y-axis clipped to [-0.05, 1.05]."

@@ -11,19 +11,18 @@ from pydantic import ValidationError
 from harness.spec.algorithms import ALGORITHMS
 from harness.spec.claims.errors import describe_error
 from harness.spec.claims.schema import BUDGET_NAMES, Budget, Claim, Compare, joined_rules
-from harness.spec.hyperparameters import LSPHyperparameters
-from harness.spec.tasks import CONDITION_NAME, SNAPSHOT_FIT_SCALARS, TaskInfo, UnknownTask, is_task, task_info, task_slug
+from harness.spec.tasks import (
+    CONDITION_NAME, SNAPSHOT_FIT_SCALARS, TaskInfo, UnknownTask, is_task, task_info, task_slug,
+)
 from harness.spec.field_error import FieldError
 from harness.spec.rule_logic import (
     can_fail, can_hold, can_hold_together, every_branch_tests, leaves, nominal_false_verdict_rate, reads_points_only,
     rejects_a_hypothesis,
 )
-from harness.spec.statistic_ranges import statistic_range
-from harness.spec.rules import (
-    CALIBRATED_FAMILIES, FALSE_VERDICT_AIM, Comparison, Rule, RuleError, parse_rule, check_rule, rule_statistics,
-    uncalibrated_bounds,
+from harness.spec.rules import FALSE_VERDICT_AIM, Comparison, Rule, RuleError, parse_rule, check_rule, rule_statistics
+from harness.spec.statistic_families import (
+    CALIBRATED_FAMILIES, statistic_range, statistic_vocabulary, uncalibrated_bounds,
 )
-from harness.spec.statistic_families import statistic_vocabulary
 
 
 def check_consistency(claim: Claim) -> None:
@@ -103,8 +102,8 @@ def reads_data_run(claim: Claim, condition: str, budget: str) -> bool:
 
 
 def _reads_pretrained(claim: Claim, condition: str, budget: str) -> bool:
-    """Whether a condition's hyperparameters ask for a pretrained policy (lsp arms)."""
-    return bool(getattr(claim.hyperparameters_for(condition, budget), "reads_pretrained", False))
+    """Whether a condition's hyperparameters ask for its data condition's trained policy."""
+    return claim.hyperparameters_for(condition, budget).reads_pretrained
 
 
 def _check_pretraining(claim: Claim) -> None:
@@ -131,9 +130,10 @@ def _check_pretraining(claim: Claim) -> None:
     if data not in claim.experiment.conditions:
         raise FieldError("experiment.data_condition", f"{data!r} is not one of experiment.conditions")
     condition = claim.experiment.conditions[data]
-    if condition.algorithm != "lsp" or cast(LSPHyperparameters, condition.hyperparameters).reads_pretrained:
+    if not ALGORITHMS[condition.algorithm].pretrains_for_others or condition.hyperparameters.reads_pretrained:
+        able = ", ".join(a.name for a in ALGORITHMS.values() if a.pretrains_for_others)
         raise FieldError(f"experiment.conditions.{data}",
-                         "an rl claim's data condition must be a fresh lsp policy (it is what the others build on)")
+                         f"an rl claim's data condition must be a fresh run of {able} (it is what the others build on)")
 
 
 def _check_steps(field: str, steps: Union[int, dict[str, int], None], tasks: list[str]) -> None:
@@ -160,9 +160,10 @@ def _check_conditions(claim: Claim) -> None:
         raise FieldError("experiment.data_condition", "required field missing (a model_fit_on_runs claim needs it)"
                          if data is None else f"{data!r} is not one of experiment.conditions")
     # cast: a model_fit_on_runs claim's data condition was just checked to be one of the conditions (not None).
-    if fits_on_runs and claim.experiment.conditions[cast(str, data)].algorithm != "sac":
+    if fits_on_runs and not ALGORITHMS[claim.experiment.conditions[cast(str, data)].algorithm].snapshots_for_fits:
+        able = ", ".join(a.name for a in ALGORITHMS.values() if a.snapshots_for_fits)
         raise FieldError(f"experiment.conditions.{data}.algorithm",
-                         "the data condition must run sac (its snapshots hold a soft actor-critic's networks)")
+                         f"the data condition must run {able} (its snapshots hold a soft actor-critic's networks)")
     for name, condition in claim.experiment.conditions.items():
         if not CONDITION_NAME.match(name) or len(name) > 64:
             raise FieldError(f"experiment.conditions.{name}", "condition names must match [a-z0-9][a-z0-9_-]*")

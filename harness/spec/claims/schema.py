@@ -93,9 +93,9 @@ class Experiment(StrictModel):
         "Q-learning on small random deterministic MDPs (harness/experiments/tabular_lemma.py)."
     )
     tasks: list[str] = Field(min_length=1, max_length=64,
-                             description="Task ids: the harness's (harness/spec/tasks.py, with notes on how each differs from "
-                                         "the papers' versions), any other gymnasium id with 1-D Box spaces and a time "
-                                         "limit, or a study name.")
+                             description="Task ids: the harness's (harness/spec/tasks.py, with notes on how each "
+                                         "differs from the papers' versions), any other gymnasium id with 1-D Box "
+                                         "spaces and a time limit, or a study name.")
     env_kwargs: dict[str, dict[str, Union[bool, int, float, str]]] = Field(
         default_factory=dict, description="Per-task keyword arguments for gymnasium.make."
     )
@@ -170,8 +170,8 @@ class Budget(StrictModel):
         None, min_length=2, max_length=8, description="Seeds per arm at each look of a group-sequential design, "
         "increasing, the last equal to `seeds` (e.g. [3, 6, 10]): the pipeline runs the first stage, and the next "
         "only where the verdict has not decided, stopping at a verdict or the last stage. Each look reads its "
-        "intervals at the confidence `spending` gives it (harness/statistics/sequential.py), so the error across looks stays "
-        "within the rule's."
+        "intervals at the confidence `spending` gives it (harness/statistics/sequential.py), so the error across "
+        "looks stays within the rule's."
     )
     spending: Literal["obrien-fleming", "pocock"] = Field(
         "obrien-fleming", description="With `stages`: the alpha-spending function (Lan & DeMets 1983; Jennison & "

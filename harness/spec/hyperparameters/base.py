@@ -26,3 +26,9 @@ class Hyperparameters(BaseModel):
     """Base: unknown keys are errors, types are strict (true is not 1), NaN/inf are refused, immutable."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False, validate_default=True)
+
+    @property
+    def reads_pretrained(self) -> bool:
+        """Whether a run needs the policy its claim's data condition trained (LSP arms that continue or stack on
+        it override this)."""
+        return False
