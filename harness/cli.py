@@ -137,13 +137,13 @@ def cmd_aggregate(args: argparse.Namespace) -> int:
 
 def cmd_figures(args: argparse.Namespace) -> int:
     from harness.report.figure_stage import draw_figures
-    from harness.analysis.stats_file import StatsFileError
+    from harness.spec.run_files import RunOutputError  # a missing or stale stats.json (StatsFileError) among them
 
     _configure_logging()
     claim = _load(args.claims, args.claim)
     try:
         draw_figures(claim, args.budget, args.results, force=args.force)
-    except StatsFileError as error:
+    except RunOutputError as error:
         print(f"error: {error}", file=sys.stderr)
         return BAD_INPUT
     return 0

@@ -288,6 +288,16 @@ def test_figures_are_byte_identical_across_drawings(claim, tmp_path: Path) -> No
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == first
 
 
+def test_figures_without_an_aggregate_get_one_line_and_exit_2(claims_dir: Path, tmp_path: Path, capsys) -> None:
+    from harness.cli import main
+
+    assert main(["figures", "--claim", "tiny", "--budget", "smoke", "--claims", str(claims_dir),
+                 "--results", str(tmp_path)]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.endswith("stats.json: missing (aggregate first: harness aggregate --claim tiny --budget smoke)")
+    assert "\n" not in error and not (tmp_path / "smoke/claims/tiny/figures").exists()
+
+
 def test_the_figures_stage_redraws_only_what_changed(claim, tmp_path: Path, monkeypatch) -> None:
     import harness.report.figures as figures
     from harness.report.figure_stage import draw_figures, figures_digest

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from harness.analysis.aggregate import STATS_FILE
+from harness.spec.runs import STATS_FILE
 from harness.spec.claims import load_claim
 from harness.cli import main
 from harness.analysis.preregistration import pre_registration, unamended_changes

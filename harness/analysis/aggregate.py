@@ -32,7 +32,7 @@ from harness.analysis.error_rates import verdict_error_rates
 from harness.spec.run_files import (
     RunOutputError, RunRecord, dumps_json, write_text_atomic,
 )
-from harness.spec.runs import claim_dir, expand_runs, run_dir
+from harness.spec.runs import PROVENANCE_FILE, STATS_FILE, claim_dir, expand_runs, run_dir
 from harness.analysis.preregistration import pre_registration
 from harness.analysis.power import project_rule, welch_seeds_needed
 from harness.statistics.intervals import (
@@ -51,7 +51,6 @@ from harness.spec.rules import (
 from harness.analysis.verdict import NOT_JUDGED, ControlResult, decide, evaluate_controls
 
 log = logging.getLogger("harness.analysis.aggregate")
-STATS_FILE, PROVENANCE_FILE = "stats.json", "provenance.json"
 
 
 def budget_fraction(claim: Claim, budget: str) -> BudgetFraction:

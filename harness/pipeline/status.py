@@ -13,12 +13,13 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
-from harness.analysis.aggregate import STATS_FILE
+from harness.spec.runs import (
+    STATS_FILE, RunSpec, claim_dir, config_hash, expand_runs, resolved_config, run_dir, run_steps,
+)
 from harness.spec.claims import Claim, rules_at
 from harness.run.diagnostics import diverged, run_diagnostics
 from harness.analysis.preregistration import unamended_changes
 from harness.spec.run_files import RunOutputError, RunRecord, read_run
-from harness.spec.runs import RunSpec, claim_dir, config_hash, expand_runs, resolved_config, run_dir, run_steps
 from harness.analysis.stats_file import STATS_SCHEMA_VERSION, StaleStatsFile, StatsFile, read_stats
 
 MISSING_SHOWN = 3  # run ids listed per claim before "and N more"

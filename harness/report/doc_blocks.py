@@ -17,12 +17,11 @@ import re
 from pathlib import Path
 from typing import Any, Callable
 
-from harness.analysis.aggregate import PROVENANCE_FILE, STATS_FILE
+from harness.spec.runs import PROVENANCE_FILE, STATS_FILE, claim_dir
 from harness.report.bench_text import BENCH_FILE
 from harness.spec.claims import claim_paths, load_claim
 from harness.report import glance
 from harness.report.code_layout import layout_table
-from harness.spec.runs import claim_dir
 from harness.analysis.stats_file import read_stats
 
 BLOCK = re.compile(r"<!-- BEGIN GENERATED (?P<kind>[A-Z]+)(?P<args>(?: [a-z0-9-]+)*) \(harness docs\) -->\n"

@@ -18,17 +18,19 @@ import logging
 import os
 from pathlib import Path
 
-from harness.analysis.aggregate import STATS_FILE
+from typing import TYPE_CHECKING
+
 from harness.analysis.code_closure import code_closure, code_names
-from harness.analysis.stats_file import StatsFile, read_stats
 from harness.spec.claims import Claim
-from harness.spec.run_files import dumps_json, write_text_atomic
-from harness.spec.runs import claim_dir
+from harness.spec.run_files import RunOutputError, dumps_json, write_text_atomic
+from harness.spec.runs import FIGURES_DIR, STATS_FILE, claim_dir
 from harness.spec.tasks import task_slug
+
+if TYPE_CHECKING:  # the stats model (pydantic, scipy underneath) is imported only to draw
+    from harness.analysis.stats_file import StatsFile
 
 log = logging.getLogger("harness.report.figures")
 CODE_ROOTS = ("harness.report.figures",)
-FIGURES_DIR = "figures"
 FIGURES_PROVENANCE = "provenance.json"
 
 
@@ -57,7 +59,7 @@ def in_claim_order(stats: StatsFile, order: list[str]) -> StatsFile:
             return [reorder(item) for item in value]
         return value
 
-    return StatsFile.model_validate(reorder(stats.model_dump(mode="python")))
+    return type(stats).model_validate(reorder(stats.model_dump(mode="python")))
 
 
 def figures_digest(stats_path: Path, order: list[str]) -> tuple[str, list[str]]:
@@ -87,12 +89,13 @@ def _recorded_digest(folder: Path) -> str | None:
 
 def draw_figures(claim: Claim, budget: str, results: Path | str, force: bool = False) -> Path:
     """Draw the claim's figures into results/<budget>/claims/<id>/figures/; kept (their times renewed) where the
-    last drawing recorded the same inputs digest."""
-    from harness.report.figures import draw_claim_figures  # lazily: matplotlib only where figures are drawn
-
+    last drawing recorded the same inputs digest. A missing stats.json is a RunOutputError naming it."""
     claim_id = claim.id
     out = claim_dir(results, budget, claim_id)
     folder = out / FIGURES_DIR
+    if not (out / STATS_FILE).is_file():
+        raise RunOutputError(f"{out / STATS_FILE}: missing (aggregate first: harness aggregate --claim {claim_id} "
+                             f"--budget {budget})")
     order = claim_order(claim, budget)
     digest, names = figures_digest(out / STATS_FILE, order)
     if not force and _recorded_digest(folder) == digest:
@@ -101,6 +104,11 @@ def draw_figures(claim: Claim, budget: str, results: Path | str, force: bool = F
         os.utime(folder)
         log.info("claim %s (%s): figures' inputs unchanged (digest %s), figures kept", claim_id, budget, digest[:12])
         return folder
+    # Only now: a job whose figures are kept (a fresh clone's every one) pays for none of matplotlib, scipy or
+    # pydantic's stats model.
+    from harness.analysis.stats_file import read_stats
+    from harness.report.figures import draw_claim_figures
+
     (folder / FIGURES_PROVENANCE).unlink(missing_ok=True)  # none while the figures change
     figures = draw_claim_figures(in_claim_order(read_stats(out / STATS_FILE), order), folder)
     write_text_atomic(folder / FIGURES_PROVENANCE, dumps_json({"inputs_digest": digest, "code_files": names}))

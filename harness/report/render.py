@@ -13,15 +13,13 @@ from typing import Any
 
 from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescape
 
-from harness.analysis.aggregate import PROVENANCE_FILE, STATS_FILE
+from harness.spec.runs import FIGURES_DIR, PROVENANCE_FILE, STATS_FILE, claim_dir
 from harness.spec.claims import Claim
-from harness.report.figure_stage import FIGURES_DIR
 from harness.report.figures import INDEX_FILE, figures_of, read_figure_index
 from harness.report.study_tables import study_table
 from harness.report.numbers import interval, number
 from harness.report.summary import (budget_summary, found_text, measured_lines, rule_thresholds, settled_by)
 from harness.spec.run_files import RunOutputError
-from harness.spec.runs import claim_dir
 from harness.analysis.stats_file import StatsFile, read_stats
 from harness.spec.tasks import task_info
 

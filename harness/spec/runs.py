@@ -56,6 +56,10 @@ def partial_dir(final: Path) -> Path:
     return final.parent / f".{final.name}.partial"
 
 
+STATS_FILE, PROVENANCE_FILE, FIGURES_DIR = "stats.json", "provenance.json", "figures"
+"""What a claim's folder holds: the aggregation's numbers and provenance, and the figures stage's folder."""
+
+
 def claim_dir(results: Path | str, budget: str, claim_id: str) -> Path:
     return Path(results) / budget / "claims" / claim_id
 
