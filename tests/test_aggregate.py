@@ -298,6 +298,18 @@ def test_figures_without_an_aggregate_get_one_line_and_exit_2(claims_dir: Path, 
     assert "\n" not in error and not (tmp_path / "smoke/claims/tiny/figures").exists()
 
 
+def test_a_kind_without_figures_stops_the_figures_stage_with_one_line(claim, tmp_path: Path, monkeypatch) -> None:
+    import harness.report.figures as figures
+    from harness.report.figure_stage import draw_figures
+
+    fake_runs(claim, "smoke", tmp_path, lambda c, s: 1.0 + s)
+    aggregate_claim(claim, "smoke", tmp_path)
+    monkeypatch.delitem(figures.KIND_FIGURES, "rl")
+    with pytest.raises(RunOutputError, match=r"^experiment kind 'rl' has no figures: add its entry to KIND_FIGURES "
+                                             r"in harness/report/figures/__init__.py \(docs/extending.md\)$"):
+        draw_figures(claim, "smoke", tmp_path)
+
+
 def test_the_figures_stage_redraws_only_what_changed(claim, tmp_path: Path, monkeypatch) -> None:
     import harness.report.figures as figures
     from harness.report.figure_stage import draw_figures, figures_digest

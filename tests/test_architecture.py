@@ -13,7 +13,7 @@ from collections import defaultdict
 from pathlib import Path
 
 from harness.analysis import code_closure
-from harness.analysis.code_closure import imported_modules
+from harness.analysis.code_closure import imported_modules, type_checking_imports
 from harness.layers import LAYERS, OUTSIDE_LAYERS, layer_of
 
 HARNESS = Path(__file__).resolve().parent.parent / "harness"
@@ -29,15 +29,6 @@ def harness_modules() -> dict[str, Path]:
     return code_closure.harness_modules(HARNESS)
 
 
-def _type_checking_only(tree: ast.Module) -> set[int]:
-    """ids of the import statements under `if TYPE_CHECKING:`: annotations only, never executed."""
-    found: set[int] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING":
-            found |= {id(inner) for inner in ast.walk(node) if isinstance(inner, (ast.Import, ast.ImportFrom))}
-    return found
-
-
 def upward_imports() -> list[str]:
     """Every executed import of a higher layer's module, as 'importer (layer) -> imported (layer)'."""
     modules = harness_modules()
@@ -45,7 +36,7 @@ def upward_imports() -> list[str]:
     found = []
     for name, path in modules.items():
         tree = ast.parse(path.read_text(encoding="utf-8"))
-        annotations_only = _type_checking_only(tree)
+        annotations_only = type_checking_imports(tree)
         for node in ast.walk(tree):
             if id(node) in annotations_only:
                 continue

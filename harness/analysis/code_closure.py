@@ -1,8 +1,9 @@
 """Which harness source files a stage can run, read from the import statements, not from what one process happens
 to have loaded: the closure of the stage's entry module under its imports (at module level and inside
-functions), with each module's parent packages. A stage's digest covers these files by name, so editing a file
-outside a stage's closure never makes its outputs stale. `module:function` entry points (the algorithm registry's)
-are strings, not imports, and are not followed: the runner calls them, no analysis stage does."""
+functions; not those under `if TYPE_CHECKING:`, which never run), with each module's parent packages. A stage's
+digest covers these files by name, so editing a file outside a stage's closure never makes its outputs stale.
+`module:function` entry points are strings, not imports, and are not followed: a stage that calls some (the
+aggregation calls the statistic families') names them among its roots."""
 
 from __future__ import annotations
 
@@ -37,15 +38,30 @@ def imported_modules(node: ast.AST, importer: str, is_package: bool, known: set[
     return found + [f"{base}.{alias.name}" for alias in node.names if f"{base}.{alias.name}" in known]
 
 
+def type_checking_imports(tree: ast.Module) -> set[int]:
+    """ids of the import statements under `if TYPE_CHECKING:`: annotations only, never executed."""
+    found: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING":
+            found |= {id(inner) for inner in ast.walk(node) if isinstance(inner, (ast.Import, ast.ImportFrom))}
+    return found
+
+
 def _imports(name: str, path: Path, known: set[str]) -> set[str]:
     is_package = path.name == "__init__.py"
-    return {target for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    annotations_only = type_checking_imports(tree)
+    return {target for node in ast.walk(tree) if id(node) not in annotations_only
             for target in imported_modules(node, name, is_package, known)}
 
 
 def code_closure(roots: tuple[str, ...]) -> list[Path]:
-    """The source files of every harness module the `roots` can import, sorted."""
+    """The source files of every harness module the `roots` can import, sorted; a root outside harness/ (a module
+    registered from elsewhere) is refused, since its file would go undigested."""
     modules = harness_modules()
+    if outside := [root for root in roots if root not in modules]:
+        raise ValueError(f"{', '.join(outside)}: not a module of harness/, so no digest can cover its code "
+                         "(docs/extending.md)")
     known = set(modules)
     seen: set[str] = set()
     todo = list(roots)

@@ -2,10 +2,9 @@
 
 Aggregation writes numbers only (stats.json); this stage reads them, and from the claim only the order it lists
 its conditions, tasks, scalars and pairs in (stats.json's keys are sorted; a figure draws its arms and panels in
-the claim's order). Its digest covers stats.json's bytes, that order, the source of every module the figures can
-import (CODE_ROOTS's closure, harness/analysis/code_closure.py) and matplotlib's version. Editing a figure re-draws
-that kind's figures and
-re-aggregates nothing. The digest and the code files it covers, by name, are written last, to
+the claim's order). Its digest covers stats.json's bytes, that order, the source of every module the figures and
+this stage can import (CODE_ROOTS's closure, harness/analysis/code_closure.py) and the drawing libraries'
+versions. Editing a figure re-draws that kind's figures and re-aggregates nothing. The digest and the code files it covers, by name, are written last, to
 figures/provenance.json: a folder without it is unfinished.
 """
 
@@ -30,7 +29,9 @@ if TYPE_CHECKING:  # the stats model (pydantic, scipy underneath) is imported on
     from harness.analysis.stats_file import StatsFile
 
 log = logging.getLogger("harness.report.figures")
-CODE_ROOTS = ("harness.report.figures",)
+CODE_ROOTS = ("harness.report.figures", "harness.report.figure_stage")
+"""The figures package and this stage (it orders what is drawn); their import closure is the stage's code."""
+DRAWING_PACKAGES = ("matplotlib", "seaborn", "numpy")
 FIGURES_PROVENANCE = "provenance.json"
 
 
@@ -76,7 +77,8 @@ def figures_digest(stats_path: Path, order: list[str]) -> tuple[str, list[str]]:
     names = code_names(files)
     for path, name in zip(files, names):
         part(f"source {name}", path.read_bytes())
-    part("package matplotlib", importlib.metadata.version("matplotlib").encode())
+    for package in DRAWING_PACKAGES:
+        part(f"package {package}", importlib.metadata.version(package).encode())
     return h.hexdigest(), names
 
 
@@ -107,8 +109,12 @@ def draw_figures(claim: Claim, budget: str, results: Path | str, force: bool = F
     # Only now: a job whose figures are kept (a fresh clone's every one) pays for none of matplotlib, scipy or
     # pydantic's stats model.
     from harness.analysis.stats_file import read_stats
-    from harness.report.figures import draw_claim_figures
+    from harness.report.figures import UnknownKind, draw_claim_figures, figures_of
 
+    try:
+        figures_of(claim.experiment.kind)
+    except UnknownKind as error:  # a kind registered without its figures: one line, as any bad input
+        raise RunOutputError(str(error)) from None
     (folder / FIGURES_PROVENANCE).unlink(missing_ok=True)  # none while the figures change
     figures = draw_claim_figures(in_claim_order(read_stats(out / STATS_FILE), order), folder)
     write_text_atomic(folder / FIGURES_PROVENANCE, dumps_json({"inputs_digest": digest, "code_files": names}))

@@ -1,5 +1,6 @@
-"""The rule language of a claim file: a small grammar (never `eval`), the statistics a rule may name, and what
-a rule says of given statistics. Deciding a verdict from rules and controls is harness/analysis/verdict.py.
+"""The rule language of a claim file: a small grammar (never `eval`), the names of the statistic families it
+reads, and what a rule says of given statistics. Which statistics exist is harness/spec/statistic_families.py's;
+deciding a verdict from rules and controls is harness/analysis/verdict.py.
 
 Grammar::
 
@@ -30,8 +31,6 @@ FALSE_VERDICT_AIM = 0.05
 """The most often a rule may fire wrongly: `harness validate` holds its nominal rate to it, and a verdict whose rule
 was simulated above it at the claim's design is not printed (harness/analysis/error_rates.py)."""
 INTERVAL_FIELDS = ("point", "ci_low", "ci_high")
-PER_CONDITION_AGGREGATES = ("iqm", "mean", "median", "optimality_gap")
-PAIRWISE = ("probability_of_improvement", "iqm_difference")
 TASK_POI = "task_probability_of_improvement"
 """P(x > y) on one task, with the same score interval as the pooled `probability_of_improvement`: for a claim
 the paper states task by task ("as good on four tasks, better on Humanoid")."""

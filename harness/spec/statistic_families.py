@@ -4,8 +4,10 @@ run by the aggregation, harness/analysis/aggregate.py).
 
 A statistic is named `<family prefix>.<field>`, the field one of point / ci_low / ci_high. A family's `names`
 gives its prefixes for a claim's scope (its compared conditions, pairs, tasks and per-run scalars); its `compute`
-(`module:function`, imported only to aggregate: the spec stays free of numpy) yields `(prefix, interval, source)`
-for the runs, `source` saying how the interval can be resampled for the diagnostic error rates (None: it is not).
+(`module:function`, imported only to aggregate: the spec stays free of numpy) yields a `Value` per statistic
+(harness/analysis/statistic_values.py): its interval, how the diagnostic error rates resample it, and where
+stats.json's nested sections hold it too. Each family also says its range, its design-rate model and whether a
+rule may read its bounds. The entry point is called only from the aggregation, a higher layer.
 A value may be missing where its interval does not exist (too few seeds), never the other way round: every name
 computed is in the vocabulary (tests/test_statistic_families.py).
 """
@@ -65,8 +67,9 @@ class StatisticFamily:
     compute: str
     """`module:function`: (FamilyInputs) -> iterable of Values (harness/analysis/statistic_values.py)."""
     scaling: Scaling = "unbounded"
-    """Its range (the rule lint's, harness/spec/statistic_ranges.py): [0, 1]; unbounded; its scalar's range
-    (a mean or median of it); or the range of a difference of two of its scalar's values."""
+    """Its range (statistic_range below; a scalar's own range is harness/spec/statistic_ranges.py's): [0, 1];
+    unbounded; its scalar's range (a mean or median of it); or the range of a difference of two of its scalar's
+    values."""
     simulation: Simulation = "mean"
     """How the design's false-verdict rate simulates its interval (harness/analysis/design_rates.py): a score
     interval on P(improvement), a Student-t or paired-t interval, the exact median or signed-rank interval, or

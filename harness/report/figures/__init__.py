@@ -56,11 +56,15 @@ KIND_FIGURES: dict[str, KindFigures] = {
 """Every experiment kind's figures (harness/spec/kinds.py lists the kinds; a test checks each has an entry)."""
 
 
+class UnknownKind(ValueError):
+    """A claim kind with no KIND_FIGURES entry."""
+
+
 def figures_of(kind: str) -> KindFigures:
     try:
         return KIND_FIGURES[kind]
     except KeyError:
-        raise ValueError(f"experiment kind {kind!r} has no figures: add its entry to KIND_FIGURES in "
+        raise UnknownKind(f"experiment kind {kind!r} has no figures: add its entry to KIND_FIGURES in "
                          f"harness/report/figures/__init__.py (docs/extending.md)") from None
 
 
