@@ -69,7 +69,7 @@ budgets:
     eval_every: 10000
     eval_episodes: 10
     analysis_episodes: 50
-    notes: "1M steps: the code's multi-direction ant (1001 epochs of 1000 steps); 5 seeds and 50 rollouts per mode."
+    notes: "1M steps: the code's multi-direction ant (1001 epochs of 1000 steps); 6 seeds (the fewest at which the rules' 95% order-statistic interval exists; the amendment of 2026-12-22) and 50 rollouts per mode."
 verdict:
   supported_if: "median_exact.mean_resultant_length_fixed.lsp.antanydirection-v5.ci_low >= 0.9"
   contradicted_if: "median_exact.mean_resultant_length_fixed.lsp.antanydirection-v5.ci_high <= 0.3"

@@ -92,13 +92,14 @@ budgets:
       transitions costs about 5 s on an idle core (10 model samples x 128 rows through the policy and both
       critics), an MLE epoch under 1 s.
   paper:
-    descriptive: true  # a rule cannot decide at this design (harness validate says which and why)
-    seeds: 5
+    seeds: 8
     steps: 200000
     eval_every: 5000
     eval_episodes: 10
     snapshot_every: 10000
-    notes: The report's 200k steps with a snapshot every 10k; 5 seeds (the report does not say how many).
+    notes: >-
+      The report's 200k steps with a snapshot every 10k; 8 seeds, the fewest at which the rules' distribution-free
+      98.75% intervals exist (the report does not say how many it ran).
 controls:
   fits-converged:
     kind: adequacy
@@ -116,22 +117,24 @@ controls:
 verdict:
   confidence: 0.9875  # 1 - 0.05 / 4: see the amendment of 2026-12-16
   supported_if: >-
-    mean_t.log_error_growth.mle.hopper-v5.ci_low > 0 and mean_t.log_error_growth.mle.walker2d-v5.ci_low > 0
-    and paired_log_ratio.value_aware_error_last.vaml.mle.hopper-v5.ci_high < 0
-    and paired_log_ratio.value_aware_error_last.vaml.mle.walker2d-v5.ci_high < 0
+    median_exact.log_error_growth.mle.hopper-v5.ci_low > 0 and median_exact.log_error_growth.mle.walker2d-v5.ci_low > 0
+    and paired_signed_rank.value_aware_error_last.vaml.mle.hopper-v5.ci_high < 0
+    and paired_signed_rank.value_aware_error_last.vaml.mle.walker2d-v5.ci_high < 0
   contradicted_if: >-
-    mean_t.log_error_growth.mle.hopper-v5.ci_high < 0 or mean_t.log_error_growth.mle.walker2d-v5.ci_high < 0
-    or paired_log_ratio.value_aware_error_last.vaml.mle.hopper-v5.ci_low > 0
-    or paired_log_ratio.value_aware_error_last.vaml.mle.walker2d-v5.ci_low > 0
+    median_exact.log_error_growth.mle.hopper-v5.ci_high < 0 or median_exact.log_error_growth.mle.walker2d-v5.ci_high < 0
+    or paired_signed_rank.value_aware_error_last.vaml.mle.hopper-v5.ci_low > 0
+    or paired_signed_rank.value_aware_error_last.vaml.mle.walker2d-v5.ci_low > 0
   rationale: >-
     The claim has two parts, both read off Fig. 2: MLE's value-aware error grows over training, and
     value-aware models end with a lower one. The arms of one seed fit the same snapshots on the same split from
-    the same initial model, so VAML is compared with MLE by the paired per-seed log ratio at the last
-    snapshot, ln(VAML / MLE); MLE's growth is ln(error at the last snapshot / error at the first), per run.
-    Both use Student-t 98.75% intervals (verdict.confidence) over seeds. Supported when, on both tasks, MLE's growth interval lies above
-    0 and VAML's paired log-ratio interval below 0. Contradicted when, on some task, MLE's error clearly
-    shrinks or VAML's is clearly above MLE's. Otherwise inconclusive; the two cannot both hold. Either needs the
-    fits-converged control.
+    the same initial model, so VAML is compared with MLE per seed at the last snapshot: the Hodges-Lehmann
+    centre of the per-seed differences VAML - MLE with the exact Wilcoxon signed-rank interval
+    (paired_signed_rank); MLE's growth is ln(error at the last snapshot / error at the first), per run, read as
+    the median over seeds with its exact order-statistic interval (median_exact). Both intervals are
+    distribution-free at 98.75% (verdict.confidence) and exist from 8 seeds. Supported when, on both tasks,
+    MLE's growth interval lies above 0 and VAML's paired interval below 0. Contradicted when, on some task,
+    MLE's error clearly shrinks or VAML's is clearly above MLE's. Otherwise inconclusive; the two cannot both
+    hold. Either needs the fits-converged control.
 amendments:
   - date: "2026-12-16"
     what: >-
@@ -173,6 +176,20 @@ amendments:
       reduced result (not judged) had been seen, and the audit had said what the verdict becomes: with this
       control passing, the rules read Walker2d's log ratio at 98.75%, [-1.20, 0.24], so "inconclusive". The
       rules and the runs are unchanged.
+  - date: "2026-12-22"
+    what: >-
+      MLE's growth is read as the median over seeds with its exact order-statistic interval
+      (median_exact.log_error_growth) instead of the Student-t interval of the mean, and VAML against MLE as the
+      Hodges-Lehmann centre of the per-seed differences with the exact signed-rank interval
+      (paired_signed_rank.value_aware_error_last) instead of the t interval of the mean log ratio; thresholds,
+      comparisons and confidence unchanged. The paper budget runs 8 seeds (was 5).
+    why: >-
+      harness validate found the t-interval rules firing wrongly above 5% at every number of seeds up to 30
+      (supported_if 6.1% and contradicted_if 12.3% at 3 seeds, worst on log-normal and ceiling-tied scores), so
+      no run could make this design decide. The distribution-free rules decide from 8 seeds per arm (design
+      rates 0.5% and 1.6%). The reduced result (inconclusive at 3 seeds: Hopper's growth 0.6 [-2.4, 3.7],
+      Walker2d's log ratio [-1.20, 0.24]) had been seen; at 3 seeds neither new rule can fire, so the reduced
+      verdict stays inconclusive and descriptive, and the runs are unchanged.
 deviations:
   - "Hopper-v5 and Walker2d-v5 (the report used v3); see the tasks' version notes."
   - >-

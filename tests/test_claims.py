@@ -178,7 +178,8 @@ def test_validate_refuses_a_design_that_cannot_decide_unless_it_is_declared_desc
     errors = capsys.readouterr().err.splitlines()
     assert errors[0].startswith(f"{path}: budgets.reduced: supported_if fires wrongly ")
     assert errors[1].startswith(f"{path}: budgets.reduced: contradicted_if cannot fire at 2 seeds per arm")
-    assert "7 seeds per arm would" in errors[1] and "(no committed run to measure their cost)" in errors[1]
+    assert "7 seeds per arm would" in errors[1]
+    assert "(no committed run of their conditions and tasks to measure their cost)" in errors[1]
     assert errors[2].startswith(f"{path}: budgets.paper: contradicted_if cannot fire at 5 seeds per arm")
     assert all(line.endswith(("descriptive: true",)) for line in errors) and len(errors) == 3
     # Declared descriptive, the same design is valid, and each rule that cannot decide is named at plan time.

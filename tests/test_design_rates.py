@@ -112,6 +112,12 @@ def test_designs_that_cannot_fire_are_known_before_anything_runs() -> None:
     assert design_rate(f"{MEDIAN}.ci_low > 0", Design(6, 1, 0.95)).can_fire
     found = seeds_to_decide(poi, Design(3, 1, 0.95))
     assert found is not None and found[0] >= 4 and found[1].decides
+    # Two intervals compared with each other: a median interval that does not exist at 5 seeds is never apart
+    # from anything, however the comparison reads (it rejects no hypothesis alone, so only existence can say).
+    apart = f"{MEDIAN}.ci_low >= median_exact.s.other.t.ci_high"
+    assert not design_rate(apart, Design(5, 1, 0.95)).can_fire
+    assert design_rate(apart, Design(6, 1, 0.95)).can_fire
+    assert not design_rate(f"{MEDIAN}.ci_high < 0 or {apart}", Design(5, 1, 0.95)).can_fire
 
 
 def test_a_comparison_at_its_statistics_range_end_is_exact() -> None:

@@ -3,7 +3,7 @@ more seeds as its remedy."""
 
 from __future__ import annotations
 
-from harness.report.summary import measured_lines, settled_by
+from harness.report.summary import measured_lines, seeds_table_lead, settled_by
 from tests.stats_files import minimal_stats
 
 
@@ -36,19 +36,22 @@ def test_the_statistic_that_decided_leads_the_summary() -> None:
 def test_a_failed_control_is_not_settled_by_seeds() -> None:
     power = {"seeds_now": 3, "projections": [{"rule": "supported_if", "statistic": "a.x.t.ci_low",
                                               "comparator": ">", "threshold": 0.0, "seeds_needed": 5,
-                                              "reason": ""}], "welch": None}
+                                              "reason": ""}], "welch": None, "design_seeds": {},
+             "design_seeds_cost": {}}
+    rules = {"supported_if": "a.x.t.ci_low > 0", "contradicted_if": "a.x.t.ci_high < 0"}
     failed = minimal_stats(verdict=_verdict("not judged", False, False, ["baseline-learned"]), power=power)
     assert settled_by(failed).startswith("first the failed control baseline-learned: no number of seeds")
     design_only = minimal_stats(verdict=_verdict("not judged", False, False, ["design-can-reach-95%-a-vs-b"]),
-                                power=power)
+                                power=power, rules=rules)
     assert settled_by(design_only) == ("about 5 seeds per condition and task (now 3), if the observed effect "
-                                        "and spread held")
+                                        "and spread held and the rule's design decides there")
 
 
 def test_a_part_not_tested_is_settled_by_running_it_not_by_seeds() -> None:
     power = {"seeds_now": 3, "projections": [{"rule": "supported_if", "statistic": "a.x.t.ci_low",
                                               "comparator": ">", "threshold": 0.0, "seeds_needed": 3,
-                                              "reason": ""}], "welch": None}
+                                              "reason": ""}], "welch": None, "design_seeds": {},
+             "design_seeds_cost": {}}
     part = {"name": "pusher", "statement": "MLE better on Pusher", "outcome": "not tested",
             "supported_rule_held": False, "contradicted_rule_held": False, "design_rates": {}}
     stats = minimal_stats(verdict=_verdict("inconclusive", True, False, []), power=power, parts=[part])
@@ -66,20 +69,105 @@ def test_a_bound_next_to_its_threshold_shows_which_side_it_is_on() -> None:
     assert _plain(measured_lines(stats)) == ["p.x.t = 0.26 [0.02, 0.495] (rule: ci_low > 0.3, ci_high < 0.5)"]
 
 
+_COMMANDS = ["snakemake --cores 2 --config claims=tiny budget=paper",
+             "snakemake --profile profiles/slurm --config claims=tiny budget=paper",
+             "snakemake --cores 8 --resources gpu=1 --config claims=tiny budget=paper device=cuda"]
+_RUN_IT = ("run it with snakemake --cores 2 --config claims=tiny budget=paper (on SLURM: snakemake --profile "
+           "profiles/slurm --config claims=tiny budget=paper; on a GPU machine: snakemake --cores 8 --resources "
+           "gpu=1 --config claims=tiny budget=paper device=cuda)")
+
+
+def _settling(**fields) -> dict:
+    return {"budget": "paper", "decides": True, "runs": 12, "priced_runs": 12, "cpu_hours": 90.2,
+            "cpu_hours_by_task": {"task-a": 90.2}, "unpriced": [], "other_settings": [], "commands": _COMMANDS} | fields
+
+
+def _power(projections: list[dict] | None = None, design_seeds: dict | None = None,
+           design_seeds_cost: dict | None = None) -> dict:
+    return {"seeds_now": 3, "projections": projections or [], "welch": None, "design_seeds": design_seeds or {},
+            "design_seeds_cost": design_seeds_cost or {}}
+
+
 def test_an_undecided_verdict_says_what_the_paper_budget_would_cost_and_how_to_run_it() -> None:
-    settling = {"budget": "paper", "decides": True, "runs": 12, "cpu_hours": 90.2,
-                "commands": ["snakemake --cores 2 --config claims=tiny budget=paper",
-                             "snakemake --profile profiles/slurm --config claims=tiny budget=paper",
-                             "snakemake --cores 8 --resources gpu=1 --config claims=tiny budget=paper device=cuda"]}
-    stats = minimal_stats(verdict=_verdict("not judged", False, False, ["baseline-learned"]), settling_budget=settling,
-                          power={"seeds_now": 3, "projections": [], "welch": None})
+    stats = minimal_stats(verdict=_verdict("not judged", False, False, ["baseline-learned"]),
+                          settling_budget=_settling(), power=_power())
+    # A failed control: the paper budget's design decides only if its controls pass there.
     assert settled_by(stats).endswith(
-        "(see the controls for what was needed). The paper budget, whose design can decide: 12 runs, about 90.2 "
-        "CPU-hours at the cost per step measured in the committed runs; run it with snakemake --cores 2 --config "
-        "claims=tiny budget=paper (on SLURM: snakemake --profile profiles/slurm --config claims=tiny budget=paper; "
-        "on a GPU machine: snakemake --cores 8 --resources gpu=1 --config claims=tiny budget=paper device=cuda)")
-    decided = minimal_stats(verdict=_verdict("supported", True, False, []), settling_budget=settling)
+        "(see the controls for what was needed). The paper budget, whose rules can decide at its design if its "
+        "controls pass there: 12 runs, about 90.2 CPU-hours at the CPU time per env step the committed runs of each "
+        f"condition and task measured; {_RUN_IT}")
+    decided = minimal_stats(verdict=_verdict("supported", True, False, []), settling_budget=_settling())
     assert settled_by(decided) is None
+
+
+def test_the_paper_budget_prices_only_what_committed_runs_measured_and_names_the_rest() -> None:
+    settling = _settling(runs=20, priced_runs=5, cpu_hours=10.0, cpu_hours_by_task={"task-a": 4.0, "task-b": 6.0},
+                         unpriced=["task-c, every condition", "x on task-a"], other_settings=["x: svgd_steps"])
+    stats = minimal_stats(settling_budget=settling, power=_power())
+    assert settled_by(stats) == (
+        "The paper budget, whose rules can decide at its design: 20 runs, the 5 whose condition and task ran here "
+        "about 10 CPU-hours (task-a 4, task-b 6) at the CPU time per env step the committed runs of each condition "
+        "and task measured; the other 15 not priced, no committed run having measured task-c, every condition; x on "
+        "task-a; indicative only, measured with other settings (x: svgd_steps) than the paper budget's; "
+        f"{_RUN_IT}")
+    nothing = minimal_stats(settling_budget=_settling(priced_runs=0, cpu_hours=None, cpu_hours_by_task={}),
+                            power=_power())
+    assert "12 runs, none priced (no committed run of their conditions and tasks measured a cost)" in settled_by(nothing)
+
+
+def _projection(rule: str, statistic: str, comparator: str, threshold: float, seeds: int | None) -> dict:
+    return {"rule": rule, "statistic": statistic, "comparator": comparator, "threshold": threshold,
+            "seeds_needed": seeds, "reason": "r"}
+
+
+def test_the_seeds_to_settle_read_the_rule_through_its_ands_and_ors() -> None:
+    statistics = _interval("a", 0.1, 0.5, 0.9) | _interval("b", 0.2, 0.6, 1.0)
+    projections = [_projection("supported_if", "a.ci_low", ">", 0.3, 7),
+                   _projection("supported_if", "b.ci_low", ">", 0.3, 12),
+                   _projection("contradicted_if", "a.ci_high", "<", 0.3, None)]
+    both = {"supported_if": "a.ci_low > 0.3 and b.ci_low > 0.3", "contradicted_if": "a.ci_high < 0.3"}
+    stats = minimal_stats(rules=both, statistics=statistics, power=_power(projections))
+    assert settled_by(stats) == ("about 12 seeds per condition and task (now 3), if the observed effect and spread "
+                                 "held and the rule's design decides there")
+    either = {"supported_if": "a.ci_low > 0.3 or b.ci_low > 0.3", "contradicted_if": "a.ci_high < 0.3"}
+    assert "about 7 seeds" in settled_by(minimal_stats(rules=either, statistics=statistics, power=_power(projections)))
+    # No fewer than the rule's design needs to decide.
+    later = _power(projections, design_seeds={"supported_if": 20, "contradicted_if": 5})
+    assert "about 20 seeds" in settled_by(minimal_stats(rules=either, statistics=statistics, power=later))
+    # A design that decides at no number of seeds searched: seeds are not offered.
+    never = _power(projections, design_seeds={"supported_if": None, "contradicted_if": None})
+    assert settled_by(minimal_stats(rules=either, statistics=statistics, power=never)) == (
+        "no number of seeds at this design: neither rule's false-verdict rate comes within the aim at any number of "
+        "seeds searched (harness validate says what would)")
+
+
+def test_where_no_interval_exists_yet_the_design_says_how_many_seeds_and_what_they_cost() -> None:
+    # At 3 seeds a 98.75% exact interval does not exist: nothing to project, but the design decides from 8.
+    projections = [_projection("supported_if", "a.ci_low", ">", 0.0, None) | {"reason": "statistic not computed"},
+                   _projection("contradicted_if", "a.ci_high", "<", 0.0, None) | {"reason": "statistic not computed"}]
+    cost = {"seeds": 8, "runs": 48, "cpu_hours": 15.5, "unpriced": []}
+    power = _power(projections, design_seeds={"supported_if": 8, "contradicted_if": 9},
+                   design_seeds_cost={"supported_if": cost, "contradicted_if": cost | {"seeds": 9, "runs": 54}})
+    stats = minimal_stats(rules={"supported_if": "a.ci_low > 0", "contradicted_if": "a.ci_high < 0"}, power=power)
+    assert settled_by(stats) == (
+        "at least 8 seeds per condition and task (now 3), the fewest at which the rules' design decides; their "
+        "intervals do not exist at 3, so no projection says whether the effect would show there (48 runs in all, "
+        "about 15.5 CPU-hours at the CPU time per env step the committed runs measured)")
+
+
+def test_the_seeds_table_does_not_suggest_seeds_settle_a_failed_control_or_an_untested_part() -> None:
+    failed = minimal_stats(verdict=_verdict("not judged", False, False, ["baseline-learned"]), power=_power())
+    assert seeds_table_lead(failed).startswith("No number of seeds settles a verdict while a control fails "
+                                               "(baseline-learned); for reference only")
+    untested = minimal_stats(parts=[{"name": "pusher", "statement": "s", "outcome": "not tested",
+                                     "supported_rule_held": False, "contradicted_rule_held": False,
+                                     "design_rates": {}}], power=_power())
+    assert seeds_table_lead(untested).startswith("The parts not tested (pusher) need a budget that runs their tasks, "
+                                                 "not more seeds")
+    plain = minimal_stats(power=_power(design_seeds={"supported_if": 3, "contradicted_if": None}))
+    assert seeds_table_lead(plain).endswith("(3 seeds per condition and task now). A rule decides only where its "
+                                            "design does too: supported_if from 3 seeds; contradicted_if at no number "
+                                            "of seeds searched")
 
 
 def test_a_failed_control_leads_the_summary_with_its_measured_value_and_rule() -> None:

@@ -41,7 +41,7 @@ def test_an_aggregated_file_reads_back_as_the_model_that_wrote_it(claims_dir: Pa
     assert stats == compute_stats(claim, BUDGET, collect_runs(claim, BUDGET, results), results=results)
     assert StatsFile.model_validate_json(dumps_stats(stats)) == stats
     assert dumps_stats(stats).encode() == path.read_bytes()  # reading and writing again changes no byte
-    assert stats.schema_version == STATS_SCHEMA_VERSION == 4
+    assert stats.schema_version == STATS_SCHEMA_VERSION == 5
     assert stats.scores["sac"]["InvertedPendulum-v5"] == [900.0, 1000.0]
     assert stats.aggregates["sac"]["mean"] == Interval(950.0, 900.0, 1000.0)
     # Keys a claim may lack are present and null, never absent.
@@ -101,8 +101,8 @@ def test_a_file_of_the_old_schema_is_out_of_date(claims_dir: Path, tmp_path: Pat
     claim, path = _aggregated(claims_dir, results)
     assert claim_status(claim, BUDGET, results).aggregate == "current"
     _rewrite(path, lambda d: d.update(schema_version=2))
-    with pytest.raises(StaleStatsFile, match=r"schema_version 2, this harness reads 4"):
+    with pytest.raises(StaleStatsFile, match=r"schema_version 2, this harness reads 5"):
         read_stats(path)
     status = claim_status(claim, BUDGET, results)
-    assert status.aggregate == "out of date: schema version 2 (this harness writes 4)"
+    assert status.aggregate == "out of date: schema version 2 (this harness writes 5)"
     assert status.verdict is None and status.runs_done == status.runs_planned

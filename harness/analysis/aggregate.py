@@ -24,10 +24,11 @@ from harness.analysis.inputs_digest import aggregation_code, aggregation_digest,
 from harness.spec.statistic_families import FAMILIES
 from harness.spec.claims import RULE_FIELDS, Claim, reads_data_run, rules_at, parts_tested
 from harness.run.diagnostics import pooled_diagnostics
-from harness.analysis.design_plan import settling_budget
+from harness.analysis.design_plan import price_runs, settling_budget
 from harness.analysis.claim_design import (
-    DESIGN_RATE_RATIONALE, claim_design, claim_design_rates, design_rate_check, part_design_rates,
+    DESIGN_RATE_RATIONALE, claim_design, claim_design_rates, design_rate_check, part_design_rates, seeds_to_decide,
 )
+from harness.analysis.design_rates import DesignRate
 from harness.analysis.error_rates import verdict_error_rates
 from harness.spec.run_files import (
     RunOutputError, RunRecord, dumps_json, write_text_atomic,
@@ -40,7 +41,7 @@ from harness.statistics.intervals import (
 )
 from harness.analysis.stats_file import (
     BudgetFraction, Comparison, ConditionInfo, Control, Curve, DataCondition, ErrorRate, Look,
-    PartResult, Power, Rules, Sequential, StatsFile, TrainingDiagnostics,
+    PartResult, Power, Rules, SeedsCost, Sequential, StatsFile, TrainingDiagnostics,
     Welch, STATS_SCHEMA_VERSION, write_stats,
 )
 from harness.statistics.rank_interval import design_shortfall, smallest_exact_p
@@ -136,7 +137,7 @@ def compute_stats(claim: Claim, budget: str, runs: dict[tuple[str, str], list[Ru
                      budget_note(claim, budget), controls, untested)
     power = settling = None
     if verdict.rules_outcome in ("inconclusive", NOT_JUDGED):  # what would settle it
-        power = _power_analysis(claim, conditions, better, statistics)
+        power = _power_analysis(claim, budget, rules, conditions, better, statistics, design_rates, results)
         settling = settling_budget(claim, budget, results)
     compare = claim.verdict.compare
     diagnostics = pooled_diagnostics(runs)
@@ -251,12 +252,25 @@ def _rank_design_checks(claim: Claim, pairs: list[tuple[str, str]], scores: dict
     return checks
 
 
-def _power_analysis(claim: Claim, conditions: list[str], scores: dict[str, np.ndarray],
-                    statistics: dict[str, float]) -> Power:
-    """Seeds the observed effect and spread would need, for each interval bound the rules test."""
+def _power_analysis(claim: Claim, budget: str, rules: dict[str, str], conditions: list[str],
+                    scores: dict[str, np.ndarray], statistics: dict[str, float],
+                    design_rates: dict[str, DesignRate], results: Path | str) -> Power:
+    """Seeds the observed effect and spread would need, for each interval bound the rules this budget tests read,
+    and the seeds at which each rule's design decides."""
     seeds = min(scores[c].shape[0] for c in conditions)
-    projections = [p for rule in ("supported_if", "contradicted_if")
-                   for p in project_rule(rule, getattr(claim.verdict, rule), statistics, seeds)]
+    projections = [p for rule, text in rules.items() for p in project_rule(rule, text, statistics, seeds)]
+    design = claim_design(claim, budget)
+    design_seeds: dict[str, int | None] = {}
+    for rule, text in rules.items() if design_rates else ():  # none at the smoke budget: nothing to search
+        rate = design_rates.get(rule)
+        found = None if rate is not None and rate.decides else seeds_to_decide(text, design)
+        design_seeds[rule] = design.seeds if rate is not None and rate.decides else (found[0] if found else None)
+    costs: dict[str, SeedsCost] = {}
+    for rule, seeds_needed in design_seeds.items():
+        if seeds_needed is not None and seeds_needed > design.seeds:
+            prices = price_runs(claim, budget, results, seeds=seeds_needed)
+            costs[rule] = SeedsCost(seeds=seeds_needed, runs=prices.runs, unpriced=list(prices.unpriced),
+                                    cpu_hours=round(prices.cpu_seconds / 3600, 1) if prices.priced else None)
     welch = None
     compare = claim.verdict.compare
     if compare is not None and compare.x in scores and compare.y in scores:
@@ -266,7 +280,8 @@ def _power_analysis(claim: Claim, conditions: list[str], scores: dict[str, np.nd
                       sd_x=float(x.std(ddof=1)) if x.size > 1 else 0.0,
                       sd_y=float(y.std(ddof=1)) if y.size > 1 else 0.0,
                       seeds_needed=welch_seeds_needed(x, y), alpha=0.05, power=0.8)
-    return Power(seeds_now=seeds, projections=projections, welch=welch)
+    return Power(seeds_now=seeds, projections=projections, welch=welch, design_seeds=design_seeds,
+                 design_seeds_cost=costs)
 
 
 def compute_provenance(runs: dict[tuple[str, str], list[RunRecord]]) -> dict[str, Any]:

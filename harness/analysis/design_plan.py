@@ -3,8 +3,9 @@
 A rule decides at a design where it can fire and its design false-verdict rate is within the aim
 (harness/analysis/design_rates.py). Where it cannot, the plan says so ("descriptive: cannot decide") and names the
 fewest
-seeds per arm that would, with their compute: the per-run CPU time measured in the claim's committed manifests
-(scaled by env steps where the budgets differ in steps), never a guessed constant. No torch.
+seeds per arm that would, with their compute: each run priced by the CPU time the claim's committed runs of its
+own condition and task measured (scaled by env steps where the budgets differ in steps); a condition and task no
+committed run measured is named as not priced, never guessed from another task's cost. No torch.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from pathlib import Path
 from harness.spec.claims import Claim, rules_at
 from harness.analysis.design_rates import DesignRate
 from harness.analysis.claim_design import RULE_NAMES, claim_design, claim_design_rates, seeds_to_decide, shortfall
-from harness.spec.runs import expand_runs, run_dir, run_steps
+from harness.spec.runs import RunSpec, expand_runs, run_dir, run_steps
 from harness.analysis.stats_file import SettlingBudget
 
 MEASURED_FROM = "reduced"
@@ -32,34 +33,109 @@ class RulePlan:
     """'' where the rule decides; else why not and what would (seeds, CPU-hours)."""
 
 
-def measured_cpu_seconds(claim: Claim, budget: str, results: Path | str) -> float | None:
-    """The mean CPU seconds of one run of the claim at `budget`, from the manifests of its committed
-    `MEASURED_FROM` runs (wall time with start-up, times threads), scaled per run by the env steps the budgets
-    give its task; None where no committed run has a manifest."""
-    seconds, measured_steps, planned_steps = [], [], []
+SCHEDULE_KEYS = frozenset({"start_steps", "update_after"})
+"""Offsets into a run's steps (random actions first, updates later): they change its cost by at most their share
+of its steps, so a run priced from one with other offsets is not flagged as priced from other settings."""
+
+
+@dataclass(frozen=True)
+class RunPrices:
+    """What a budget's runs would cost at the CPU time per env step measured in the claim's committed runs."""
+
+    runs: int
+    priced: int
+    """The runs whose condition and task have a committed `MEASURED_FROM` run to measure."""
+    cpu_seconds: float
+    """Of the priced runs."""
+    unpriced: tuple[str, ...]
+    """What no committed run measured, so its cost is not guessed: a task none of whose conditions ran ('Ant-v5,
+    every condition'), else 'condition on task'."""
+    by_task: dict[str, float]
+    """CPU-hours of the priced runs per task."""
+    other_settings: tuple[str, ...]
+    """'condition: key, ...' where the measured runs' hyperparameters differ from the priced ones (besides
+    SCHEDULE_KEYS): their cost is indicative only."""
+
+
+def _measured_seconds(claim: Claim, results: Path | str) -> dict[tuple[str, str], list[tuple[float, int]]]:
+    """{(condition, task): [(CPU seconds, env steps)]} of the committed `MEASURED_FROM` runs with a manifest
+    (wall time with start-up, times threads)."""
+    measured: dict[tuple[str, str], list[tuple[float, int]]] = {}
     for spec in expand_runs(claim, MEASURED_FROM):
         try:
             manifest = json.loads((run_dir(results, spec) / "manifest.json").read_text(encoding="utf-8"))
-            seconds.append((float(manifest["wall_time_s"]) + float(manifest.get("startup_seconds") or 0.0))
-                           * int(manifest.get("threads") or 1))
+            seconds = ((float(manifest["wall_time_s"]) + float(manifest.get("startup_seconds") or 0.0))
+                       * int(manifest.get("threads") or 1))
         except (OSError, ValueError, KeyError, TypeError):
             continue
-        measured_steps.append(run_steps(claim, spec))
-        target = next((s for s in expand_runs(claim, budget) if (s.condition, s.task) == (spec.condition, spec.task)),
-                      None)
-        planned_steps.append(run_steps(claim, target) if target is not None else run_steps(claim, spec))
-    if not seconds:
-        return None
-    scaled = [s * (p / m if m else 1.0) for s, m, p in zip(seconds, measured_steps, planned_steps)]
-    return sum(scaled) / len(scaled)
+        measured.setdefault((spec.condition, spec.task), []).append((seconds, run_steps(claim, spec)))
+    return measured
+
+
+def _differing_settings(claim: Claim, condition: str, budget: str) -> list[str]:
+    if budget == MEASURED_FROM:
+        return []
+    here = claim.hyperparameters_for(condition, MEASURED_FROM).model_dump(mode="json")
+    there = claim.hyperparameters_for(condition, budget).model_dump(mode="json")
+    return sorted(k for k in here.keys() | there.keys() if k not in SCHEDULE_KEYS and here.get(k) != there.get(k))
+
+
+def price_runs(claim: Claim, budget: str, results: Path | str, seeds: int | None = None) -> RunPrices:
+    """Each of `budget`'s runs (at `seeds` per condition and task, default the budget's) priced by the committed
+    runs of its own condition and task, scaled by env steps; a pair no committed run measured stays unpriced."""
+    measured = _measured_seconds(claim, results)
+    per_seed = seeds if seeds is not None else claim.budget(budget).seeds
+    runs = priced = 0
+    cpu_seconds = 0.0
+    unpriced: list[str] = []
+    by_task: dict[str, float] = {}
+    other: dict[str, list[str]] = {}
+    for condition in claim.conditions_for(budget):
+        for task in claim.tasks_for(budget):
+            runs += per_seed
+            samples = measured.get((condition, task))
+            if not samples:
+                unpriced.append(f"{condition} on {task}")
+                continue
+            planned = run_steps(claim, RunSpec(claim.id, condition, task, 0, budget))
+            one_run = sum(s * (planned / m if m else 1.0) for s, m in samples) / len(samples)
+            priced += per_seed
+            cpu_seconds += per_seed * one_run
+            by_task[task] = by_task.get(task, 0.0) + per_seed * one_run / 3600
+            differing = _differing_settings(claim, condition, budget)
+            if differing:
+                other[condition] = differing
+    return RunPrices(runs=runs, priced=priced, cpu_seconds=cpu_seconds, unpriced=_grouped_by_task(claim, budget, unpriced),
+                     by_task={task: round(hours, 1) for task, hours in by_task.items()},
+                     other_settings=tuple(f"{c}: {', '.join(keys)}" for c, keys in other.items()))
+
+
+def _grouped_by_task(claim: Claim, budget: str, unpriced: list[str]) -> tuple[str, ...]:
+    conditions = claim.conditions_for(budget)
+    grouped = []
+    for task in claim.tasks_for(budget):
+        missing = [entry for entry in unpriced if entry.endswith(f" on {task}")]
+        if len(conditions) > 1 and len(missing) == len(conditions):
+            grouped.append(f"{task}, every condition")
+        else:
+            grouped.extend(missing)
+    return tuple(grouped)
+
+
+def _cost_phrase(prices: RunPrices) -> str:
+    """'<n> runs in all, <h> CPU-hours ...' with what is not priced, for harness validate's line."""
+    if not prices.priced:
+        return f"{prices.runs} runs in all (no committed run of their conditions and tasks to measure their cost)"
+    text = f"{prices.runs} runs in all, {prices.cpu_seconds / 3600:.1f} CPU-hours at the measured cost per env step"
+    if prices.unpriced:
+        text += f" for the {prices.priced} priced (not priced: {'; '.join(prices.unpriced)})"
+    return text
 
 
 def plan_rules(claim: Claim, budget: str, results: Path | str = "results") -> list[RulePlan]:
     """Each verdict rule at `budget`: its design rate and, where it cannot decide, one line on what would."""
     design = claim_design(claim, budget)
     rates = claim_design_rates(claim, budget)
-    arms = len(claim.compared_conditions(budget)) * len(claim.tasks_for(budget))
-    per_run: float | None = None
     plans = []
     for name in RULE_NAMES:
         rate, text = rates[name], rules_at(claim, budget)[name]  # a claim in parts: the parts tested here
@@ -69,11 +145,7 @@ def plan_rules(claim: Claim, budget: str, results: Path | str = "results") -> li
         line = shortfall(name, text, rate, design)
         found = seeds_to_decide(text, design)
         if found is not None:
-            per_run = per_run or measured_cpu_seconds(claim, budget, results)
-            runs = found[0] * arms
-            line += (f"; {runs} runs in all, {runs * per_run / 3600:.1f} CPU-hours at the measured "
-                     f"{per_run / 60:.1f} min per run" if per_run is not None else
-                     f"; {runs} runs in all (no committed run to measure their cost)")
+            line += "; " + _cost_phrase(price_runs(claim, budget, results, seeds=found[0]))
         plans.append(RulePlan(name, rate, line))
     return plans
 
@@ -123,16 +195,16 @@ def descriptive_notes(claim: Claim, budget: str, results: Path | str = "results"
 
 def settling_budget(claim: Claim, budget: str, results: Path | str = "results") -> SettlingBudget | None:
     """For a verdict `budget` did not reach: the paper budget's design (whether its rules can decide), its runs,
-    their CPU-hours at the cost per step measured in the committed runs, and the commands that run it; None at
-    the paper budget itself."""
+    their CPU-hours where committed runs of their condition and task measured a cost, and the commands that run
+    it; None at the paper budget itself."""
     if budget == SETTLING_BUDGET:
         return None
     decides = all(rate.decides for rate in claim_design_rates(claim, SETTLING_BUDGET).values())
-    runs = len(expand_runs(claim, SETTLING_BUDGET))
-    per_run = measured_cpu_seconds(claim, SETTLING_BUDGET, results)
+    prices = price_runs(claim, SETTLING_BUDGET, results)
     config = f"--config claims={claim.id} budget={SETTLING_BUDGET}"
     return SettlingBudget(
-        budget=SETTLING_BUDGET, decides=decides, runs=runs,
-        cpu_hours=None if per_run is None else round(runs * per_run / 3600, 1),
+        budget=SETTLING_BUDGET, decides=decides, runs=prices.runs, priced_runs=prices.priced,
+        cpu_hours=round(prices.cpu_seconds / 3600, 1) if prices.priced else None,
+        cpu_hours_by_task=prices.by_task, unpriced=list(prices.unpriced), other_settings=list(prices.other_settings),
         commands=[f"snakemake --cores 2 {config}", f"snakemake --profile profiles/slurm {config}",
                   f"snakemake --cores 8 --resources gpu=1 {config} device=cuda"])

@@ -325,6 +325,15 @@ def _rate_under(rule: Rule, fires: list[np.ndarray | None]) -> float:
     return worst
 
 
+def _interval_absent(statistic: str, design: Design) -> bool:
+    """A bound of an exact interval that needs more seeds than every look has (a 98.3% median interval at 3
+    seeds): the statistic is missing there, so no comparison with it holds, of a number or of another statistic."""
+    if statistic.rpartition(".")[2] == "point":
+        return False
+    ranks = {"median": order_statistic_ranks, "signed_rank": signed_rank_ranks}.get(simulation_of(statistic))
+    return ranks is not None and all(not ranks(seeds, confidence) for seeds, confidence in design.looks())
+
+
 def _can_fire(rule: Rule, design: Design, seed: int) -> bool:
     """Whether the rule can hold at this design when its comparisons are true by a wide margin: each bound's
     truth moved far past its boundary (10 shape units) under the normal shape. A rule that never holds even then
@@ -333,6 +342,9 @@ def _can_fire(rule: Rule, design: Design, seed: int) -> bool:
     rng = np.random.default_rng(seed)
     looks = len(design.looks())
     for leaf in leaves(rule):
+        if any(isinstance(side, str) and _interval_absent(side, design) for side in (leaf.left, leaf.right)):
+            outcomes.append(np.zeros((looks, 1000), dtype=bool))  # a missing bound never shows a comparison
+            continue
         found = oriented(leaf)
         if found is None or not rejects_a_hypothesis(leaf):
             outcomes.append(np.ones((looks, 1000), dtype=bool))

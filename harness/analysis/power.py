@@ -19,6 +19,8 @@ from scipy import stats as scipy_stats
 from harness.spec.rules import COMPARATORS, interval_thresholds, parse_rule
 
 MAX_SEEDS = 10_000
+NOT_COMPUTED = "statistic not computed"
+"""A projection's reason where the bound does not exist at these seeds (an exact interval that needs more)."""
 
 
 def welch_power(effect: float, sd_x: float, sd_y: float, n: int, alpha: float = 0.05) -> float:
@@ -82,7 +84,7 @@ def project_rule(rule_name: str, rule_text: str, statistics: dict[str, float], s
         family = statistic.rsplit(".", 1)[0]
         point, bound = statistics.get(f"{family}.point"), statistics.get(statistic)
         if point is None or bound is None or not (math.isfinite(point) and math.isfinite(bound)):
-            needed, reason = None, "statistic not computed"
+            needed, reason = None, NOT_COMPUTED
         else:
             needed, reason = seeds_for_bound(point, bound, seeds, comparator, threshold)
         projections.append(Projection(rule_name, statistic, comparator, threshold, needed, reason))

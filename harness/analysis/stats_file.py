@@ -19,7 +19,7 @@ from harness.analysis.power import Projection
 from harness.statistics.intervals import Interval
 from harness.analysis.verdict import Verdict
 
-STATS_SCHEMA_VERSION = 4
+STATS_SCHEMA_VERSION = 5
 """1: the untyped dict, with `training_diagnostics` and `verdict_confidence` sometimes absent; 2: no
 `paper_values`."""
 
@@ -139,12 +139,27 @@ class Welch(_Strict):
     power: float
 
 
+class SeedsCost(_Strict):
+    """A budget's runs at more seeds per condition and task, priced as settling_budget prices its runs."""
+
+    seeds: int
+    runs: int
+    cpu_hours: float | None
+    """Of every run at those seeds, the committed ones included (None: nothing priced)."""
+    unpriced: list[str]
+
+
 class Power(_Strict):
     """What would settle an inconclusive or unjudged verdict."""
 
     seeds_now: int
     projections: list[Projection]
     welch: Welch | None
+    design_seeds: dict[str, int | None]
+    """Per verdict rule, the fewest seeds per arm at which its design decides (its false-verdict rate within the
+    aim): the design's own seeds where it already does; None where no number searched does."""
+    design_seeds_cost: dict[str, SeedsCost]
+    """Per verdict rule whose design decides only at more seeds than now: the budget's runs at those seeds."""
 
 
 class SettlingBudget(_Strict):
@@ -154,8 +169,19 @@ class SettlingBudget(_Strict):
     decides: bool
     """Whether its rules can decide at its design (each rule's design rate within the aim)."""
     runs: int
+    priced_runs: int
+    """The runs whose condition and task have committed runs at the reduced budget to measure their cost."""
     cpu_hours: float | None
-    """At the cost per env step measured in the committed runs' manifests (None: no committed run)."""
+    """Of the priced runs, at the CPU time per env step their condition and task's committed runs measured
+    (None: none priced)."""
+    cpu_hours_by_task: dict[str, float]
+    """The priced runs' CPU-hours per task."""
+    unpriced: list[str]
+    """What no committed run measured, not priced rather than guessed: 'task, every condition' or 'condition on
+    task'."""
+    other_settings: list[str]
+    """'condition: key, ...' where the measured runs' hyperparameters differ from the priced runs' (besides the
+    random-start and first-update offsets): the price is indicative only."""
     commands: list[str]
     """The commands that run it: on this machine, on a SLURM cluster, on a GPU machine."""
 

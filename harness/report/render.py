@@ -18,7 +18,8 @@ from harness.spec.claims import Claim
 from harness.report.figures import INDEX_FILE, figures_of, read_figure_index
 from harness.report.study_tables import study_table
 from harness.report.numbers import interval, number
-from harness.report.summary import (budget_summary, found_text, measured_lines, rule_thresholds, settled_by)
+from harness.report.summary import (budget_summary, found_text, measured_lines, rule_thresholds, seeds_table_lead,
+                                    settled_by)
 from harness.spec.run_files import RunOutputError
 from harness.analysis.stats_file import StatsFile, read_stats
 from harness.spec.tasks import task_info
@@ -111,6 +112,7 @@ def _claim_context(claim: Claim, budget: str, results: Path, output: Path) -> di
         "paper_headline": _first_sentence(claim.paper_result.summary), "found": found_text(stats),
         "budget_summary": budget_summary(stats, used.seeds, claim.budgets.paper.seeds),
         "controls_passed": sum(1 for k in stats.controls if k.passed), "settled_by": settled_by(stats),
+        "seeds_table_lead": seeds_table_lead(stats),
         "set_hyperparameters": {c: [r for r in rows if r["origin"] != "default"]
                                 for c, rows in hyperparameters.items()},
         "deviations": deviations, "per_task": per_task, "budget": used, "paper_budget": claim.budgets.paper,

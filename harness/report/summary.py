@@ -6,11 +6,13 @@ would settle a verdict the rules did not reach. The report's scoreboard and the 
 from __future__ import annotations
 
 from harness.analysis.claim_design import DESIGN_RATE_CHECK
+from harness.analysis.power import NOT_COMPUTED
 from harness.report.numbers import interval, number, separating_decimals, significant_places
 from harness.spec.rule_logic import leaves
 from harness.statistics.intervals import Interval
-from harness.analysis.stats_file import StatsFile
-from harness.spec.rules import INTERVAL_FIELDS, evaluate_rule, oriented, parse_rule, rule_statistics
+from harness.analysis.stats_file import SettlingBudget, StatsFile
+from harness.spec.rules import (INTERVAL_FIELDS, BoolOp, Rule, evaluate_rule, oriented, parse_rule,
+                                rule_statistics)
 
 BUILT_IN_CHECKS = (DESIGN_RATE_CHECK,)
 DESIGN_CHECK_PREFIX = "design-can-reach-"
@@ -169,13 +171,54 @@ def _settling_cost(stats: StatsFile) -> str | None:
     settling = stats.settling_budget
     if settling is None or stats.verdict.outcome not in ("inconclusive", "not judged"):
         return None
-    cost = (f"about {settling.cpu_hours:g} CPU-hours at the cost per step measured in the committed runs"
-            if settling.cpu_hours is not None else "no committed run to measure their cost")
-    design = ("whose design can decide" if settling.decides else
-              "whose design cannot decide either (harness validate says what would)")
+    design = ("whose rules can decide at its design" if settling.decides else
+              "whose rules cannot decide at its design either (harness validate says what would)")
+    if settling.decides and own_failed_controls(stats):  # its design decides only an experiment that can test
+        design += " if its controls pass there"
     local, cluster, gpu = settling.commands
-    return (f"The {settling.budget} budget, {design}: {settling.runs} runs, {cost}; run it with {local} (on SLURM: "
-            f"{cluster}; on a GPU machine: {gpu})")
+    return (f"The {settling.budget} budget, {design}: {settling.runs} runs, {_priced(settling)}; run it with "
+            f"{local} (on SLURM: {cluster}; on a GPU machine: {gpu})")
+
+
+def _priced(settling: SettlingBudget) -> str:
+    """What the runs cost where the committed runs measured it, and what nothing measured."""
+    if not settling.priced_runs or settling.cpu_hours is None:
+        return "none priced (no committed run of their conditions and tasks measured a cost)"
+    hours = f"{settling.cpu_hours:g} CPU-hours"
+    if len(settling.cpu_hours_by_task) > 1:
+        hours += " (" + ", ".join(f"{task} {h:g}" for task, h in settling.cpu_hours_by_task.items()) + ")"
+    measured = "at the CPU time per env step the committed runs of each condition and task measured"
+    if settling.priced_runs == settling.runs:
+        text = f"about {hours} {measured}"
+    else:
+        text = (f"the {settling.priced_runs} whose condition and task ran here about {hours} {measured}; the other "
+                f"{settling.runs - settling.priced_runs} not priced, no committed run having measured "
+                f"{'; '.join(settling.unpriced)}")
+    if settling.other_settings:
+        text += (f"; indicative only, measured with other settings ({'; '.join(settling.other_settings)}) than "
+                 f"the {settling.budget} budget's")
+    return text
+
+
+def seeds_table_lead(stats: StatsFile) -> str:
+    """The lead of the report's table of seeds per interval bound: what the table can say, and what it cannot."""
+    table = ("the seeds at which each interval bound the rules read would meet its threshold if the observed "
+             "effect and spread held")
+    own = own_failed_controls(stats)
+    if own:
+        return (f"No number of seeds settles a verdict while a control fails ({', '.join(own)}); for reference "
+                f"only, {table}")
+    untested = [part.name for part in stats.parts if part.outcome == "not tested"]
+    if untested:
+        return (f"The parts not tested ({', '.join(untested)}) need a budget that runs their tasks, not more seeds; "
+                f"on the tasks run, {table}")
+    power = stats.power
+    lead = f"The rules gave no verdict; {table} ({power.seeds_now if power else '?'} seeds per condition and task now)"
+    if power and power.design_seeds:
+        lead += ". A rule decides only where its design does too: " + "; ".join(
+            f"{name} from {seeds} seeds" if seeds is not None else f"{name} at no number of seeds searched"
+            for name, seeds in power.design_seeds.items())
+    return lead
 
 
 def _first_to_settle(stats: StatsFile) -> str | None:
@@ -191,9 +234,62 @@ def _first_to_settle(stats: StatsFile) -> str | None:
         return (f"the part{'s' if len(untested) > 1 else ''} not tested at this budget ({', '.join(untested)}): "
                 f"a budget that runs {'their' if len(untested) > 1 else 'its'} tasks (the paper budget runs every "
                 "task)")
-    needed = [p.seeds_needed for p in stats.power.projections
-              if p.seeds_needed is not None and p.seeds_needed > stats.power.seeds_now]
-    if not needed:
+    power = stats.power
+    per_rule = {name: _seeds_to_settle(stats, name) for name in ("supported_if", "contradicted_if")}
+    reachable = [seeds for seeds in per_rule.values() if seeds is not None]
+    if not reachable:
+        if power.design_seeds and all(power.design_seeds.get(name) is None for name in per_rule):
+            return ("no number of seeds at this design: neither rule's false-verdict rate comes within the aim at "
+                    "any number of seeds searched (harness validate says what would)")
+        return _seeds_the_design_needs(stats)
+    if min(reachable) <= power.seeds_now:
         return None
-    return (f"about {min(needed)} seeds per condition and task (now {stats.power.seeds_now}), if the "
-            "observed effect and spread held")
+    return (f"about {min(reachable)} seeds per condition and task (now {power.seeds_now}), if the observed effect "
+            "and spread held and the rule's design decides there")
+
+
+def _seeds_the_design_needs(stats: StatsFile) -> str | None:
+    """Where a rule's intervals do not exist at the seeds run (nothing to project from): the fewest seeds at which
+    its design decides, and what the budget's runs cost there."""
+    power = stats.power
+    assert power is not None
+    waiting = [name for name, cost in power.design_seeds_cost.items()
+               if all(p.reason == NOT_COMPUTED for p in power.projections if p.rule == name)]
+    if not waiting:
+        return None
+    cost = min((power.design_seeds_cost[name] for name in waiting), key=lambda c: c.seeds)
+    priced = (f"{cost.runs} runs in all, about {cost.cpu_hours:g} CPU-hours at the CPU time per env step the "
+              "committed runs measured" if cost.cpu_hours is not None else f"{cost.runs} runs in all, not priced")
+    if cost.unpriced and cost.cpu_hours is not None:
+        priced += f" (not priced: {'; '.join(cost.unpriced)})"
+    return (f"at least {cost.seeds} seeds per condition and task (now {power.seeds_now}), the fewest at which the "
+            f"rules' design decides; their intervals do not exist at {power.seeds_now}, so no projection says "
+            f"whether the effect would show there ({priced})")
+
+
+def _seeds_to_settle(stats: StatsFile, rule_name: str) -> int | None:
+    """The seeds at which the rule would hold if the observed effect and spread held, read through its `and`s
+    (every comparison must hold: the most any needs) and `or`s (the fewest), and no fewer than its design needs
+    to decide; None where no number would."""
+    assert stats.power is not None
+    design = stats.power.design_seeds.get(rule_name, stats.power.seeds_now) if stats.power.design_seeds else \
+        stats.power.seeds_now
+    if design is None:
+        return None
+    projected = {(p.statistic, p.comparator, p.threshold): p.seeds_needed
+                 for p in stats.power.projections if p.rule == rule_name}
+    needed = _projected_seeds(parse_rule(getattr(stats.rules, rule_name)), projected, stats)
+    return None if needed is None else max(needed, design)
+
+
+def _projected_seeds(rule: Rule, projected: dict[tuple[str, str, float], int | None], stats: StatsFile) -> int | None:
+    if isinstance(rule, BoolOp):
+        terms = [_projected_seeds(term, projected, stats) for term in rule.terms]
+        if rule.op == "and":
+            return None if any(t is None for t in terms) else max(t for t in terms if t is not None)
+        return min((t for t in terms if t is not None), default=None)
+    key = oriented(rule)
+    if key is not None and key in projected:
+        return projected[key]
+    # A point estimate or a comparison of two statistics: seeds do not move it as the projection assumes.
+    return stats.power.seeds_now if stats.power is not None and evaluate_rule(rule, stats.statistics) else None
