@@ -182,7 +182,8 @@ amendments:
       (median_exact.log_error_growth) instead of the Student-t interval of the mean, and VAML against MLE as the
       Hodges-Lehmann centre of the per-seed differences with the exact signed-rank interval
       (paired_signed_rank.value_aware_error_last) instead of the t interval of the mean log ratio; thresholds,
-      comparisons and confidence unchanged. The paper budget runs 8 seeds (was 5).
+      comparisons and confidence unchanged. The paper budget runs 8 seeds (was 5) and is no longer declared
+      descriptive: its rules decide there.
     why: >-
       harness validate found the t-interval rules firing wrongly above 5% at every number of seeds up to 30
       (supported_if 6.1% and contradicted_if 12.3% at 3 seeds, worst on log-normal and ceiling-tied scores), so

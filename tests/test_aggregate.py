@@ -245,6 +245,13 @@ def test_an_inconclusive_verdict_says_how_many_seeds_to_run(claim5, tmp_path: Pa
     assert settling["runs"] == len(expand_runs(claim5, "paper"))
     assert settling["cpu_hours"] == pytest.approx(round(settling["runs"] * per_run / 3600, 1))
     assert settling["commands"][0] == f"snakemake --cores 2 --config claims={claim5.id} budget=paper"
+    # The fewest seeds at which each rule's design decides: supported_if does at 5; contradicted_if (P below 0.3)
+    # cannot fire at 5, and its runs at the seeds that can are priced at the reduced budget's own 60 s per run.
+    assert power["design_seeds"]["supported_if"] == 5 and "supported_if" not in power["design_seeds_cost"]
+    more = power["design_seeds"]["contradicted_if"]
+    assert more > 5 and power["design_seeds_cost"]["contradicted_if"] == {
+        "seeds": more, "runs": 2 * more, "cpu_hours": round(2 * more * 60.0 / 3600, 1), "unpriced": [],
+        "scaled_by": ["env steps"]}
 
 
 def test_every_declared_pair_gets_a_probability_of_improvement(tmp_path: Path, claim_data: dict) -> None:

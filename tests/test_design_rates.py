@@ -118,6 +118,9 @@ def test_designs_that_cannot_fire_are_known_before_anything_runs() -> None:
     assert not design_rate(apart, Design(5, 1, 0.95)).can_fire
     assert design_rate(apart, Design(6, 1, 0.95)).can_fire
     assert not design_rate(f"{MEDIAN}.ci_high < 0 or {apart}", Design(5, 1, 0.95)).can_fire
+    # Nor its point, which the aggregation does not write without the interval.
+    assert not design_rate(f"{MEDIAN}.point > 0", Design(5, 1, 0.95)).can_fire
+    assert design_rate(f"{MEDIAN}.point > 0", Design(6, 1, 0.95)).can_fire
 
 
 def test_a_comparison_at_its_statistics_range_end_is_exact() -> None:

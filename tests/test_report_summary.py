@@ -79,7 +79,8 @@ _RUN_IT = ("run it with snakemake --cores 2 --config claims=tiny budget=paper (o
 
 def _settling(**fields) -> dict:
     return {"budget": "paper", "decides": True, "runs": 12, "priced_runs": 12, "cpu_hours": 90.2,
-            "cpu_hours_by_task": {"task-a": 90.2}, "unpriced": [], "other_settings": [], "commands": _COMMANDS} | fields
+            "cpu_hours_by_task": {"task-a": 90.2}, "unpriced": [], "other_settings": [], "scaled_by": ["env steps"],
+            "commands": _COMMANDS} | fields
 
 
 def _power(projections: list[dict] | None = None, design_seeds: dict | None = None,
@@ -94,8 +95,8 @@ def test_an_undecided_verdict_says_what_the_paper_budget_would_cost_and_how_to_r
     # A failed control: the paper budget's design decides only if its controls pass there.
     assert settled_by(stats).endswith(
         "(see the controls for what was needed). The paper budget, whose rules can decide at its design if its "
-        "controls pass there: 12 runs, about 90.2 CPU-hours at the CPU time per env step the committed runs of each "
-        f"condition and task measured; {_RUN_IT}")
+        "controls pass there: 12 runs, about 90.2 CPU-hours at the cost the committed runs of each condition and "
+        f"task measured, scaled by env steps; {_RUN_IT}")
     decided = minimal_stats(verdict=_verdict("supported", True, False, []), settling_budget=_settling())
     assert settled_by(decided) is None
 
@@ -106,13 +107,17 @@ def test_the_paper_budget_prices_only_what_committed_runs_measured_and_names_the
     stats = minimal_stats(settling_budget=settling, power=_power())
     assert settled_by(stats) == (
         "The paper budget, whose rules can decide at its design: 20 runs, the 5 whose condition and task ran here "
-        "about 10 CPU-hours (task-a 4, task-b 6) at the CPU time per env step the committed runs of each condition "
-        "and task measured; the other 15 not priced, no committed run having measured task-c, every condition; x on "
+        "about 10 CPU-hours (task-a 4, task-b 6) at the cost the committed runs of each condition and task "
+        "measured, scaled by env steps; the other 15 not priced, no committed run having measured task-c, every condition; x on "
         "task-a; indicative only, measured with other settings (x: svgd_steps) than the paper budget's; "
         f"{_RUN_IT}")
     nothing = minimal_stats(settling_budget=_settling(priced_runs=0, cpu_hours=None, cpu_hours_by_task={}),
                             power=_power())
     assert "12 runs, none priced (no committed run of their conditions and tasks measured a cost)" in settled_by(nothing)
+    # A study with no environment is priced per run, and says so.
+    study = minimal_stats(settling_budget=_settling(scaled_by=[]), power=_power())
+    assert "12 runs, about 90.2 CPU-hours at the cost the committed runs of each condition and task measured per run;" \
+        in settled_by(study)
 
 
 def _projection(rule: str, statistic: str, comparator: str, threshold: float, seeds: int | None) -> dict:
@@ -145,14 +150,26 @@ def test_where_no_interval_exists_yet_the_design_says_how_many_seeds_and_what_th
     # At 3 seeds a 98.75% exact interval does not exist: nothing to project, but the design decides from 8.
     projections = [_projection("supported_if", "a.ci_low", ">", 0.0, None) | {"reason": "statistic not computed"},
                    _projection("contradicted_if", "a.ci_high", "<", 0.0, None) | {"reason": "statistic not computed"}]
-    cost = {"seeds": 8, "runs": 48, "cpu_hours": 15.5, "unpriced": []}
+    cost = {"seeds": 8, "runs": 48, "cpu_hours": 15.5, "unpriced": [], "scaled_by": ["env steps"]}
     power = _power(projections, design_seeds={"supported_if": 8, "contradicted_if": 9},
                    design_seeds_cost={"supported_if": cost, "contradicted_if": cost | {"seeds": 9, "runs": 54}})
     stats = minimal_stats(rules={"supported_if": "a.ci_low > 0", "contradicted_if": "a.ci_high < 0"}, power=power)
     assert settled_by(stats) == (
-        "at least 8 seeds per condition and task (now 3), the fewest at which the rules' design decides; their "
-        "intervals do not exist at 3, so no projection says whether the effect would show there (48 runs in all, "
-        "about 15.5 CPU-hours at the CPU time per env step the committed runs measured)")
+        "at least 8 seeds per condition and task (now 3), the fewest at which the rule's design decides; nothing in "
+        "these runs projects whether the effect would show there (an interval that does not exist at 3 seeds, or "
+        "two statistics compared) (48 runs in all, about 15.5 CPU-hours at the cost the committed runs measured, "
+        "scaled by env steps)")
+    # Two intervals compared: no projection follows them, so an `and` with one waits on the design's seeds too.
+    apart = {"supported_if": "a.ci_low > 0 and a.ci_low > b.ci_high", "contradicted_if": "a.ci_high < 0"}
+    statistics = _interval("a", 0.1, 0.5, 0.9) | _interval("b", 0.2, 0.6, 1.0)
+    known = [_projection("supported_if", "a.ci_low", ">", 0.0, 3), _projection("contradicted_if", "a.ci_high", "<",
+                                                                            0.0, None)]
+    power = _power(known, design_seeds={"supported_if": 8, "contradicted_if": 8},
+                   design_seeds_cost={"supported_if": cost, "contradicted_if": cost})
+    assert settled_by(minimal_stats(rules=apart, statistics=statistics, power=power)).startswith("at least 8 seeds")
+    # A point on the wrong side: no number of seeds moves it, and nothing is offered.
+    point = {"supported_if": "a.point > 0.7", "contradicted_if": "a.point < 0.1"}
+    assert settled_by(minimal_stats(rules=point, statistics=statistics, power=_power())) is None
 
 
 def test_the_seeds_table_does_not_suggest_seeds_settle_a_failed_control_or_an_untested_part() -> None:
@@ -180,3 +197,11 @@ def test_a_failed_control_leads_the_summary_with_its_measured_value_and_rule() -
     # 9.996 would print as "10.0" at three significant digits: it gets the places that show it is below 10.
     assert _plain(measured_lines(stats)) == ["d.x.t.point = 9.996 (control low-level-is-competent: >= 10)",
                                         "a.x.t = 0.20 [0.10, 0.30] (rule: ci_low > 0.5, ci_high < 0.5)"]
+
+
+def test_rule_statistics_that_do_not_exist_yet_say_why() -> None:
+    rules = {"supported_if": "m.x.t.ci_low > 0", "contradicted_if": "m.x.t.ci_high < 0"}
+    absent = minimal_stats(rules=rules, statistics={}, verdict_confidence=0.9875, power=_power())
+    assert _plain(measured_lines(absent)) == ["m.x.t: no interval at 3 seeds (the rule's 98.75% interval needs more)"]
+    present = minimal_stats(rules=rules, statistics=_interval("m.x.t", -1.0, 0.5, 2.0), power=_power())
+    assert _plain(measured_lines(present))[0].startswith("m.x.t = ")

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from harness.analysis.design_plan import price_runs, settling_budget
+from harness.analysis.design_plan import price_runs, run_work, settling_budget
 from harness.run.synthetic import write_synthetic_runs
 from harness.spec.claims import load_claim
-from harness.spec.runs import expand_runs, run_dir
+from harness.spec.runs import RunSpec, expand_runs, run_dir
 from tests.conftest import write_claim
 
 
@@ -40,6 +40,7 @@ def test_a_run_is_priced_by_its_own_condition_and_task_and_scaled_by_steps(two_t
     # Hopper never ran: not priced at InvertedPendulum's cost, named instead.
     assert prices.unpriced == ("Hopper-v5, every condition",)
     assert prices.other_settings == ("sac: batch_size",)
+    assert prices.scaled_by == ("env steps",)
     # More seeds at the reduced budget: the same runs' cost, no step scaling.
     assert price_runs(two_task_claim, "reduced", results, seeds=6).cpu_seconds == pytest.approx(
         6 * ((360.0 + 60.0) / 2 + 60.0))
@@ -54,3 +55,13 @@ def test_the_settling_budget_records_what_is_priced_and_what_is_not(two_task_cla
     assert (settling.runs, settling.priced_runs, settling.unpriced) == (20, 10, ["Hopper-v5, every condition"])
     assert settling.cpu_hours == pytest.approx(10 * 60.0 * 100_000 / 3_000 / 3600, abs=0.05)
     assert settling_budget(two_task_claim, "paper", results) is None
+
+
+def test_a_fit_on_snapshots_is_priced_by_the_transitions_its_fits_read() -> None:
+    claim = load_claim("claims/vaml-sac-data.yaml")
+    fit, data = (RunSpec(claim.id, condition, "Hopper-v5", 0, budget)
+                 for condition, budget in (("mle", "reduced"), ("sac", "reduced")))
+    assert run_work(claim, fit) == (15_000 + 30_000, "transitions fitted")  # snapshots at 15k and 30k
+    assert run_work(claim, data) == (30_000, "env steps")
+    paper = RunSpec(claim.id, "mle", "Hopper-v5", 0, "paper")
+    assert run_work(claim, paper) == (10_000 * 20 * 21 // 2, "transitions fitted")  # 20 snapshots, 10k apart

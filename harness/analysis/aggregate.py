@@ -270,6 +270,7 @@ def _power_analysis(claim: Claim, budget: str, rules: dict[str, str], conditions
         if seeds_needed is not None and seeds_needed > design.seeds:
             prices = price_runs(claim, budget, results, seeds=seeds_needed)
             costs[rule] = SeedsCost(seeds=seeds_needed, runs=prices.runs, unpriced=list(prices.unpriced),
+                                    scaled_by=list(prices.scaled_by),
                                     cpu_hours=round(prices.cpu_seconds / 3600, 1) if prices.priced else None)
     welch = None
     compare = claim.verdict.compare

@@ -55,11 +55,25 @@ class RunPrices:
     other_settings: tuple[str, ...]
     """'condition: key, ...' where the measured runs' hyperparameters differ from the priced ones (besides
     SCHEDULE_KEYS): their cost is indicative only."""
+    scaled_by: tuple[str, ...]
+    """The units the measured costs were scaled by ('env steps', 'transitions fitted'); none: priced per run."""
+
+
+def run_work(claim: Claim, spec: RunSpec) -> tuple[int, str]:
+    """What a run's cost grows with, and its unit: its env steps; for a fit on a data run's snapshots, the
+    transitions its fits read (one fit per snapshot on everything up to it: 45k for snapshots at 15k and 30k); a
+    study with no environment, 0 (its runs are priced per run)."""
+    steps = run_steps(claim, spec)
+    every = claim.budget(spec.budget).snapshot_every
+    if claim.experiment_kind.fits_on_runs and spec.condition != claim.experiment.data_condition and every:
+        snapshots = steps // every
+        return every * snapshots * (snapshots + 1) // 2, "transitions fitted"
+    return steps, "env steps"
 
 
 def _measured_seconds(claim: Claim, results: Path | str) -> dict[tuple[str, str], list[tuple[float, int]]]:
-    """{(condition, task): [(CPU seconds, env steps)]} of the committed `MEASURED_FROM` runs with a manifest
-    (wall time with start-up, times threads)."""
+    """{(condition, task): [(CPU seconds, work)]} of the committed `MEASURED_FROM` runs with a manifest (wall time
+    with start-up, times threads; work as run_work counts it)."""
     measured: dict[tuple[str, str], list[tuple[float, int]]] = {}
     for spec in expand_runs(claim, MEASURED_FROM):
         try:
@@ -68,7 +82,7 @@ def _measured_seconds(claim: Claim, results: Path | str) -> dict[tuple[str, str]
                        * int(manifest.get("threads") or 1))
         except (OSError, ValueError, KeyError, TypeError):
             continue
-        measured.setdefault((spec.condition, spec.task), []).append((seconds, run_steps(claim, spec)))
+        measured.setdefault((spec.condition, spec.task), []).append((seconds, run_work(claim, spec)[0]))
     return measured
 
 
@@ -90,6 +104,7 @@ def price_runs(claim: Claim, budget: str, results: Path | str, seeds: int | None
     unpriced: list[str] = []
     by_task: dict[str, float] = {}
     other: dict[str, list[str]] = {}
+    scaled_by: set[str] = set()
     for condition in claim.conditions_for(budget):
         for task in claim.tasks_for(budget):
             runs += per_seed
@@ -97,17 +112,26 @@ def price_runs(claim: Claim, budget: str, results: Path | str, seeds: int | None
             if not samples:
                 unpriced.append(f"{condition} on {task}")
                 continue
-            planned = run_steps(claim, RunSpec(claim.id, condition, task, 0, budget))
+            planned, unit = run_work(claim, RunSpec(claim.id, condition, task, 0, budget))
             one_run = sum(s * (planned / m if m else 1.0) for s, m in samples) / len(samples)
+            if planned and all(m for _, m in samples):
+                scaled_by.add(unit)
             priced += per_seed
             cpu_seconds += per_seed * one_run
             by_task[task] = by_task.get(task, 0.0) + per_seed * one_run / 3600
             differing = _differing_settings(claim, condition, budget)
             if differing:
                 other[condition] = differing
-    return RunPrices(runs=runs, priced=priced, cpu_seconds=cpu_seconds, unpriced=_grouped_by_task(claim, budget, unpriced),
+    return RunPrices(runs=runs, priced=priced, cpu_seconds=cpu_seconds,
+                     unpriced=_grouped_by_task(claim, budget, unpriced),
                      by_task={task: round(hours, 1) for task, hours in by_task.items()},
-                     other_settings=tuple(f"{c}: {', '.join(keys)}" for c, keys in other.items()))
+                     other_settings=tuple(f"{c}: {', '.join(keys)}" for c, keys in other.items()),
+                     scaled_by=tuple(sorted(scaled_by)))
+
+
+def scaled(units: tuple[str, ...] | list[str]) -> str:
+    """', scaled by env steps' (and the like), or ' per run' where nothing was scaled: how a price was made."""
+    return f", scaled by {' and '.join(units)}" if units else " per run"
 
 
 def _grouped_by_task(claim: Claim, budget: str, unpriced: list[str]) -> tuple[str, ...]:
@@ -126,7 +150,7 @@ def _cost_phrase(prices: RunPrices) -> str:
     """'<n> runs in all, <h> CPU-hours ...' with what is not priced, for harness validate's line."""
     if not prices.priced:
         return f"{prices.runs} runs in all (no committed run of their conditions and tasks to measure their cost)"
-    text = f"{prices.runs} runs in all, {prices.cpu_seconds / 3600:.1f} CPU-hours at the measured cost per env step"
+    text = f"{prices.runs} runs in all, {prices.cpu_seconds / 3600:.1f} CPU-hours at the measured cost{scaled(prices.scaled_by)}"
     if prices.unpriced:
         text += f" for the {prices.priced} priced (not priced: {'; '.join(prices.unpriced)})"
     return text
@@ -206,5 +230,6 @@ def settling_budget(claim: Claim, budget: str, results: Path | str = "results") 
         budget=SETTLING_BUDGET, decides=decides, runs=prices.runs, priced_runs=prices.priced,
         cpu_hours=round(prices.cpu_seconds / 3600, 1) if prices.priced else None,
         cpu_hours_by_task=prices.by_task, unpriced=list(prices.unpriced), other_settings=list(prices.other_settings),
+        scaled_by=list(prices.scaled_by),
         commands=[f"snakemake --cores 2 {config}", f"snakemake --profile profiles/slurm {config}",
                   f"snakemake --cores 8 --resources gpu=1 {config} device=cuda"])

@@ -184,7 +184,8 @@ def _median_bounds(values: np.ndarray, confidence: float) -> dict[str, np.ndarra
     ranks = order_statistic_ranks(n, confidence)
     nan = np.full(values.shape[0], np.nan)  # no interval at this confidence: the bound is missing
     low, high = (ordered[:, ranks[0]], ordered[:, ranks[1]]) if ranks else (nan, nan)
-    return {"point": np.median(values, axis=1), "ci_low": low, "ci_high": high}
+    # The aggregation writes no point either where the interval is missing (statistic_values.medians).
+    return {"point": np.median(values, axis=1) if ranks else nan, "ci_low": low, "ci_high": high}
 
 
 def _signed_rank_bounds(values: np.ndarray, confidence: float) -> dict[str, np.ndarray]:
@@ -194,7 +195,7 @@ def _signed_rank_bounds(values: np.ndarray, confidence: float) -> dict[str, np.n
     ranks = signed_rank_ranks(n, confidence)
     nan = np.full(values.shape[0], np.nan)
     low, high = (walsh[:, ranks[0]], walsh[:, ranks[1]]) if ranks else (nan, nan)
-    return {"point": np.median(walsh, axis=1), "ci_low": low, "ci_high": high}
+    return {"point": np.median(walsh, axis=1) if ranks else nan, "ci_low": low, "ci_high": high}
 
 
 @lru_cache(maxsize=256)
@@ -326,10 +327,9 @@ def _rate_under(rule: Rule, fires: list[np.ndarray | None]) -> float:
 
 
 def _interval_absent(statistic: str, design: Design) -> bool:
-    """A bound of an exact interval that needs more seeds than every look has (a 98.3% median interval at 3
-    seeds): the statistic is missing there, so no comparison with it holds, of a number or of another statistic."""
-    if statistic.rpartition(".")[2] == "point":
-        return False
+    """A field of an exact interval that needs more seeds than every look has (a 98.3% median interval at 3
+    seeds): the aggregation writes none of its fields there, so no comparison with it holds, of a number or of
+    another statistic."""
     ranks = {"median": order_statistic_ranks, "signed_rank": signed_rank_ranks}.get(simulation_of(statistic))
     return ranks is not None and all(not ranks(seeds, confidence) for seeds, confidence in design.looks())
 

@@ -145,8 +145,9 @@ class SeedsCost(_Strict):
     seeds: int
     runs: int
     cpu_hours: float | None
-    """Of every run at those seeds, the committed ones included (None: nothing priced)."""
+    """Of the priced runs at those seeds, the committed ones included (None: nothing priced)."""
     unpriced: list[str]
+    scaled_by: list[str]
 
 
 class Power(_Strict):
@@ -172,8 +173,8 @@ class SettlingBudget(_Strict):
     priced_runs: int
     """The runs whose condition and task have committed runs at the reduced budget to measure their cost."""
     cpu_hours: float | None
-    """Of the priced runs, at the CPU time per env step their condition and task's committed runs measured
-    (None: none priced)."""
+    """Of the priced runs, at the cost their condition and task's committed runs measured, scaled by their work
+    (`scaled_by`; None: none priced)."""
     cpu_hours_by_task: dict[str, float]
     """The priced runs' CPU-hours per task."""
     unpriced: list[str]
@@ -182,6 +183,9 @@ class SettlingBudget(_Strict):
     other_settings: list[str]
     """'condition: key, ...' where the measured runs' hyperparameters differ from the priced runs' (besides the
     random-start and first-update offsets): the price is indicative only."""
+    scaled_by: list[str]
+    """The units the measured costs were scaled by ('env steps', 'transitions fitted' for fits on a data run's
+    snapshots); empty: priced per run (a study with no environment)."""
     commands: list[str]
     """The commands that run it: on this machine, on a SLURM cluster, on a GPU machine."""
 

@@ -6,7 +6,8 @@ would settle a verdict the rules did not reach. The report's scoreboard and the 
 from __future__ import annotations
 
 from harness.analysis.claim_design import DESIGN_RATE_CHECK
-from harness.analysis.power import NOT_COMPUTED
+from harness.analysis.design_plan import scaled
+from harness.analysis.power import NOT_COMPUTED, Projection
 from harness.report.numbers import interval, number, separating_decimals, significant_places
 from harness.spec.rule_logic import leaves
 from harness.statistics.intervals import Interval
@@ -89,6 +90,10 @@ def _rule_lines(stats: StatsFile) -> list[str]:
         rule = ", ".join(f"{field} {comparator} {threshold:g}" for field, comparator, threshold in compared)
         shown = f"{pretty_name(family, stats)} = {interval(value, against)}"
         lines.append(shown + (f" (rule: {rule})" if rule else ""))
+    if not lines and families and stats.power is not None:  # say why nothing shows, not only that
+        seeds = stats.power.seeds_now
+        lines = [f"{pretty_name(family, stats)}: no interval at {seeds} seeds (the rule's "
+                 f"{100 * stats.verdict_confidence:.4g}% interval needs more)" for family in families]
     return lines
 
 
@@ -187,7 +192,7 @@ def _priced(settling: SettlingBudget) -> str:
     hours = f"{settling.cpu_hours:g} CPU-hours"
     if len(settling.cpu_hours_by_task) > 1:
         hours += " (" + ", ".join(f"{task} {h:g}" for task, h in settling.cpu_hours_by_task.items()) + ")"
-    measured = "at the CPU time per env step the committed runs of each condition and task measured"
+    measured = f"at the cost the committed runs of each condition and task measured{scaled(settling.scaled_by)}"
     if settling.priced_runs == settling.runs:
         text = f"about {hours} {measured}"
     else:
@@ -236,60 +241,76 @@ def _first_to_settle(stats: StatsFile) -> str | None:
                 "task)")
     power = stats.power
     per_rule = {name: _seeds_to_settle(stats, name) for name in ("supported_if", "contradicted_if")}
-    reachable = [seeds for seeds in per_rule.values() if seeds is not None]
-    if not reachable:
-        if power.design_seeds and all(power.design_seeds.get(name) is None for name in per_rule):
-            return ("no number of seeds at this design: neither rule's false-verdict rate comes within the aim at "
-                    "any number of seeds searched (harness validate says what would)")
-        return _seeds_the_design_needs(stats)
-    if min(reachable) <= power.seeds_now:
-        return None
-    return (f"about {min(reachable)} seeds per condition and task (now {power.seeds_now}), if the observed effect "
-            "and spread held and the rule's design decides there")
+    reachable = [seeds for seeds in per_rule.values() if isinstance(seeds, int)]
+    if reachable:
+        if min(reachable) <= power.seeds_now:
+            return None
+        return (f"about {min(reachable)} seeds per condition and task (now {power.seeds_now}), if the observed "
+                "effect and spread held and the rule's design decides there")
+    if power.design_seeds and all(power.design_seeds.get(name) is None for name in per_rule):
+        return ("no number of seeds at this design: neither rule's false-verdict rate comes within the aim at any "
+                "number of seeds searched (harness validate says what would)")
+    return _seeds_the_design_needs(stats, [name for name, seeds in per_rule.items() if seeds is UNKNOWN])
 
 
-def _seeds_the_design_needs(stats: StatsFile) -> str | None:
-    """Where a rule's intervals do not exist at the seeds run (nothing to project from): the fewest seeds at which
-    its design decides, and what the budget's runs cost there."""
+class _Unknown:
+    """No projection follows the comparison: its interval does not exist at these seeds, or it compares two
+    statistics (both intervals narrow with seeds)."""
+
+
+UNKNOWN = _Unknown()
+Seeds = int | None | _Unknown
+"""A number of seeds, None where no number would, or UNKNOWN."""
+
+
+def _seeds_the_design_needs(stats: StatsFile, rules: list[str]) -> str | None:
+    """Where nothing projects the rules: the fewest seeds at which one's design decides, and what the budget's
+    runs cost there; None where the design decides already (nothing to add to the seeds run)."""
     power = stats.power
     assert power is not None
-    waiting = [name for name, cost in power.design_seeds_cost.items()
-               if all(p.reason == NOT_COMPUTED for p in power.projections if p.rule == name)]
-    if not waiting:
+    costs = [power.design_seeds_cost[name] for name in rules if name in power.design_seeds_cost]
+    if not costs:
         return None
-    cost = min((power.design_seeds_cost[name] for name in waiting), key=lambda c: c.seeds)
-    priced = (f"{cost.runs} runs in all, about {cost.cpu_hours:g} CPU-hours at the CPU time per env step the "
-              "committed runs measured" if cost.cpu_hours is not None else f"{cost.runs} runs in all, not priced")
+    cost = min(costs, key=lambda c: c.seeds)
+    priced = (f"{cost.runs} runs in all, about {cost.cpu_hours:g} CPU-hours at the cost the committed runs "
+              f"measured{scaled(cost.scaled_by)}" if cost.cpu_hours is not None else
+              f"{cost.runs} runs in all, not priced")
     if cost.unpriced and cost.cpu_hours is not None:
         priced += f" (not priced: {'; '.join(cost.unpriced)})"
     return (f"at least {cost.seeds} seeds per condition and task (now {power.seeds_now}), the fewest at which the "
-            f"rules' design decides; their intervals do not exist at {power.seeds_now}, so no projection says "
-            f"whether the effect would show there ({priced})")
+            "rule's design decides; nothing in these runs projects whether the effect would show there (an "
+            f"interval that does not exist at {power.seeds_now} seeds, or two statistics compared) ({priced})")
 
 
-def _seeds_to_settle(stats: StatsFile, rule_name: str) -> int | None:
+def _seeds_to_settle(stats: StatsFile, rule_name: str) -> Seeds:
     """The seeds at which the rule would hold if the observed effect and spread held, read through its `and`s
     (every comparison must hold: the most any needs) and `or`s (the fewest), and no fewer than its design needs
-    to decide; None where no number would."""
-    assert stats.power is not None
-    design = stats.power.design_seeds.get(rule_name, stats.power.seeds_now) if stats.power.design_seeds else \
-        stats.power.seeds_now
+    to decide; None where no number would, UNKNOWN where no projection follows it."""
+    power = stats.power
+    assert power is not None
+    design = power.design_seeds.get(rule_name, power.seeds_now) if power.design_seeds else power.seeds_now
     if design is None:
         return None
-    projected = {(p.statistic, p.comparator, p.threshold): p.seeds_needed
-                 for p in stats.power.projections if p.rule == rule_name}
+    projected = {(p.statistic, p.comparator, p.threshold): p for p in power.projections if p.rule == rule_name}
     needed = _projected_seeds(parse_rule(getattr(stats.rules, rule_name)), projected, stats)
-    return None if needed is None else max(needed, design)
+    return max(needed, design) if isinstance(needed, int) else needed
 
 
-def _projected_seeds(rule: Rule, projected: dict[tuple[str, str, float], int | None], stats: StatsFile) -> int | None:
+def _projected_seeds(rule: Rule, projected: dict[tuple[str, str, float], Projection], stats: StatsFile) -> Seeds:
     if isinstance(rule, BoolOp):
         terms = [_projected_seeds(term, projected, stats) for term in rule.terms]
+        known = [t for t in terms if isinstance(t, int)]
         if rule.op == "and":
-            return None if any(t is None for t in terms) else max(t for t in terms if t is not None)
-        return min((t for t in terms if t is not None), default=None)
+            return None if None in terms else UNKNOWN if UNKNOWN in terms else max(known)
+        return min(known) if known else UNKNOWN if UNKNOWN in terms else None
     key = oriented(rule)
     if key is not None and key in projected:
-        return projected[key]
-    # A point estimate or a comparison of two statistics: seeds do not move it as the projection assumes.
-    return stats.power.seeds_now if stats.power is not None and evaluate_rule(rule, stats.statistics) else None
+        projection = projected[key]
+        if projection.seeds_needed is None and projection.reason == NOT_COMPUTED:
+            return UNKNOWN
+        return projection.seeds_needed
+    assert stats.power is not None
+    if evaluate_rule(rule, stats.statistics):
+        return stats.power.seeds_now
+    # A point on the wrong side stays there as the projections assume; two statistics compared narrow together.
+    return UNKNOWN if key is None else None
