@@ -527,7 +527,7 @@ from harness.analysis.aggregate import collect_runs
 claim = load_claim(Path(sys.argv[1]))
 results = Path(sys.argv[2])
 aggregate_claim(claim, "smoke", results, force=True)
-digest = aggregation_digest(claim, "smoke", collect_runs(claim, "smoke", results))
+digest = aggregation_digest(claim, "smoke", collect_runs(claim, "smoke", results))[0]
 print(json.dumps({{"loaded": sorted(m for m in sys.modules if m.split(".")[0] == "harness"), "digest": digest}}))
 """
 

@@ -16,11 +16,10 @@ from typing import Any, cast
 
 import numpy as np
 
-from harness.analysis.code_closure import code_names
 from harness.analysis.collect import collect_runs, score_matrix
 from harness.analysis.descriptive import learning_curves, performance_profile_of, run_tables
 from harness.analysis.statistic_values import FamilyInputs, Value
-from harness.analysis.inputs_digest import aggregation_code, aggregation_digest, analysis_versions
+from harness.analysis.inputs_digest import aggregation_digest, analysis_versions
 from harness.spec.statistic_families import FAMILIES
 from harness.spec.claims import RULE_FIELDS, Claim, reads_data_run, rules_at, parts_tested
 from harness.run.diagnostics import pooled_diagnostics
@@ -263,15 +262,16 @@ def _power_analysis(claim: Claim, budget: str, rules: dict[str, str], conditions
     design_seeds: dict[str, int | None] = {}
     for rule, text in rules.items() if design_rates else ():  # none at the smoke budget: nothing to search
         rate = design_rates.get(rule)
-        found = None if rate is not None and rate.decides else seeds_to_decide(text, design)
-        design_seeds[rule] = design.seeds if rate is not None and rate.decides else (found[0] if found else None)
-    costs: dict[str, SeedsCost] = {}
-    for rule, seeds_needed in design_seeds.items():
-        if seeds_needed is not None and seeds_needed > design.seeds:
-            prices = price_runs(claim, budget, results, seeds=seeds_needed)
-            costs[rule] = SeedsCost(seeds=seeds_needed, runs=prices.runs, unpriced=list(prices.unpriced),
-                                    scaled_by=list(prices.scaled_by),
-                                    cpu_hours=round(prices.cpu_seconds / 3600, 1) if prices.priced else None)
+        if rate is not None and rate.decides:
+            design_seeds[rule] = design.seeds
+        else:
+            found = seeds_to_decide(text, design)
+            design_seeds[rule] = found[0] if found else None
+    more = {needed for needed in design_seeds.values() if needed is not None and needed > design.seeds}
+    prices = {needed: price_runs(claim, budget, results, seeds=needed) for needed in more}  # each count once
+    costs = {rule: SeedsCost(seeds=needed, runs=prices[needed].runs, cpu_hours=prices[needed].cpu_hours,
+                             unpriced=list(prices[needed].unpriced), scaled_by=list(prices[needed].scaled_by))
+             for rule, needed in design_seeds.items() if needed in prices}
     welch = None
     compare = claim.verdict.compare
     if compare is not None and compare.x in scores and compare.y in scores:
@@ -329,7 +329,7 @@ def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool
     if provenance["mixed_code_versions"]:
         log.warning("claim %s: runs come from several code versions: %s", claim.id, provenance["git_shas"])
     out = claim_dir(results, budget, claim.id)
-    digest = aggregation_digest(claim, budget, runs)
+    digest, code_files = aggregation_digest(claim, budget, runs)
     if not force and _unchanged_since_last(out, digest):
         for path in (out / PROVENANCE_FILE, out / STATS_FILE):
             os.utime(path)  # Snakemake judges by times: the kept outputs are as new as a rerun's
@@ -342,7 +342,7 @@ def aggregate_claim(claim: Claim, budget: str, results: Path | str, strict: bool
     write_stats(out / STATS_FILE, stats)
     provenance["inputs_digest"] = digest
     provenance["analysis_versions"] = analysis_versions()
-    provenance["code_files"] = code_names(aggregation_code())
+    provenance["code_files"] = code_files
     write_text_atomic(out / PROVENANCE_FILE, dumps_json(provenance))  # last: it marks a finished aggregation
     log.info("claim %s (%s): %s", claim.id, budget, stats.verdict.text)
     return out / STATS_FILE

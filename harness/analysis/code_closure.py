@@ -8,6 +8,8 @@ aggregation calls the statistic families') names them among its roots."""
 from __future__ import annotations
 
 import ast
+import hashlib
+import importlib.metadata
 from pathlib import Path
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
@@ -78,3 +80,36 @@ def code_closure(roots: tuple[str, ...]) -> list[Path]:
 def code_names(files: list[Path]) -> list[str]:
     """The files as the digests and provenance records name them: relative to harness/, POSIX."""
     return [path.relative_to(PACKAGE_ROOT).as_posix() for path in files]
+
+
+def package_version(package: str) -> str:
+    try:
+        return importlib.metadata.version(package)
+    except importlib.metadata.PackageNotFoundError:
+        return "not installed"
+
+
+class InputsDigest:
+    """A stage's sha256 over labelled parts (each length-prefixed, so no two sequences of parts collide), with
+    the two parts every stage has: its code files by name, and its libraries' versions."""
+
+    def __init__(self) -> None:
+        self._hash = hashlib.sha256()
+
+    def part(self, label: str, data: bytes) -> None:
+        self._hash.update(f"{label}\0{len(data)}\0".encode())
+        self._hash.update(data)
+
+    def sources(self, files: list[Path]) -> list[str]:
+        """Each file's bytes under its name; returns the names (provenance lists them)."""
+        names = code_names(files)
+        for path, name in zip(files, names):
+            self.part(f"source {name}", path.read_bytes())
+        return names
+
+    def versions(self, versions: dict[str, str]) -> None:
+        for package, version in versions.items():
+            self.part(f"package {package}", version.encode())
+
+    def hexdigest(self) -> str:
+        return self._hash.hexdigest()

@@ -58,6 +58,11 @@ class RunPrices:
     scaled_by: tuple[str, ...]
     """The units the measured costs were scaled by ('env steps', 'transitions fitted'); none: priced per run."""
 
+    @property
+    def cpu_hours(self) -> float | None:
+        """Of the priced runs, to a tenth (None: none priced), as stats.json records it."""
+        return round(self.cpu_seconds / 3600, 1) if self.priced else None
+
 
 def run_work(claim: Claim, spec: RunSpec) -> tuple[int, str]:
     """What a run's cost grows with, and its unit: its env steps; for a fit on a data run's snapshots, the
@@ -101,7 +106,7 @@ def price_runs(claim: Claim, budget: str, results: Path | str, seeds: int | None
     per_seed = seeds if seeds is not None else claim.budget(budget).seeds
     runs = priced = 0
     cpu_seconds = 0.0
-    unpriced: list[str] = []
+    unpriced: list[tuple[str, str]] = []
     by_task: dict[str, float] = {}
     other: dict[str, list[str]] = {}
     scaled_by: set[str] = set()
@@ -110,7 +115,7 @@ def price_runs(claim: Claim, budget: str, results: Path | str, seeds: int | None
             runs += per_seed
             samples = measured.get((condition, task))
             if not samples:
-                unpriced.append(f"{condition} on {task}")
+                unpriced.append((condition, task))
                 continue
             planned, unit = run_work(claim, RunSpec(claim.id, condition, task, 0, budget))
             one_run = sum(s * (planned / m if m else 1.0) for s, m in samples) / len(samples)
@@ -119,13 +124,12 @@ def price_runs(claim: Claim, budget: str, results: Path | str, seeds: int | None
             priced += per_seed
             cpu_seconds += per_seed * one_run
             by_task[task] = by_task.get(task, 0.0) + per_seed * one_run / 3600
-            differing = _differing_settings(claim, condition, budget)
-            if differing:
-                other[condition] = differing
+            if condition not in other:
+                other[condition] = _differing_settings(claim, condition, budget)
     return RunPrices(runs=runs, priced=priced, cpu_seconds=cpu_seconds,
                      unpriced=_grouped_by_task(claim, budget, unpriced),
                      by_task={task: round(hours, 1) for task, hours in by_task.items()},
-                     other_settings=tuple(f"{c}: {', '.join(keys)}" for c, keys in other.items()),
+                     other_settings=tuple(f"{c}: {', '.join(keys)}" for c, keys in other.items() if keys),
                      scaled_by=tuple(sorted(scaled_by)))
 
 
@@ -134,15 +138,16 @@ def scaled(units: tuple[str, ...] | list[str]) -> str:
     return f", scaled by {' and '.join(units)}" if units else " per run"
 
 
-def _grouped_by_task(claim: Claim, budget: str, unpriced: list[str]) -> tuple[str, ...]:
+def _grouped_by_task(claim: Claim, budget: str, unpriced: list[tuple[str, str]]) -> tuple[str, ...]:
+    """'task, every condition' where no condition of a task was measured, else 'condition on task'."""
     conditions = claim.conditions_for(budget)
     grouped = []
     for task in claim.tasks_for(budget):
-        missing = [entry for entry in unpriced if entry.endswith(f" on {task}")]
+        missing = [condition for condition, of in unpriced if of == task]
         if len(conditions) > 1 and len(missing) == len(conditions):
             grouped.append(f"{task}, every condition")
         else:
-            grouped.extend(missing)
+            grouped.extend(f"{condition} on {task}" for condition in missing)
     return tuple(grouped)
 
 
@@ -150,7 +155,8 @@ def _cost_phrase(prices: RunPrices) -> str:
     """'<n> runs in all, <h> CPU-hours ...' with what is not priced, for harness validate's line."""
     if not prices.priced:
         return f"{prices.runs} runs in all (no committed run of their conditions and tasks to measure their cost)"
-    text = f"{prices.runs} runs in all, {prices.cpu_seconds / 3600:.1f} CPU-hours at the measured cost{scaled(prices.scaled_by)}"
+    text = (f"{prices.runs} runs in all, {prices.cpu_seconds / 3600:.1f} CPU-hours at the measured "
+            f"cost{scaled(prices.scaled_by)}")
     if prices.unpriced:
         text += f" for the {prices.priced} priced (not priced: {'; '.join(prices.unpriced)})"
     return text
@@ -228,7 +234,7 @@ def settling_budget(claim: Claim, budget: str, results: Path | str = "results") 
     config = f"--config claims={claim.id} budget={SETTLING_BUDGET}"
     return SettlingBudget(
         budget=SETTLING_BUDGET, decides=decides, runs=prices.runs, priced_runs=prices.priced,
-        cpu_hours=round(prices.cpu_seconds / 3600, 1) if prices.priced else None,
+        cpu_hours=prices.cpu_hours,
         cpu_hours_by_task=prices.by_task, unpriced=list(prices.unpriced), other_settings=list(prices.other_settings),
         scaled_by=list(prices.scaled_by),
         commands=[f"snakemake --cores 2 {config}", f"snakemake --profile profiles/slurm {config}",

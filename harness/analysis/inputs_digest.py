@@ -13,12 +13,10 @@ keeps every aggregate. (tests/test_aggregate.py checks that an aggregation loads
 
 from __future__ import annotations
 
-import hashlib
-import importlib.metadata
 import json
 from pathlib import Path
 
-from harness.analysis.code_closure import code_closure, code_names
+from harness.analysis.code_closure import InputsDigest, code_closure, package_version
 from harness.spec.claims import Claim
 from harness.spec.statistic_families import FAMILIES
 from harness.spec.run_files import CHECKSUM_FILE, RunRecord
@@ -37,33 +35,22 @@ def aggregation_code() -> list[Path]:
     return code_closure((*CODE_ROOTS, *computes))
 
 
-def _version(package: str) -> str:
-    try:
-        return importlib.metadata.version(package)
-    except importlib.metadata.PackageNotFoundError:
-        return "not installed"
-
-
 def analysis_versions() -> dict[str, str]:
     """The analysis libraries' versions, as the digest covers them (provenance.json records them beside it)."""
-    return {package: _version(package) for package in ANALYSIS_PACKAGES}
+    return {package: package_version(package) for package in ANALYSIS_PACKAGES}
 
 
-def aggregation_digest(claim: Claim, budget: str, runs: dict[tuple[str, str], list[RunRecord]]) -> str:
-    """sha256 over the aggregation's inputs; equal digests mean the aggregation would write the same stats.json."""
-    h = hashlib.sha256()
-
-    def part(label: str, data: bytes) -> None:
-        h.update(f"{label}\0{len(data)}\0".encode())
-        h.update(data)
-
-    part("claim", json.dumps(claim.model_dump(mode="json"), sort_keys=True).encode())
-    part("budget", budget.encode())
+def aggregation_digest(claim: Claim, budget: str, runs: dict[tuple[str, str], list[RunRecord]]
+                       ) -> tuple[str, list[str]]:
+    """(sha256 over the aggregation's inputs, the code files it covers by name); equal digests mean the
+    aggregation would write the same stats.json."""
+    digest = InputsDigest()
+    digest.part("claim", json.dumps(claim.model_dump(mode="json"), sort_keys=True).encode())
+    digest.part("budget", budget.encode())
     for key in sorted(runs):
         for record in sorted(runs[key], key=lambda r: r.summary.seed):
-            part(f"run {key[0]}/{key[1]}/seed{record.summary.seed}", (record.path / CHECKSUM_FILE).read_bytes())
-    for path, name in zip(aggregation_code(), code_names(aggregation_code())):
-        part(f"source {name}", path.read_bytes())
-    for package, version in analysis_versions().items():
-        part(f"package {package}", version.encode())
-    return h.hexdigest()
+            digest.part(f"run {key[0]}/{key[1]}/seed{record.summary.seed}",
+                        (record.path / CHECKSUM_FILE).read_bytes())
+    names = digest.sources(aggregation_code())
+    digest.versions(analysis_versions())
+    return digest.hexdigest(), names

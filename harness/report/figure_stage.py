@@ -10,8 +10,6 @@ figures/provenance.json: a folder without it is unfinished.
 
 from __future__ import annotations
 
-import hashlib
-import importlib.metadata
 import json
 import logging
 import os
@@ -19,7 +17,7 @@ from pathlib import Path
 
 from typing import TYPE_CHECKING
 
-from harness.analysis.code_closure import code_closure, code_names
+from harness.analysis.code_closure import InputsDigest, code_closure, package_version
 from harness.spec.claims import Claim
 from harness.spec.run_files import RunOutputError, dumps_json, write_text_atomic
 from harness.spec.runs import FIGURES_DIR, STATS_FILE, claim_dir
@@ -65,21 +63,12 @@ def in_claim_order(stats: StatsFile, order: list[str]) -> StatsFile:
 
 def figures_digest(stats_path: Path, order: list[str]) -> tuple[str, list[str]]:
     """(sha256 over the stage's inputs, the code files it covers by name)."""
-    h = hashlib.sha256()
-
-    def part(label: str, data: bytes) -> None:
-        h.update(f"{label}\0{len(data)}\0".encode())
-        h.update(data)
-
-    part("stats", stats_path.read_bytes())
-    part("order", json.dumps(order).encode())
-    files = code_closure(CODE_ROOTS)
-    names = code_names(files)
-    for path, name in zip(files, names):
-        part(f"source {name}", path.read_bytes())
-    for package in DRAWING_PACKAGES:
-        part(f"package {package}", importlib.metadata.version(package).encode())
-    return h.hexdigest(), names
+    digest = InputsDigest()
+    digest.part("stats", stats_path.read_bytes())
+    digest.part("order", json.dumps(order).encode())
+    names = digest.sources(code_closure(CODE_ROOTS))
+    digest.versions({package: package_version(package) for package in DRAWING_PACKAGES})
+    return digest.hexdigest(), names
 
 
 def _recorded_digest(folder: Path) -> str | None:

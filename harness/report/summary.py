@@ -205,6 +205,10 @@ def _priced(settling: SettlingBudget) -> str:
     return text
 
 
+def _untested_parts(stats: StatsFile) -> list[str]:
+    return [part.name for part in stats.parts if part.outcome == "not tested"]
+
+
 def seeds_table_lead(stats: StatsFile) -> str:
     """The lead of the report's table of seeds per interval bound: what the table can say, and what it cannot."""
     table = ("the seeds at which each interval bound the rules read would meet its threshold if the observed "
@@ -213,7 +217,7 @@ def seeds_table_lead(stats: StatsFile) -> str:
     if own:
         return (f"No number of seeds settles a verdict while a control fails ({', '.join(own)}); for reference "
                 f"only, {table}")
-    untested = [part.name for part in stats.parts if part.outcome == "not tested"]
+    untested = _untested_parts(stats)
     if untested:
         return (f"The parts not tested ({', '.join(untested)}) need a budget that runs their tasks, not more seeds; "
                 f"on the tasks run, {table}")
@@ -234,7 +238,7 @@ def _first_to_settle(stats: StatsFile) -> str | None:
     if own_controls:  # seeds do not mend an experiment that cannot test the claim
         return (f"first the failed control{'s' if len(own_controls) > 1 else ''} {', '.join(own_controls)}: no "
                 "number of seeds settles a verdict while a control fails (see the controls for what was needed)")
-    untested = [part.name for part in stats.parts if part.outcome == "not tested"]
+    untested = _untested_parts(stats)
     if untested:  # no number of seeds on the tasks run tests a part on tasks not run
         return (f"the part{'s' if len(untested) > 1 else ''} not tested at this budget ({', '.join(untested)}): "
                 f"a budget that runs {'their' if len(untested) > 1 else 'its'} tasks (the paper budget runs every "
@@ -288,7 +292,7 @@ def _seeds_to_settle(stats: StatsFile, rule_name: str) -> Seeds:
     to decide; None where no number would, UNKNOWN where no projection follows it."""
     power = stats.power
     assert power is not None
-    design = power.design_seeds.get(rule_name, power.seeds_now) if power.design_seeds else power.seeds_now
+    design = power.design_seeds.get(rule_name, power.seeds_now)  # none recorded (smoke): the seeds run
     if design is None:
         return None
     projected = {(p.statistic, p.comparator, p.threshold): p for p in power.projections if p.rule == rule_name}
